@@ -1,0 +1,85 @@
+"""Rigid alignment of every shape on the dominant part (Kabsch / Horn)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def kabsch(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Optimal rotations and translations mapping point sets A onto B.
+
+    Parameters
+    ----------
+    A : (..., k, 3) source points (a batch of point sets is allowed).
+    B : (k, 3) or (..., k, 3) corresponding target points.
+
+    Returns
+    -------
+    R : (..., 3, 3) proper rotations (det +1, the reflection guard).
+    t : (..., 3) translations, so that ``A @ R.T + t`` best fits B in the
+        least-squares sense.
+    """
+    ca, cb = A.mean(axis=-2), B.mean(axis=-2)
+    H = np.swapaxes(A - ca[..., None, :], -1, -2) @ (B - cb[..., None, :])
+    U, _, Vt = np.linalg.svd(H)
+    d = np.sign(np.linalg.det(np.swapaxes(Vt, -1, -2) @ np.swapaxes(U, -1, -2)))
+    d = np.where(d == 0, 1.0, d)
+    D = np.broadcast_to(np.eye(3), H.shape).copy()
+    D[..., 2, 2] = d
+    R = np.swapaxes(Vt, -1, -2) @ D @ np.swapaxes(U, -1, -2)
+    t = cb - np.einsum("...ij,...j->...i", R, ca)
+    return R, t
+
+
+def _half_turns(P: np.ndarray) -> np.ndarray:
+    """(4, 3, 3) identity and the 180-degree turns about P's principal axes."""
+    C = P - P.mean(axis=0)
+    _, _, Vt = np.linalg.svd(C, full_matrices=False)
+    turns = [np.eye(3)]
+    for axis in Vt:
+        turns.append(2.0 * np.outer(axis, axis) - np.eye(3))
+    return np.stack(turns)
+
+
+def rigid_alignment(
+    X: np.ndarray, dominant_vertices: np.ndarray, reference: int = 0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Align every shape rigidly onto the reference shape's dominant part.
+
+    Parameters
+    ----------
+    X : (m, n, 3) database vertices.
+    dominant_vertices : (k,) indices of the dominant part's vertices.
+    reference : index of the shape the others are aligned to; it is returned
+        unchanged (its transform is exactly the identity).
+
+    Returns
+    -------
+    Y : (m, n, 3) aligned vertices, ``Y[i] = X[i] @ R[i].T + t[i]``.
+    R : (m, 3, 3) rotations.
+    t : (m, 3) translations.
+
+    Notes
+    -----
+    A near-symmetric torso can be matched back to front. Besides the Kabsch
+    solution we try it composed with the half turns about the reference
+    torso's principal axes and keep, per shape, the candidate with the
+    smallest whole-shape residual (the paper fixed such flips by hand).
+    """
+    m = X.shape[0]
+    target = X[reference]
+    R, t = kabsch(X[:, dominant_vertices], target[dominant_vertices])
+    # Candidate c: x -> T_c (R x + t - c) + c, with T_c a half turn about the
+    # reference torso's centroid c.
+    c = target[dominant_vertices].mean(axis=0)
+    turns = _half_turns(target[dominant_vertices])
+    Rc = turns[None] @ R[:, None]  # (m, 4, 3, 3)
+    tc = np.einsum("kij,mj->mki", turns, t - c) + c  # (m, 4, 3)
+    moved = np.einsum("mkij,mnj->mkni", Rc, X) + tc[:, :, None, :]
+    residual = ((moved - target) ** 2).sum(axis=(2, 3))  # (m, 4)
+    best = np.argmin(residual, axis=1)
+    R, t = Rc[np.arange(m), best], tc[np.arange(m), best]
+    R[reference], t[reference] = np.eye(3), np.zeros(3)
+    Y = np.einsum("mij,mnj->mni", R, X) + t[:, None, :]
+    Y[reference] = X[reference]
+    return Y, R, t

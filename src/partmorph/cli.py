@@ -1,0 +1,172 @@
+"""Command-line entry point: ``partmorph interpolate DB_DIR ...``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .align import rigid_alignment
+from .database import ingest
+from .errors import PartmorphError
+from .export import MESH_FORMATS, write_sequence
+from .graphs import edge_weights
+from .interpolate import METHODS, Interpolator
+from .segmentation import read_label_file, rigid_segmentation, segmentation_from_labels
+
+DEFAULT_PARTS = 6
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="partmorph", description="Part-based data-driven shape interpolation."
+    )
+    parser.add_argument("--version", action="version", version=__version__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser(
+        "interpolate",
+        help="interpolate between two shapes of a database directory",
+        description=(
+            "Interpolate from SOURCE to TARGET through the shapes of DB_DIR "
+            "(OFF/OBJ/PLY meshes in one-to-one vertex correspondence). Frames are "
+            "written in the source's input coordinates: frame 0 is the source, "
+            "the last frame the target rigidly aligned to it."
+        ),
+    )
+    p.add_argument("db_dir", metavar="DB_DIR", type=Path)
+    p.add_argument(
+        "--source", required=True, help="source shape name (file name without suffix)"
+    )
+    p.add_argument("--target", required=True, help="target shape name")
+    parts = p.add_mutually_exclusive_group()
+    parts.add_argument(
+        "--labels",
+        type=Path,
+        help=(
+            "part label file: one integer per vertex, or a JSON/YAML map "
+            "part name -> vertex indices"
+        ),
+    )
+    parts.add_argument(
+        "--parts",
+        type=int,
+        help=f"number of automatic near-rigid parts (default {DEFAULT_PARTS})",
+    )
+    p.add_argument(
+        "--dominant", help="name of the dominant part (default: largest part)"
+    )
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        default="parts",
+        help="parts (the paper's method), whole (M1) or linear (M2)",
+    )
+    p.add_argument(
+        "--frames",
+        type=int,
+        required=True,
+        help="number of frames N (alpha = i / (N - 1))",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        help="output directory (must not exist or be empty)",
+    )
+    p.add_argument(
+        "--format", choices=MESH_FORMATS, default="ply", help="frame mesh format"
+    )
+    p.add_argument(
+        "--prune-factor",
+        type=float,
+        default=1.5,
+        help="prune edges heavier than this x the mean (default 1.5)",
+    )
+    p.add_argument(
+        "--seam-width",
+        type=int,
+        default=2,
+        help="vertex rings smoothed on each side of a seam (default 2)",
+    )
+    p.add_argument(
+        "--taubin-passes",
+        type=int,
+        default=20,
+        help="at most this many Taubin passes (default 20)",
+    )
+    return parser
+
+
+def interpolate_command(args: argparse.Namespace) -> None:
+    if args.frames < 2:
+        raise PartmorphError(f"--frames must be at least 2, got {args.frames}")
+    if args.taubin_passes < 0:
+        raise PartmorphError(f"--taubin-passes must be >= 0, got {args.taubin_passes}")
+    db = ingest(args.db_dir)
+    source, target = db.index(args.source), db.index(args.target)
+    if args.labels is not None:
+        labels, names = read_label_file(args.labels, db.vertex_count)
+        parts_from = str(args.labels)
+    else:
+        K = DEFAULT_PARTS if args.parts is None else args.parts
+        labels, names = rigid_segmentation(db.X, db.F, K), None
+        parts_from = f"automatic, K={K}"
+    segmentation = segmentation_from_labels(
+        labels, db.X[source], db.F, names, args.dominant
+    )
+    dominant = np.flatnonzero(segmentation.labels == segmentation.dominant)
+    X, _, _ = rigid_alignment(db.X, dominant, reference=source)
+
+    start = time.perf_counter()
+    W = edge_weights(X, segmentation.labels, segmentation.part_count)
+    weights_ms = 1e3 * (time.perf_counter() - start)
+    interpolator = Interpolator.prepare(X, db.F, segmentation, W, args.seam_width)
+    alphas = np.linspace(0.0, 1.0, args.frames)
+    sequence = interpolator.interpolate(
+        source, target, alphas, args.method, args.prune_factor, args.taubin_passes
+    )
+    part_names = segmentation.part_names if len(sequence.paths) > 1 else ("whole",)
+    summary = {
+        "partmorph": __version__,
+        "database": str(args.db_dir),
+        "source": args.source,
+        "target": args.target,
+        "method": args.method,
+        "frames": args.frames,
+        "alphas": alphas.tolist(),
+        "segmentation": {
+            "from": parts_from,
+            "parts": list(segmentation.part_names),
+            "dominant": segmentation.part_names[segmentation.dominant],
+        },
+        "paths": [
+            {
+                "part": name,
+                "shapes": [db.names[i] for i in path.shapes],
+                "prune_factor": path.prune_factor,
+                "fallback": path.fallback,
+            }
+            for name, path in zip(part_names, sequence.paths, strict=True)
+        ],
+        "timings_ms": {"edge_weights": weights_ms, **sequence.timings_ms},
+    }
+    write_sequence(args.out, sequence.frames, db.F, alphas, summary, args.format)
+    print(f"wrote {args.frames} frames to {args.out}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        interpolate_command(args)
+    except PartmorphError as error:
+        print(f"partmorph: error: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,163 @@
+"""A database of meshes in one-to-one vertex correspondence."""
+
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .artifacts import load_npz, save_npz
+from .errors import PartmorphError
+from .meshio import MESH_SUFFIXES, read_mesh
+
+
+@dataclass(frozen=True, eq=False)
+class Database:
+    """Shapes with shared connectivity.
+
+    Attributes
+    ----------
+    X : (m, n, 3) float64 vertex positions of the m shapes.
+    F : (f, 3) int64 triangles shared by every shape.
+    names : the m shape names, in the order of `X`.
+    """
+
+    X: np.ndarray
+    F: np.ndarray
+    names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        validate_database(self.X, self.F, self.names)
+
+    @property
+    def shape_count(self) -> int:
+        return len(self.names)
+
+    @property
+    def vertex_count(self) -> int:
+        return self.X.shape[1]
+
+    def index(self, name: str) -> int:
+        """Position of the shape called `name`."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            shown = ", ".join(self.names[:8]) + (", ..." if len(self.names) > 8 else "")
+            raise PartmorphError(
+                f"unknown shape name {name!r}; the database has {len(self.names)} "
+                f"shapes: {shown}"
+            ) from None
+
+    def save(self, path: str | os.PathLike) -> None:
+        save_npz(path, {"X": self.X, "F": self.F, "names": np.array(self.names)})
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Database:
+        data = load_npz(path, "database")
+        try:
+            return cls(data["X"], data["F"], tuple(str(s) for s in data["names"]))
+        except KeyError as key:
+            raise PartmorphError(
+                f"{path}: not a database artifact (no {key})"
+            ) from None
+
+
+def validate_database(X: np.ndarray, F: np.ndarray, names: tuple[str, ...]) -> None:
+    """Raise `PartmorphError` unless X, F and names form a consistent database."""
+    if X.ndim != 3 or X.shape[2] != 3:
+        raise PartmorphError(f"database vertices must be (m, n, 3), got {X.shape}")
+    if F.ndim != 2 or F.shape[1] != 3:
+        raise PartmorphError(f"database faces must be (f, 3), got {F.shape}")
+    if len(names) != X.shape[0]:
+        raise PartmorphError(f"{len(names)} names for {X.shape[0]} shapes")
+    if len(set(names)) != len(names):
+        raise PartmorphError("shape names must be unique")
+    if X.shape[0] < 2:
+        raise PartmorphError("a database needs at least two shapes")
+    if F.min() < 0 or F.max() >= X.shape[1]:
+        raise PartmorphError(
+            f"face indices must lie in [0, {X.shape[1] - 1}], "
+            f"found [{F.min()}, {F.max()}]"
+        )
+    bad = ~np.isfinite(X).all(axis=(1, 2))
+    if bad.any():
+        raise PartmorphError(
+            f"shape {names[int(np.argmax(bad))]!r} has non-finite coordinates (NaN/inf)"
+        )
+
+
+def _natural_key(name: str) -> list:
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def shape_name(path: Path) -> str:
+    """File name without its mesh suffixes ("0.obj.off" -> "0")."""
+    name = path.name
+    while Path(name).suffix.lower() in MESH_SUFFIXES:
+        name = name[: -len(Path(name).suffix)]
+    return name
+
+
+def mesh_files(directory: str | os.PathLike) -> list[Path]:
+    """The mesh files of a database directory, in natural name order."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise PartmorphError(f"{directory}: not a directory of mesh files")
+    files = [
+        p
+        for p in directory.iterdir()
+        if p.is_file() and p.suffix.lower() in MESH_SUFFIXES
+    ]
+    if len(files) < 2:
+        raise PartmorphError(
+            f"{directory}: needs at least two mesh files "
+            f"({', '.join(MESH_SUFFIXES)}), found {len(files)}"
+        )
+    return sorted(files, key=lambda p: _natural_key(shape_name(p)))
+
+
+def ingest(directory: str | os.PathLike) -> Database:
+    """Read and validate a directory of meshes in one-to-one correspondence.
+
+    Parameters
+    ----------
+    directory : folder of OFF/OBJ/PLY files (any mix); other files are ignored.
+
+    Returns
+    -------
+    Database with shapes in natural name order ("2" before "10").
+    """
+    files = mesh_files(directory)
+    names = [shape_name(p) for p in files]
+    seen: dict[str, Path] = {}
+    for name, path in zip(names, files, strict=True):
+        if name in seen:
+            raise PartmorphError(
+                f"{path} and {seen[name]} both give the shape name {name!r}"
+            )
+        seen[name] = path
+    V0, F0 = read_mesh(files[0])
+    X = np.empty((len(files), *V0.shape))
+    X[0] = V0
+    for i, path in enumerate(files[1:], start=1):
+        V, F = read_mesh(path)
+        if V.shape != V0.shape:
+            raise PartmorphError(
+                f"{path}: has {len(V)} vertices but {files[0].name} has {len(V0)}; "
+                "all shapes must be in one-to-one vertex correspondence"
+            )
+        if F.shape != F0.shape or not np.array_equal(F, F0):
+            raise PartmorphError(
+                f"{path}: its faces differ from those of {files[0].name}; "
+                "all shapes must share the same face array"
+            )
+        X[i] = V
+    for path, V in zip(files, X, strict=True):
+        if not np.isfinite(V).all():
+            raise PartmorphError(f"{path}: has non-finite coordinates (NaN or inf)")
+    if F0.min() < 0 or F0.max() >= len(V0):
+        raise PartmorphError(f"{files[0]}: face indices out of range")
+    return Database(X, F0, tuple(names))

@@ -1,0 +1,174 @@
+"""One query: from a source to a target shape through the database."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .bezier import bezier_frames
+from .errors import PartmorphError
+from .graphs import PartPath, shortest_part_paths
+from .merge import SeamSmoother, interface_centroids, merge_parts, seam_smoother
+from .segmentation import Segmentation, segmentation_from_labels
+
+METHODS = ("parts", "whole", "linear")
+"""parts: the paper's method; whole: M1 (one part); linear: M2 (Eq. 1)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Sequence:
+    """An interpolated sequence.
+
+    Attributes
+    ----------
+    frames : (T, n, 3) vertex positions, in the aligned database's frame.
+    alphas : (T,) times.
+    paths : one `PartPath` per part (a single one for whole / linear).
+    method : one of `METHODS`.
+    timings_ms : milliseconds spent in "paths", "bezier" and "merge".
+    """
+
+    frames: np.ndarray
+    alphas: np.ndarray
+    paths: list[PartPath]
+    method: str
+    timings_ms: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class Interpolator:
+    """What a query needs, prepared once per database and segmentation.
+
+    Attributes
+    ----------
+    X : (m, n, 3) aligned database.
+    F : (f, 3) triangles.
+    segmentation : the parts.
+    W : (K, m, m) part weights (`graphs.edge_weights`).
+    smoother : seam smoothing of the segmentation.
+    """
+
+    X: np.ndarray
+    F: np.ndarray
+    segmentation: Segmentation
+    W: np.ndarray
+    smoother: SeamSmoother
+
+    @classmethod
+    def prepare(
+        cls,
+        X: np.ndarray,
+        F: np.ndarray,
+        segmentation: Segmentation,
+        W: np.ndarray,
+        seam_width: int = 2,
+    ) -> Interpolator:
+        if W.shape != (segmentation.part_count, len(X), len(X)):
+            raise PartmorphError(
+                f"graph weights of shape {W.shape} do not match "
+                f"{segmentation.part_count} parts and {len(X)} shapes"
+            )
+        if seam_width < 0:
+            raise PartmorphError(f"seam width must be >= 0, got {seam_width}")
+        smoother = seam_smoother(X[0], F, segmentation.labels, seam_width)
+        return cls(X, F, segmentation, W, smoother)
+
+    @cached_property
+    def part_vertices(self) -> list[np.ndarray]:
+        """Vertex indices of each part."""
+        labels = self.segmentation.labels
+        order = np.argsort(labels, kind="stable")
+        bounds = np.searchsorted(labels[order], np.arange(self.W.shape[0] + 1))
+        return [order[lo:hi] for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
+
+    @cached_property
+    def centroids(self) -> np.ndarray:
+        """(P, m, 3) interface centroids of every shape."""
+        return interface_centroids(self.X, self.segmentation)
+
+    @cached_property
+    def whole(self) -> Interpolator:
+        """The same database as a single part (the M1 and M2 baselines)."""
+        labels = np.zeros(len(self.segmentation.labels), dtype=np.int64)
+        one = segmentation_from_labels(labels, self.X[0], self.F, ("whole",))
+        return Interpolator(
+            self.X,
+            self.F,
+            one,
+            self.W.sum(axis=0, keepdims=True),
+            seam_smoother(self.X[0], self.F, labels, 0),
+        )
+
+    def interpolate(
+        self,
+        source: int,
+        target: int,
+        alphas: np.ndarray,
+        method: str = "parts",
+        prune_factor: float = 1.5,
+        taubin_passes: int = 20,
+    ) -> Sequence:
+        """Interpolate from shape `source` to shape `target`.
+
+        Parameters
+        ----------
+        source, target : shape indices into X.
+        alphas : (T,) times in [0, 1]; 0 gives the source, 1 the target.
+        method : "parts", "whole" (M1) or "linear" (M2).
+        prune_factor : graph pruning factor (the paper: 1.5).
+        taubin_passes : at most this many seam smoothing passes.
+
+        Returns
+        -------
+        The `Sequence`.
+        """
+        if method not in METHODS:
+            raise PartmorphError(
+                f"unknown method {method!r}; choose one of {', '.join(METHODS)}"
+            )
+        alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
+        if alphas.size == 0 or not np.all((alphas >= 0) & (alphas <= 1)):
+            raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
+        if method != "parts":
+            return self.whole._run(
+                source, target, alphas, method, prune_factor, taubin_passes
+            )
+        return self._run(source, target, alphas, method, prune_factor, taubin_passes)
+
+    def _run(self, source, target, alphas, method, prune_factor, taubin_passes):
+        m = len(self.X)
+        for name, index in (("source", source), ("target", target)):
+            if not 0 <= index < m:
+                raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
+        timings = {}
+        start = time.perf_counter()
+        if method == "linear":
+            paths = [PartPath((source, target), prune_factor, False)]
+        else:
+            paths = shortest_part_paths(self.W, source, target, prune_factor)
+        timings["paths"] = 1e3 * (time.perf_counter() - start)
+
+        start = time.perf_counter()
+        frames = np.empty((len(alphas), *self.X.shape[1:]))
+        for path, vertices in zip(paths, self.part_vertices, strict=True):
+            control = self.X[np.ix_(path.shapes, vertices)]
+            frames[:, vertices] = bezier_frames(control, alphas)
+        timings["bezier"] = 1e3 * (time.perf_counter() - start)
+
+        start = time.perf_counter()
+        if len(paths) > 1:
+            frames = merge_parts(
+                frames,
+                self.X,
+                [p.shapes for p in paths],
+                alphas,
+                self.segmentation,
+                self.smoother,
+                taubin_passes,
+                self.centroids,
+            )
+        timings["merge"] = 1e3 * (time.perf_counter() - start)
+        return Sequence(frames, alphas, paths, method, timings)

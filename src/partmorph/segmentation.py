@@ -1,0 +1,464 @@
+"""Parts of the template: labels, their adjacency, interfaces and the dominant part.
+
+Labels come from a user file or from `rigid_segmentation`, which finds K
+near-rigid parts from the database itself: faces whose rotation across all
+poses agrees are merged bottom-up (Ward linkage restricted to neighbouring
+regions), so every part is connected and the result is deterministic.
+"""
+
+from __future__ import annotations
+
+import heapq
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+import yaml
+from scipy.sparse.csgraph import connected_components
+
+from .artifacts import load_npz, save_npz
+from .errors import PartmorphError
+
+
+@dataclass(frozen=True, eq=False)
+class Segmentation:
+    """Per-vertex part labels with their adjacency structure.
+
+    Attributes
+    ----------
+    labels : (n,) int64 part index of every vertex, in 0..K-1.
+    part_names : the K part names.
+    dominant : index of the dominant part (the torso), kept fixed when merging.
+    adjacency : (P, 2) int64 pairs (a, b), a < b, of parts that share an edge.
+    interface_vertices : (Q,) int64 vertices of all interfaces, concatenated;
+        interface p holds the vertices on either side of the edges between
+        the parts ``adjacency[p]``.
+    interface_offsets : (P + 1,) int64 start of each interface in
+        `interface_vertices`.
+    """
+
+    labels: np.ndarray
+    part_names: tuple[str, ...]
+    dominant: int
+    adjacency: np.ndarray
+    interface_vertices: np.ndarray
+    interface_offsets: np.ndarray
+
+    @property
+    def part_count(self) -> int:
+        return len(self.part_names)
+
+    def interface(self, p: int) -> np.ndarray:
+        """Vertices of interface `p` (both sides of ``adjacency[p]``)."""
+        lo, hi = self.interface_offsets[p], self.interface_offsets[p + 1]
+        return self.interface_vertices[lo:hi]
+
+    def part_index(self, name: str) -> int:
+        try:
+            return self.part_names.index(name)
+        except ValueError:
+            raise PartmorphError(
+                f"unknown part name {name!r}; parts are {', '.join(self.part_names)}"
+            ) from None
+
+    def save(self, path: str | os.PathLike) -> None:
+        save_npz(
+            path,
+            {
+                "labels": self.labels,
+                "part_names": np.array(self.part_names),
+                "dominant": np.int64(self.dominant),
+                "adjacency": self.adjacency,
+                "interface_vertices": self.interface_vertices,
+                "interface_offsets": self.interface_offsets,
+            },
+        )
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Segmentation:
+        d = load_npz(path, "segmentation")
+        try:
+            return cls(
+                d["labels"],
+                tuple(str(s) for s in d["part_names"]),
+                int(d["dominant"]),
+                d["adjacency"],
+                d["interface_vertices"],
+                d["interface_offsets"],
+            )
+        except KeyError as key:
+            raise PartmorphError(
+                f"{path}: not a segmentation artifact (no {key})"
+            ) from None
+
+
+def mesh_edges(F: np.ndarray) -> np.ndarray:
+    """Unique undirected edges of a triangle mesh.
+
+    Parameters
+    ----------
+    F : (f, 3) triangles.
+
+    Returns
+    -------
+    E : (e, 2) int64 vertex pairs with E[:, 0] < E[:, 1], sorted.
+    """
+    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    return np.unique(np.sort(E, axis=1), axis=0).astype(np.int64)
+
+
+def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(f,) triangle areas of one mesh V (n, 3)."""
+    e1, e2 = V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]
+    return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+
+
+def segmentation_from_labels(
+    labels: np.ndarray,
+    V: np.ndarray,
+    F: np.ndarray,
+    part_names: tuple[str, ...] | None = None,
+    dominant: str | None = None,
+) -> Segmentation:
+    """Build the adjacency, interfaces and dominant part of a labelling.
+
+    Parameters
+    ----------
+    labels : (n,) integer part index per vertex, in 0..K-1, every part used.
+    V : (n, 3) template vertices (for part areas).
+    F : (f, 3) triangles.
+    part_names : K names (default "part0", "part1", ...).
+    dominant : name of the dominant part; default the part with the largest
+        area, ties broken by the number of neighbouring parts.
+    """
+    labels = np.asarray(labels, dtype=np.int64)
+    K = int(labels.max()) + 1
+    used = np.bincount(labels, minlength=K) > 0
+    if not used.all():
+        raise PartmorphError(f"part labels must use every index 0..{K - 1}")
+    names = part_names or tuple(f"part{k}" for k in range(K))
+    if len(names) != K:
+        raise PartmorphError(f"{len(names)} part names for {K} parts")
+
+    E = mesh_edges(F)
+    cut = E[labels[E[:, 0]] != labels[E[:, 1]]]
+    pair = np.sort(labels[cut], axis=1)
+    adjacency, which = np.unique(pair, axis=0, return_inverse=True)
+    adjacency = adjacency.reshape(-1, 2).astype(np.int64)
+    which = which.reshape(-1)
+    chunks = [np.unique(cut[which == p]) for p in range(len(adjacency))]
+    offsets = np.zeros(len(chunks) + 1, dtype=np.int64)
+    offsets[1:] = np.cumsum([len(c) for c in chunks])
+    vertices = np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.int64)
+
+    if dominant is None:
+        area = np.bincount(
+            np.repeat(labels[F], 1, axis=0).reshape(-1),
+            weights=np.repeat(face_areas(V, F) / 3.0, 3),
+            minlength=K,
+        )
+        degree = np.bincount(adjacency.reshape(-1), minlength=K)
+        dominant_index = int(np.lexsort((-degree, -area))[0])
+    else:
+        if dominant not in names:
+            raise PartmorphError(
+                f"unknown dominant part {dominant!r}; parts are {', '.join(names)}"
+            )
+        dominant_index = names.index(dominant)
+    return Segmentation(
+        labels,
+        tuple(names),
+        dominant_index,
+        adjacency,
+        vertices.astype(np.int64),
+        offsets,
+    )
+
+
+def read_label_file(
+    path: str | os.PathLike, n: int
+) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Read user part labels for a mesh of `n` vertices.
+
+    Two formats: a text file with one integer per vertex (whitespace
+    separated), or a JSON/YAML map part name -> list of vertex indices that
+    covers every vertex exactly once.
+
+    Returns
+    -------
+    labels : (n,) int64 labels 0..K-1 (integer labels are renumbered in
+        increasing order).
+    part_names : K names ("part<original label>" for integer files).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise PartmorphError(f"cannot read the label file {path}: {error}") from None
+    if path.suffix.lower() in (".json", ".yaml", ".yml"):
+        try:
+            parts = (
+                json.loads(text)
+                if path.suffix.lower() == ".json"
+                else yaml.safe_load(text)
+            )
+        except (ValueError, yaml.YAMLError) as error:
+            raise PartmorphError(f"{path}: not valid JSON/YAML ({error})") from None
+        if not isinstance(parts, dict) or not parts:
+            raise PartmorphError(f"{path}: expected a map part name -> vertex indices")
+        labels = np.full(n, -1, dtype=np.int64)
+        for k, (name, indices) in enumerate(parts.items()):
+            idx = np.asarray(indices)
+            if (
+                idx.ndim != 1
+                or idx.size == 0
+                or not np.issubdtype(idx.dtype, np.integer)
+            ):
+                raise PartmorphError(
+                    f"{path}: part {name!r} needs a non-empty list of vertex indices"
+                )
+            if idx.min() < 0 or idx.max() >= n:
+                raise PartmorphError(
+                    f"{path}: part {name!r} has vertex indices outside 0..{n - 1}"
+                )
+            if (labels[idx] >= 0).any():
+                raise PartmorphError(
+                    f"{path}: part {name!r} repeats vertices of another part"
+                )
+            labels[idx] = k
+        if (labels < 0).any():
+            raise PartmorphError(
+                f"{path}: {(labels < 0).sum()} vertices belong to no part "
+                f"(first: {int(np.argmax(labels < 0))})"
+            )
+        return labels, tuple(str(name) for name in parts)
+    try:
+        raw = np.array(text.split(), dtype=np.int64)
+    except ValueError:
+        raise PartmorphError(f"{path}: expected one integer label per vertex") from None
+    if raw.size != n:
+        raise PartmorphError(
+            f"{path}: has {raw.size} labels but the meshes have {n} vertices"
+        )
+    if raw.min() < 0:
+        raise PartmorphError(f"{path}: labels must be non-negative integers")
+    values, labels = np.unique(raw, return_inverse=True)
+    return labels.astype(np.int64), tuple(f"part{v}" for v in values)
+
+
+def face_rotations(X: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Rotation of every face from shape 0 to each shape.
+
+    Parameters
+    ----------
+    X : (m, n, 3) database vertices.
+    F : (f, 3) triangles.
+
+    Returns
+    -------
+    R : (m, f, 3, 3) rotation part (polar decomposition) of each face's
+        deformation gradient, with a fourth point off the face along the normal.
+    """
+
+    def frames(V: np.ndarray) -> np.ndarray:
+        e1, e2 = (
+            V[..., F[:, 1], :] - V[..., F[:, 0], :],
+            V[..., F[:, 2], :] - V[..., F[:, 0], :],
+        )
+        normal = np.cross(e1, e2)
+        normal /= np.sqrt(np.linalg.norm(normal, axis=-1, keepdims=True)) + 1e-300
+        return np.stack([e1, e2, normal], axis=-1)
+
+    rest = frames(X[0])
+    # Degenerate faces get the identity frame rather than a singular inverse.
+    ok = np.abs(np.linalg.det(rest)) > 1e-30
+    rest[~ok] = np.eye(3)
+    J = frames(X) @ np.linalg.inv(rest)
+    U, _, Vt = np.linalg.svd(J)
+    d = np.sign(np.linalg.det(U @ Vt))
+    U[..., :, 2] *= d[..., None]
+    return U @ Vt
+
+
+def _face_adjacency(F: np.ndarray) -> np.ndarray:
+    """(a, 2) pairs of faces that share an edge."""
+    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    E = np.sort(E, axis=1)
+    face = np.tile(np.arange(len(F)), 3)
+    order = np.lexsort((E[:, 1], E[:, 0]))
+    E, face = E[order], face[order]
+    same = (E[1:] == E[:-1]).all(axis=1)
+    return np.stack([face[:-1][same], face[1:][same]], axis=1)
+
+
+def _ward_regions(
+    features: np.ndarray, pairs: np.ndarray, K: int, weight: np.ndarray
+) -> np.ndarray:
+    """Merge neighbouring items bottom-up (Ward linkage) until K regions remain."""
+    count = len(features)
+    mean = features.copy()
+    size = weight.astype(np.float64).copy()
+    neighbours: list[set[int]] = [set() for _ in range(count)]
+    for a, b in pairs:
+        if a != b:
+            neighbours[a].add(int(b))
+            neighbours[b].add(int(a))
+    parent = np.arange(count)
+    version = np.zeros(count, dtype=np.int64)
+
+    def cost(a: int, others: np.ndarray) -> np.ndarray:
+        diff = mean[others] - mean[a]
+        return (
+            size[a]
+            * size[others]
+            / (size[a] + size[others])
+            * np.einsum("ij,ij->i", diff, diff)
+        )
+
+    heap: list[tuple[float, int, int, int, int]] = []
+    for a in range(count):
+        others = np.array(sorted(b for b in neighbours[a] if b > a), dtype=np.int64)
+        if len(others):
+            for b, c in zip(others, cost(a, others), strict=True):
+                heap.append((float(c), a, int(b), 0, 0))
+    heapq.heapify(heap)
+    regions = count
+    while regions > K and heap:
+        c, a, b, va, vb = heapq.heappop(heap)
+        if version[a] != va or version[b] != vb or parent[a] != a or parent[b] != b:
+            continue
+        # Merge b into a.
+        total = size[a] + size[b]
+        mean[a] = (size[a] * mean[a] + size[b] * mean[b]) / total
+        size[a] = total
+        parent[b] = a
+        version[a] += 1
+        neighbours[a] |= neighbours[b]
+        neighbours[a] -= {a, b}
+        for o in neighbours[b]:
+            if o != a:
+                neighbours[o].discard(b)
+                neighbours[o].add(a)
+        neighbours[b] = set()
+        regions -= 1
+        others = np.array(sorted(neighbours[a]), dtype=np.int64)
+        if len(others):
+            for o, co in zip(others, cost(a, others), strict=True):
+                lo, hi = (a, int(o)) if a < o else (int(o), a)
+                heapq.heappush(
+                    heap, (float(co), lo, hi, int(version[lo]), int(version[hi]))
+                )
+    # Resolve the merge forest to roots.
+    root = parent.copy()
+    while True:
+        nxt = root[root]
+        if np.array_equal(nxt, root):
+            break
+        root = nxt
+    return root
+
+
+def _connected_parts(labels: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:
+    """Give every part's stray pieces to the neighbouring part they touch most."""
+    labels = labels.copy()
+    for _ in range(100):
+        same = labels[E[:, 0]] == labels[E[:, 1]]
+        G = sp.coo_matrix((np.ones(same.sum()), (E[same, 0], E[same, 1])), shape=(n, n))
+        ncomp, comp = connected_components(G, directed=False)
+        comp_label = np.zeros(ncomp, dtype=np.int64)
+        comp_label[comp] = labels
+        comp_size = np.bincount(comp, minlength=ncomp)
+        # The largest component of each label keeps it.
+        order = np.lexsort((np.arange(ncomp), -comp_size, comp_label))
+        first = np.ones(ncomp, dtype=bool)
+        first[order[1:]] = comp_label[order[1:]] != comp_label[order[:-1]]
+        keep = np.zeros(ncomp, dtype=bool)
+        keep[order[first]] = True
+        stray = ~keep[comp]
+        if not stray.any():
+            return labels
+        # Stray vertices take the most frequent label among kept neighbours.
+        both = np.concatenate([E, E[:, ::-1]])
+        src_stray = stray[both[:, 0]] & ~stray[both[:, 1]]
+        votes = sp.coo_matrix(
+            (
+                np.ones(src_stray.sum()),
+                (both[src_stray, 0], labels[both[src_stray, 1]]),
+            ),
+            shape=(n, labels.max() + 1),
+        ).tocsr()
+        has_vote = np.asarray(votes.sum(axis=1)).ravel() > 0
+        change = stray & has_vote
+        labels[change] = np.asarray(votes[change].argmax(axis=1)).ravel()
+    return labels
+
+
+def rigid_segmentation(
+    X: np.ndarray, F: np.ndarray, K: int, max_shapes: int = 64
+) -> np.ndarray:
+    """Find K connected, near-rigid parts from the motion across the database.
+
+    Parameters
+    ----------
+    X : (m, n, 3) database vertices (alignment not needed: the features are
+        invariant to each shape's global rotation).
+    F : (f, 3) triangles.
+    K : number of parts.
+    max_shapes : use at most this many shapes (evenly spaced) for the features.
+
+    Returns
+    -------
+    labels : (n,) int64 vertex labels 0..K-1, part 0 having the largest area.
+
+    Notes
+    -----
+    Each face is described by its rotations to every shape (polar part of the
+    deformation gradient); faces of one rigid part share them. Neighbouring
+    regions are merged with the smallest increase of the within-region
+    variance (Ward), weighted by face area, so merging is cheap inside a rigid
+    part and expensive across a joint. Vertices take the area-weighted
+    majority label of their faces.
+    """
+    m, n, _ = X.shape
+    f = len(F)
+    E = mesh_edges(F)
+    components, _ = connected_components(
+        sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)),
+        directed=False,
+    )
+    if not 1 <= K <= min(f, n):
+        raise PartmorphError(
+            f"cannot segment into {K} parts: K must be between 1 and the number of "
+            f"faces ({f})"
+        )
+    if K < components:
+        raise PartmorphError(
+            f"cannot segment into {K} connected parts: the mesh has {components} "
+            "separate components"
+        )
+    area = face_areas(X[0], F)
+    if K == 1:
+        return np.zeros(n, dtype=np.int64)
+    pick = np.unique(np.linspace(1, m - 1, min(m - 1, max_shapes)).round().astype(int))
+    R = face_rotations(X[np.concatenate([[0], pick])], F)[1:]
+    features = np.ascontiguousarray(R.transpose(1, 0, 2, 3).reshape(f, -1))
+    root = _ward_regions(features, _face_adjacency(F), K, area / area.mean())
+    _, face_label = np.unique(root, return_inverse=True)
+    votes = sp.coo_matrix(
+        (np.repeat(area, 3), (F.reshape(-1), np.repeat(face_label, 3))),
+        shape=(n, face_label.max() + 1),
+    ).tocsr()
+    labels = np.asarray(votes.argmax(axis=1)).ravel().astype(np.int64)
+    labels = _connected_parts(labels, E, n)
+    # Renumber by decreasing area (ties by first vertex) for a stable order.
+    vertex_area = np.bincount(F.reshape(-1), weights=np.repeat(area, 3), minlength=n)
+    present = np.unique(labels)
+    part_area = np.bincount(labels, weights=vertex_area)[present]
+    first = np.array([np.argmax(labels == p) for p in present])
+    order = present[np.lexsort((first, -part_area))]
+    remap = np.zeros(labels.max() + 1, dtype=np.int64)
+    remap[order] = np.arange(len(order))
+    return remap[labels]

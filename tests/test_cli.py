@@ -1,0 +1,170 @@
+"""End to end: the real CLI on the real databases, and its refusals."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from partmorph.meshio import read_mesh, write_mesh
+
+
+def run_cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "partmorph.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+    )
+
+
+def interpolate(db, out, *extra, source="0", target="20", frames=5):
+    return run_cli(
+        "interpolate", db, "--source", source, "--target", target,
+        "--frames", frames, "--out", out, *extra,
+    )  # fmt: skip
+
+
+def test_hand_end_to_end_and_byte_identical(hand_dir, tmp_path):
+    runs = [tmp_path / "a", tmp_path / "b"]
+    for out in runs:
+        result = interpolate(hand_dir, out, "--parts", 6)
+        assert result.returncode == 0, result.stderr
+    files = sorted(p.name for p in runs[0].iterdir())
+    assert files == [f"frame_{i:03d}.ply" for i in range(5)] + [
+        "frames.npz",
+        "summary.json",
+    ]
+    for name in files[:-1]:
+        assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
+    summaries = [json.loads((out / "summary.json").read_text()) for out in runs]
+    timings = [s.pop("timings_ms") for s in summaries]
+    assert summaries[0] == summaries[1]
+    assert set(timings[0]) == {"edge_weights", "paths", "bezier", "merge"}
+    assert all(v >= 0 for v in timings[0].values())
+
+    source, _ = read_mesh(hand_dir / "0.off")
+    first, _ = read_mesh(runs[0] / "frame_000.ply")
+    assert np.array_equal(first, source)  # frame 0 is the input source exactly
+    # The last frame is the target, moved rigidly: same shape up to a rotation.
+    target, _ = read_mesh(hand_dir / "20.off")
+    last, _ = read_mesh(runs[0] / "frame_004.ply")
+    d_target = np.linalg.norm(target[:100, None] - target[None, :100], axis=2)
+    d_last = np.linalg.norm(last[:100, None] - last[None, :100], axis=2)
+    np.testing.assert_allclose(d_last, d_target, atol=1e-9)
+    paths = summaries[0]["paths"]
+    assert len(paths) == 6
+    assert all(p["shapes"][0] == "0" and p["shapes"][-1] == "20" for p in paths)
+
+
+@pytest.mark.parametrize("method", ["whole", "linear"])
+def test_hand_baselines(hand_dir, tmp_path, method):
+    result = interpolate(
+        hand_dir, tmp_path / "o", "--method", method, "--format", "obj"
+    )
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert [p["part"] for p in summary["paths"]] == ["whole"]
+    if method == "linear":
+        assert summary["paths"][0]["shapes"] == ["0", "20"]
+    assert (tmp_path / "o" / "frame_004.obj").exists()
+
+
+def test_scape_end_to_end(scape_dir, tmp_path):
+    out = tmp_path / "scape"
+    result = interpolate(
+        scape_dir, out, "--parts", 9, source="mesh000", target="mesh030"
+    )
+    assert result.returncode == 0, result.stderr
+    frames = np.load(out / "frames.npz")["frames"]
+    assert frames.shape == (5, 12500, 3) and np.isfinite(frames).all()
+    source, F = read_mesh(scape_dir / "mesh000.off")
+    assert np.array_equal(frames[0], source)
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["paths"]) == 9
+    # Part-based interpolation keeps the surface area far better than linear
+    # blending, which shrinks the limbs of a turning body.
+    lin = tmp_path / "lin"
+    interpolate(
+        scape_dir, lin, "--method", "linear", source="mesh000", target="mesh030"
+    )
+    linear = np.load(lin / "frames.npz")["frames"]
+
+    def area(V):
+        return (
+            0.5
+            * np.linalg.norm(
+                np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1
+            ).sum()
+        )
+
+    rest = area(source)
+    assert abs(area(frames[2]) - rest) < abs(area(linear[2]) - rest)
+
+
+def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
+    db = tmp_path / "db"
+    db.mkdir()
+    for name in names:
+        shutil.copy(hand_dir / f"{name}.off", db / f"{name}.off")
+    return db
+
+
+@pytest.mark.parametrize(
+    "case, message",
+    [
+        ("vertices", "1.off: has 1514 vertices"),
+        ("faces", "2.off: its faces differ"),
+        ("nan", "1.off: has non-finite coordinates"),
+        ("unreadable", "2.off"),
+        ("unknown", "unknown shape name 'nope'"),
+        ("parts", "cannot segment into 99999 parts"),
+        ("frames", "--frames must be at least 2"),
+        ("labels", "has 3 labels but the meshes have 1515 vertices"),
+    ],
+)
+def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, message):
+    db = _copy_hand(hand_dir, tmp_path)
+    extra, source, frames = [], "0", 5
+    V, F = read_mesh(db / "1.off")
+    if case == "vertices":
+        keep = (F < len(V) - 1).all(axis=1)
+        write_mesh(db / "1.off", V[:-1], F[keep])
+    elif case == "faces":
+        write_mesh(db / "2.off", V, F[::-1])
+    elif case == "nan":
+        (db / "1.off").write_text(_with_nan(db / "1.off"))
+    elif case == "unreadable":
+        (db / "2.off").write_bytes(b"\x00\xffgarbage")
+    elif case == "unknown":
+        source = "nope"
+    elif case == "parts":
+        extra = ["--parts", 99999]
+    elif case == "frames":
+        frames = 1
+    elif case == "labels":
+        (tmp_path / "labels.txt").write_text("0 1 2")
+        extra = ["--labels", tmp_path / "labels.txt"]
+    out = tmp_path / "out"
+    result = interpolate(db, out, *extra, source=source, frames=frames)
+    assert result.returncode != 0
+    assert message in result.stderr
+    assert "Traceback" not in result.stderr
+    assert not out.exists()
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")] == []
+
+
+def _with_nan(path):
+    lines = path.read_text().splitlines()
+    lines[2] = "nan 0.0 0.0"  # first vertex line after the OFF header lines
+    return "\n".join(lines) + "\n"
+
+
+def test_an_existing_output_is_never_overwritten(hand_dir, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("precious")
+    result = interpolate(hand_dir, out)
+    assert result.returncode != 0 and "already exists and is not empty" in result.stderr
+    assert [p.name for p in out.iterdir()] == ["mine.txt"]

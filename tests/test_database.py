@@ -1,0 +1,86 @@
+import numpy as np
+import pytest
+from conftest import tube
+
+from partmorph.database import Database, ingest
+from partmorph.errors import PartmorphError
+from partmorph.meshio import read_mesh, write_mesh
+
+
+def _write_db(directory, count=3, suffixes=("ply", "obj", "off")):
+    V, F = tube(rings=5, sections=6)
+    directory.mkdir()
+    for i in range(count):
+        write_mesh(directory / f"s{i}.{suffixes[i % len(suffixes)]}", V + i, F)
+    return V, F
+
+
+def test_ingest_reads_a_mix_of_formats_in_natural_order(tmp_path):
+    V, F = tube(rings=5, sections=6)
+    (tmp_path / "db").mkdir()
+    for name, ext in (("10", "obj"), ("2", "ply"), ("1", "off")):
+        write_mesh(tmp_path / "db" / f"{name}.{ext}", V + int(name), F)
+    (tmp_path / "db" / "README.md").write_text("not a mesh")
+    db = ingest(tmp_path / "db")
+    assert db.names == ("1", "2", "10")
+    np.testing.assert_array_equal(db.X[2], V + 10)
+    assert np.array_equal(db.F, F)
+
+
+def test_database_artifact_is_reproducible(tmp_path):
+    _write_db(tmp_path / "db")
+    db = ingest(tmp_path / "db")
+    db.save(tmp_path / "a.npz")
+    db.save(tmp_path / "b.npz")
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+    back = Database.load(tmp_path / "a.npz")
+    assert np.array_equal(back.X, db.X) and back.names == db.names
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        ("vertices", "has 29 vertices but"),
+        ("faces", "faces differ"),
+        ("nan", "non-finite"),
+        ("garbage", "s1.obj: (cannot read the mesh|no vertices could be read)"),
+    ],
+)
+def test_bad_databases_name_the_file_and_the_problem(tmp_path, damage, message):
+    V, F = _write_db(tmp_path / "db")
+    bad = tmp_path / "db" / "s1.obj"
+    if damage == "vertices":
+        write_mesh(bad, V[:-1], F[(F < len(V) - 1).all(axis=1)])
+    elif damage == "faces":
+        write_mesh(bad, V, F[:, [0, 2, 1]])
+    elif damage == "nan":
+        W = V.copy()
+        W[3, 1] = np.nan
+        write_mesh(bad, W, F)
+    else:
+        bad.write_text("this is not an obj file\x00\x01")
+    with pytest.raises(PartmorphError, match=message) as info:
+        ingest(tmp_path / "db")
+    assert "s1.obj" in str(info.value)
+
+
+def test_a_missing_or_empty_directory_is_refused(tmp_path):
+    with pytest.raises(PartmorphError, match="not a directory"):
+        ingest(tmp_path / "nothing")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(PartmorphError, match="at least two mesh files"):
+        ingest(tmp_path / "empty")
+
+
+def test_unknown_shape_names_list_the_known_ones(tmp_path):
+    _write_db(tmp_path / "db")
+    with pytest.raises(PartmorphError, match="unknown shape name 'nope'.*s0, s1, s2"):
+        ingest(tmp_path / "db").index("nope")
+
+
+def test_ply_frames_keep_double_precision(tmp_path):
+    V, F = tube(rings=4, sections=5)
+    V = V + np.pi * 1e-3
+    write_mesh(tmp_path / "m.ply", V, F)
+    back, faces = read_mesh(tmp_path / "m.ply")
+    assert np.array_equal(back, V) and np.array_equal(faces, F)

@@ -1,0 +1,96 @@
+import numpy as np
+import pytest
+from conftest import bent_tubes
+
+from partmorph.errors import PartmorphError
+from partmorph.graphs import edge_weights, shortest_part_paths
+from partmorph.interpolate import Interpolator
+from partmorph.segmentation import segmentation_from_labels
+
+
+@pytest.fixture
+def interpolator():
+    X, F, labels = bent_tubes(m=12, seed=3)
+    seg = segmentation_from_labels(labels, X[0], F)
+    return Interpolator.prepare(X, F, seg, edge_weights(X, labels), seam_width=2)
+
+
+@pytest.mark.parametrize("method", ["parts", "whole", "linear"])
+def test_endpoints_are_the_source_and_target(interpolator, method):
+    seq = interpolator.interpolate(2, 9, np.array([0.0, 0.25, 0.5, 1.0]), method)
+    X = interpolator.X
+    assert np.abs(seq.frames[0] - X[2]).max() < 1e-9
+    assert np.abs(seq.frames[-1] - X[9]).max() < 1e-9
+    assert set(seq.timings_ms) == {"paths", "bezier", "merge"}
+
+
+def test_linear_is_eq_1(interpolator):
+    alphas = np.linspace(0, 1, 5)
+    seq = interpolator.interpolate(1, 7, alphas, "linear")
+    X = interpolator.X
+    expected = (1 - alphas)[:, None, None] * X[1] + alphas[:, None, None] * X[7]
+    np.testing.assert_allclose(seq.frames, expected, atol=1e-14)
+    assert [p.shapes for p in seq.paths] == [(1, 7)]
+
+
+def test_whole_uses_the_shortest_path_of_the_summed_weights(interpolator):
+    seq = interpolator.interpolate(0, 5, np.array([0.5]), "whole")
+    (expected,) = shortest_part_paths(interpolator.W.sum(axis=0, keepdims=True), 0, 5)
+    assert seq.paths[0].shapes == expected.shapes
+
+
+def test_every_part_shares_one_alpha_whatever_its_path_length(interpolator):
+    alphas = np.array([0.3, 0.6])
+    seq = interpolator.interpolate(0, 11, alphas, "parts", taubin_passes=0)
+    assert len({len(p.shapes) for p in seq.paths}) > 1  # paths differ in length
+    # Away from the seams (and before translation, i.e. on the dominant part),
+    # every vertex sits on its own part's Bezier curve at the same alpha.
+    from partmorph.bezier import bezier_frames
+
+    dom = interpolator.segmentation.dominant
+    v = np.setdiff1d(
+        np.flatnonzero(interpolator.segmentation.labels == dom),
+        interpolator.smoother.region,
+    )
+    control = interpolator.X[list(seq.paths[dom].shapes)][:, v]
+    np.testing.assert_allclose(
+        seq.frames[:, v], bezier_frames(control, alphas), atol=1e-12
+    )
+
+
+def test_part_based_keeps_segment_lengths_better_than_linear():
+    # Rigid segments swept through a range of bends: linear blending of the
+    # two extreme poses shortens the distal segments, the part-based path
+    # through the intermediate poses keeps them nearly rigid.
+    sweep = np.linspace(0.0, 1.5, 9)
+    X, F, labels = bent_tubes(angles=np.stack([sweep, -sweep], axis=1))
+    seg = segmentation_from_labels(labels, X[0], F)
+    interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, labels))
+    rings = np.arange(X.shape[1]).reshape(24, 12)
+
+    def chord(V, first, last):
+        return np.linalg.norm(V[rings[first]].mean(0) - V[rings[last]].mean(0))
+
+    def length_error(frames):
+        return max(
+            abs(chord(V, a, b) - chord(X[0], a, b))
+            for V in frames
+            for a, b in ((8, 15), (16, 23))
+        )
+
+    errors = {
+        method: length_error(
+            interpolator.interpolate(0, 8, np.linspace(0, 1, 9), method).frames
+        )
+        for method in ("parts", "linear")
+    }
+    assert errors["parts"] < 0.5 * errors["linear"]
+
+
+def test_bad_queries_are_refused(interpolator):
+    with pytest.raises(PartmorphError, match="unknown method 'magic'"):
+        interpolator.interpolate(0, 1, np.array([0.5]), "magic")
+    with pytest.raises(PartmorphError, match=r"within \[0, 1\]"):
+        interpolator.interpolate(0, 1, np.array([1.5]))
+    with pytest.raises(PartmorphError, match="source index 40"):
+        interpolator.interpolate(40, 1, np.array([0.5]))

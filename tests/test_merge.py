@@ -1,0 +1,95 @@
+import numpy as np
+from conftest import bent_tubes
+
+from partmorph.bezier import bezier_frames
+from partmorph.merge import (
+    interface_centroids,
+    interface_translations,
+    merge_parts,
+    part_tree,
+    seam_smoother,
+    taubin_seams,
+)
+from partmorph.segmentation import mesh_edges, segmentation_from_labels
+
+
+def _setup(width=2):
+    X, F, labels = bent_tubes()
+    seg = segmentation_from_labels(labels, X[0], F)
+    return X, F, seg, seam_smoother(X[0], F, labels, width)
+
+
+def test_the_tree_grows_outward_from_the_dominant_part():
+    X, F, seg, _ = _setup()
+    parent, _, order = part_tree(seg)
+    # Three collinear segments: the middle one touches both others.
+    assert sorted(seg.adjacency.tolist()) == [[0, 1], [1, 2]]
+    assert parent[seg.dominant] == -1
+    assert order[0] == seg.dominant
+    assert (parent >= 0).sum() == 2
+
+
+def test_translations_vanish_at_the_endpoints_and_join_the_parts():
+    X, F, seg, _ = _setup()
+    paths = [(0, 3, 5), (0, 5), (0, 2, 6, 5)]
+    alphas = np.array([0.0, 0.4, 1.0])
+    shift = interface_translations(interface_centroids(X, seg), paths, seg, alphas)
+    assert np.array_equal(shift[[0, 2]], np.zeros((2, 3, 3)))
+    assert np.abs(shift[1]).max() > 0
+    parent, interface, _ = part_tree(seg)
+    for child in range(3):
+        if parent[child] < 0:
+            continue
+        I = seg.interface(interface[child])
+        own = bezier_frames(X[list(paths[child])][:, I], alphas[1:2])[0].mean(0)
+        par = bezier_frames(X[list(paths[parent[child]])][:, I], alphas[1:2])[0].mean(0)
+        par = par + shift[1, parent[child]]
+        np.testing.assert_allclose(own + shift[1, child], par, atol=1e-12)
+
+
+def test_smoothing_stays_on_the_seams():
+    X, F, seg, smoother = _setup(width=2)
+    rng = np.random.default_rng(10)
+    U = rng.normal(size=(2, X.shape[1], 3))
+    out = taubin_seams(U, smoother)
+    outside = np.setdiff1d(np.arange(X.shape[1]), smoother.region)
+    assert np.array_equal(out[:, outside], U[:, outside])
+    assert np.abs(out[:, smoother.region] - U[:, smoother.region]).max() > 1e-3
+    # Smoothing reduces the roughness of the field on the region.
+    E = mesh_edges(F)
+    E = E[np.isin(E, smoother.region).all(axis=1)]
+
+    def roughness(field):
+        return np.linalg.norm(field[0, E[:, 0]] - field[0, E[:, 1]])
+
+    assert roughness(out) < 0.5 * roughness(U)
+
+
+def test_a_zero_field_stops_at_once_and_stays_zero():
+    X, F, seg, smoother = _setup()
+    U = np.zeros((3, X.shape[1], 3))
+    assert np.array_equal(taubin_seams(U, smoother), U)
+
+
+def test_merge_returns_the_source_and_target_exactly():
+    X, F, seg, smoother = _setup()
+    paths = [(1, 4, 6), (1, 6), (1, 0, 2, 6)]
+    alphas = np.array([0.0, 0.5, 1.0])
+    frames = np.empty((3, *X.shape[1:]))
+    for k, path in enumerate(paths):
+        v = np.flatnonzero(seg.labels == k)
+        frames[:, v] = bezier_frames(X[list(path)][:, v], alphas)
+    merged = merge_parts(frames, X, paths, alphas, seg, smoother)
+    assert np.abs(merged[0] - X[1]).max() < 1e-12
+    assert np.abs(merged[2] - X[6]).max() < 1e-12
+    # In between, merging closes the gaps at the seams: no edge across a
+    # seam is longer than the longest such edge in the database, while the
+    # unmerged parts tear apart.
+    E = mesh_edges(F)
+    E = E[seg.labels[E[:, 0]] != seg.labels[E[:, 1]]]
+
+    def longest_seam_edge(V):
+        return np.linalg.norm(V[..., E[:, 0], :] - V[..., E[:, 1], :], axis=-1).max()
+
+    assert longest_seam_edge(frames[1]) > longest_seam_edge(X)
+    assert longest_seam_edge(merged[1]) < longest_seam_edge(X)

@@ -1,0 +1,122 @@
+import json
+
+import numpy as np
+import pytest
+import yaml
+from conftest import bent_tubes
+
+from partmorph.errors import PartmorphError
+from partmorph.segmentation import (
+    Segmentation,
+    read_label_file,
+    rigid_segmentation,
+    segmentation_from_labels,
+)
+
+
+def agreement(found: np.ndarray, truth: np.ndarray) -> float:
+    """Fraction of vertices in the majority true part of their found part."""
+    K = truth.max() + 1
+    counts = np.zeros((found.max() + 1, K))
+    np.add.at(counts, (found, truth), 1)
+    return counts.max(axis=1).sum() / len(truth)
+
+
+def test_rigid_segmentation_recovers_rigid_segments():
+    X, F, truth = bent_tubes(m=10, seed=1)
+    labels = rigid_segmentation(X, F, 3)
+    assert agreement(labels, truth) > 0.95
+    assert agreement(truth, labels) > 0.95
+    # Deterministic, and part 0 is the largest.
+    assert np.array_equal(labels, rigid_segmentation(X, F, 3))
+    sizes = np.bincount(labels)
+    assert len(sizes) == 3 and sizes.argmax() == 0
+
+
+def test_rigid_segmentation_ignores_global_motion():
+    X, F, truth = bent_tubes(m=10, seed=1)
+    rng = np.random.default_rng(2)
+    angle = rng.uniform(0, 2 * np.pi, size=10)
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.zeros((10, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1
+    moved = np.einsum("mij,mnj->mni", R, X) + rng.normal(size=(10, 1, 3))
+    assert np.array_equal(rigid_segmentation(moved, F, 3), rigid_segmentation(X, F, 3))
+
+
+def test_impossible_part_counts_are_refused():
+    X, F, _ = bent_tubes(m=3)
+    with pytest.raises(PartmorphError, match="cannot segment into 100000 parts"):
+        rigid_segmentation(X, F, 100000)
+    with pytest.raises(PartmorphError, match="cannot segment into 0 parts"):
+        rigid_segmentation(X, F, 0)
+
+
+def test_adjacency_interfaces_and_dominant_part():
+    X, F, truth = bent_tubes(m=3)
+    seg = segmentation_from_labels(truth, X[0], F, ("low", "mid", "high"))
+    assert seg.adjacency.tolist() == [[0, 1], [1, 2]]
+    # The interface between low and mid holds the two rings of 12 vertices
+    # on either side of the cut.
+    I = seg.interface(0)
+    assert np.bincount(truth[I]).tolist() == [12, 12]
+    # The open ends leave the middle segment the largest area.
+    assert seg.part_names[seg.dominant] == "mid"
+    named = segmentation_from_labels(truth, X[0], F, ("low", "mid", "high"), "high")
+    assert named.dominant == 2
+    with pytest.raises(PartmorphError, match="unknown dominant part 'head'"):
+        segmentation_from_labels(truth, X[0], F, ("low", "mid", "high"), "head")
+
+
+def test_segmentation_artifact_round_trips(tmp_path):
+    X, F, truth = bent_tubes(m=3)
+    seg = segmentation_from_labels(truth, X[0], F)
+    seg.save(tmp_path / "s.npz")
+    back = Segmentation.load(tmp_path / "s.npz")
+    assert np.array_equal(back.labels, seg.labels)
+    assert back.part_names == seg.part_names and back.dominant == seg.dominant
+    assert np.array_equal(back.interface(1), seg.interface(1))
+
+
+def test_label_files_in_every_format(tmp_path):
+    labels = np.array([3, 3, 7, 7, 7, 9])
+    (tmp_path / "l.txt").write_text("\n".join(map(str, labels)))
+    found, names = read_label_file(tmp_path / "l.txt", 6)
+    assert found.tolist() == [0, 0, 1, 1, 1, 2] and names == ("part3", "part7", "part9")
+    parts = {"torso": [0, 1], "arm": [2, 3, 4], "hand": [5]}
+    (tmp_path / "l.json").write_text(json.dumps(parts))
+    (tmp_path / "l.yaml").write_text(yaml.safe_dump(parts, sort_keys=False))
+    for name in ("l.json", "l.yaml"):
+        found, names = read_label_file(tmp_path / name, 6)
+        assert found.tolist() == [0, 0, 1, 1, 1, 2]
+        assert names == ("torso", "arm", "hand")
+
+
+@pytest.mark.parametrize(
+    "content, suffix, message",
+    [
+        ("0 1 1", ".txt", "has 3 labels but the meshes have 6"),
+        ("0 1 x 1 1 1", ".txt", "one integer label per vertex"),
+        ('{"a": [0, 1, 2], "b": [3, 4]}', ".json", "1 vertices belong to no part"),
+        ('{"a": [0, 1, 2], "b": [2, 3, 4, 5]}', ".json", "repeats vertices"),
+        ('{"a": [0, 1, 2, 3, 4, 9]}', ".json", "outside 0..5"),
+        ("[1, 2", ".json", "not valid JSON/YAML"),
+    ],
+)
+def test_bad_label_files_are_refused(tmp_path, content, suffix, message):
+    path = tmp_path / f"labels{suffix}"
+    path.write_text(content)
+    with pytest.raises(PartmorphError, match=message):
+        read_label_file(path, 6)
+
+
+@pytest.mark.parametrize("kind", ["humanoid", "hand"])
+def test_rigid_segmentation_recovers_the_synthetic_ground_truth(kind):
+    from partmorph.synthetic import articulated_family
+
+    family = articulated_family(kind, shapes=16)
+    K = len(family.part_names)
+    labels = rigid_segmentation(family.X, family.F, K)
+    assert len(np.unique(labels)) == K
+    assert agreement(labels, family.labels) > 0.9
+    assert agreement(family.labels, labels) > 0.9
