@@ -73,7 +73,9 @@ def main() -> None:
             totals.append(1e3 * (time.perf_counter() - start))
             for key in steps:
                 steps[key].append(seq.timings_ms[key])
-        return statistics.median(totals), {k: statistics.median(v) for k, v in steps.items()}
+        return statistics.median(totals), {
+            k: statistics.median(v) for k, v in steps.items()
+        }
 
     result = {"database": str(args.db_dir), "shapes": len(X), "vertices": X.shape[1]}
     result["part_count"] = seg.part_count
@@ -96,7 +98,8 @@ def main() -> None:
         result["parts"]["further_frame_ms"] / result["linear"]["further_frame_ms"]
     )
     result["query_ratio_parts_to_linear"] = (
-        result["parts"]["query_first_frame_ms"] / result["linear"]["query_first_frame_ms"]
+        result["parts"]["query_first_frame_ms"]
+        / result["linear"]["query_first_frame_ms"]
     )
     print(json.dumps(result, indent=2))
 

@@ -1,7 +1,7 @@
 """The code base stays `ruff format` and `ruff check` clean."""
 
-import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -12,8 +12,11 @@ PATHS = ["src", "tests", "benchmarks", "scripts"]
 
 @pytest.mark.parametrize("command", [["check"], ["format", "--check"]])
 def test_ruff(command):
-    ruff = shutil.which("ruff")
-    assert ruff, "ruff is part of the test extra: pip install -e '.[test]'"
     paths = [p for p in PATHS if (ROOT / p).exists()]
-    result = subprocess.run([ruff, *command, *paths], cwd=ROOT, capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "ruff", *command, *paths],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stdout + result.stderr

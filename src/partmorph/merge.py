@@ -68,7 +68,10 @@ def interface_centroids(X: np.ndarray, segmentation: Segmentation) -> np.ndarray
     (P, m, 3) centroid of interface p (both sides) in shape i.
     """
     return np.stack(
-        [X[:, segmentation.interface(p)].mean(axis=1) for p in range(len(segmentation.adjacency))]
+        [
+            X[:, segmentation.interface(p)].mean(axis=1)
+            for p in range(len(segmentation.adjacency))
+        ]
     ).reshape(-1, len(X), 3)
 
 
