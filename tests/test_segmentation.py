@@ -9,17 +9,10 @@ from partmorph.errors import PartmorphError
 from partmorph.segmentation import (
     Segmentation,
     read_label_file,
+    label_agreement as agreement,
     rigid_segmentation,
     segmentation_from_labels,
 )
-
-
-def agreement(found: np.ndarray, truth: np.ndarray) -> float:
-    """Fraction of vertices in the majority true part of their found part."""
-    K = truth.max() + 1
-    counts = np.zeros((found.max() + 1, K))
-    np.add.at(counts, (found, truth), 1)
-    return counts.max(axis=1).sum() / len(truth)
 
 
 def test_rigid_segmentation_recovers_rigid_segments():

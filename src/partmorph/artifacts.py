@@ -43,6 +43,30 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+@contextlib.contextmanager
+def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary directory that is renamed onto `path` on success.
+
+    `path` must not exist, or be an empty directory: nothing is overwritten.
+    On an exception the temporary directory is removed.
+    """
+    path = Path(path)
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise PartmorphError(
+            f"{path} already exists and is not empty; choose a new output "
+            "directory (nothing is overwritten)"
+        )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    try:
+        yield tmp
+        if path.exists():
+            path.rmdir()
+        os.rename(tmp, path)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 def save_npz(path: str | os.PathLike, arrays: Mapping[str, Any]) -> None:
     """Write `arrays` to an uncompressed `.npz` with reproducible bytes."""
     with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w") as archive:

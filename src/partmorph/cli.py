@@ -129,31 +129,18 @@ def interpolate_command(args: argparse.Namespace) -> None:
     sequence = interpolator.interpolate(
         source, target, alphas, args.method, args.prune_factor, args.taubin_passes
     )
-    part_names = segmentation.part_names if len(sequence.paths) > 1 else ("whole",)
     summary = {
         "partmorph": __version__,
         "database": str(args.db_dir),
-        "source": args.source,
-        "target": args.target,
-        "method": args.method,
         "frames": args.frames,
-        "alphas": alphas.tolist(),
         "segmentation": {
             "from": parts_from,
             "parts": list(segmentation.part_names),
             "dominant": segmentation.part_names[segmentation.dominant],
         },
-        "paths": [
-            {
-                "part": name,
-                "shapes": [db.names[i] for i in path.shapes],
-                "prune_factor": path.prune_factor,
-                "fallback": path.fallback,
-            }
-            for name, path in zip(part_names, sequence.paths, strict=True)
-        ],
-        "timings_ms": {"edge_weights": weights_ms, **sequence.timings_ms},
+        **sequence.summary(db.names, segmentation.part_names),
     }
+    summary["timings_ms"] = {"edge_weights": weights_ms, **sequence.timings_ms}
     write_sequence(args.out, sequence.frames, db.F, alphas, summary, args.format)
     print(f"wrote {args.frames} frames to {args.out}")
 

@@ -161,3 +161,24 @@ def ingest(directory: str | os.PathLike) -> Database:
     if F0.min() < 0 or F0.max() >= len(V0):
         raise PartmorphError(f"{files[0]}: face indices out of range")
     return Database(X, F0, tuple(names))
+
+
+def random_pairs(m: int, count: int, seed: int) -> list[tuple[int, int]]:
+    """Distinct (source, target) index pairs with source != target, seeded.
+
+    Parameters
+    ----------
+    m : number of shapes.
+    count : number of pairs, at most m (m - 1).
+    seed : random seed; the same arguments give the same pairs.
+    """
+    if m < 2 or not 0 < count <= m * (m - 1):
+        raise PartmorphError(
+            f"cannot draw {count} distinct ordered pairs from {m} shapes "
+            f"(at most {m * (m - 1)})"
+        )
+    rng = np.random.default_rng(seed)
+    flat = rng.choice(m * (m - 1), size=count, replace=False)
+    source, offset = np.divmod(flat, m - 1)
+    target = offset + (offset >= source)
+    return [(int(s), int(t)) for s, t in zip(source, target, strict=True)]

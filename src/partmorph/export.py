@@ -3,18 +3,46 @@
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .artifacts import save_npz, write_json
+from .artifacts import atomic_directory, save_npz, write_json
 from .errors import PartmorphError
 from .meshio import write_mesh
 
 MESH_FORMATS = ("ply", "obj", "off")
+
+
+def _write_meshes(directory: Path, frames: np.ndarray, F: np.ndarray, fmt: str) -> None:
+    if fmt not in MESH_FORMATS:
+        raise PartmorphError(
+            f"unknown mesh format {fmt!r}; choose one of {', '.join(MESH_FORMATS)}"
+        )
+    digits = max(3, len(str(len(frames) - 1)))
+    for i, V in enumerate(frames):
+        write_mesh(directory / f"frame_{i:0{digits}d}.{fmt}", V, F)
+
+
+def write_frames(
+    out_dir: str | os.PathLike,
+    frames: np.ndarray,
+    F: np.ndarray,
+    mesh_format: str = "ply",
+) -> Path:
+    """Write `frame_000.<fmt>` ... into a new directory, all or nothing.
+
+    Parameters
+    ----------
+    out_dir : a directory that does not exist yet (or is empty).
+    frames : (T, n, 3) vertex positions.
+    F : (f, 3) triangles.
+    mesh_format : "ply" (binary float64), "obj" or "off".
+    """
+    with atomic_directory(out_dir) as tmp:
+        _write_meshes(tmp, frames, F, mesh_format)
+    return Path(out_dir)
 
 
 def write_sequence(
@@ -25,7 +53,7 @@ def write_sequence(
     summary: dict[str, Any],
     mesh_format: str = "ply",
 ) -> Path:
-    """Write `frame_000.<fmt>` ..., `frames.npz` and `summary.json` to `out_dir`.
+    """Write the frames, `frames.npz` and `summary.json` into a new directory.
 
     Parameters
     ----------
@@ -35,30 +63,10 @@ def write_sequence(
     F : (f, 3) triangles.
     alphas : (T,) times of the frames.
     summary : JSON-serialisable description of the run.
-    mesh_format : "ply" (binary), "obj" or "off".
+    mesh_format : "ply" (binary float64), "obj" or "off".
     """
-    out_dir = Path(out_dir)
-    if mesh_format not in MESH_FORMATS:
-        raise PartmorphError(
-            f"unknown mesh format {mesh_format!r}; "
-            f"choose one of {', '.join(MESH_FORMATS)}"
-        )
-    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
-        raise PartmorphError(
-            f"{out_dir} already exists and is not empty; choose a new output "
-            "directory (nothing is overwritten)"
-        )
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
-        digits = max(3, len(str(len(frames) - 1)))
-        for i, V in enumerate(frames):
-            write_mesh(tmp / f"frame_{i:0{digits}d}.{mesh_format}", V, F)
+    with atomic_directory(out_dir) as tmp:
+        _write_meshes(tmp, frames, F, mesh_format)
         save_npz(tmp / "frames.npz", {"frames": frames, "F": F, "alphas": alphas})
         write_json(tmp / "summary.json", summary)
-        if out_dir.exists():
-            out_dir.rmdir()
-        os.rename(tmp, out_dir)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return out_dir
+    return Path(out_dir)

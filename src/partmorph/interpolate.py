@@ -37,6 +37,33 @@ class Sequence:
     method: str
     timings_ms: dict[str, float] = field(default_factory=dict)
 
+    def summary(self, names: tuple[str, ...], part_names: tuple[str, ...]) -> dict:
+        """JSON-ready description: per part the path as shape names, and timings.
+
+        Parameters
+        ----------
+        names : the database's shape names.
+        part_names : the segmentation's part names (ignored for the
+            single-part methods, whose one part is called "whole").
+        """
+        parts = part_names if len(self.paths) > 1 else ("whole",)
+        return {
+            "method": self.method,
+            "source": names[self.paths[0].shapes[0]],
+            "target": names[self.paths[0].shapes[-1]],
+            "alphas": self.alphas.tolist(),
+            "paths": [
+                {
+                    "part": part,
+                    "shapes": [names[i] for i in path.shapes],
+                    "prune_factor": path.prune_factor,
+                    "fallback": path.fallback,
+                }
+                for part, path in zip(parts, self.paths, strict=True)
+            ],
+            "timings_ms": dict(self.timings_ms),
+        }
+
 
 @dataclass(frozen=True, eq=False)
 class Interpolator:

@@ -462,3 +462,20 @@ def rigid_segmentation(
     remap = np.zeros(labels.max() + 1, dtype=np.int64)
     remap[order] = np.arange(len(order))
     return remap[labels]
+
+
+def label_agreement(found: np.ndarray, truth: np.ndarray) -> float:
+    """Fraction of vertices in the majority true part of their found part.
+
+    Parameters
+    ----------
+    found, truth : (n,) integer labellings of the same vertices.
+
+    Returns
+    -------
+    A purity in (0, 1]; 1 when every found part lies inside one true part.
+    Swap the arguments for the converse (every true part inside one found).
+    """
+    counts = np.zeros((found.max() + 1, truth.max() + 1))
+    np.add.at(counts, (found, truth), 1)
+    return float(counts.max(axis=1).sum() / len(truth))

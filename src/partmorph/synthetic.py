@@ -741,7 +741,7 @@ def articulated_family(
         labels=rest.labels,
         part_names=rest.part_names,
         parent=rest.parent,
-        names=tuple(f"pose_{k:03d}" for k in range(shapes)),
+        names=shape_names(shapes),
         weights=rest.W,
         transforms=_readonly(T),
         joints=rest.joints,
@@ -749,3 +749,8 @@ def articulated_family(
 
 
 _CHARACTERS = {"humanoid": _humanoid, "hand": _hand}
+
+
+def shape_names(shapes: int) -> tuple[str, ...]:
+    """The names of a generated family's shapes: "pose_000", "pose_001", ..."""
+    return tuple(f"pose_{k:03d}" for k in range(shapes))

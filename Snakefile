@@ -1,0 +1,21 @@
+# partmorph: part-based data-driven shape interpolation, as a workflow.
+# Stages (rules/*.smk): synthesize -> ingest -> segment -> align -> graphs
+# -> interpolate -> export. Config keys: config/schema.yaml.
+from pathlib import Path
+
+
+configfile: Path(workflow.basedir) / "config/config.yaml"
+
+
+include: "rules/common.smk"
+include: "rules/ingest.smk"
+include: "rules/segment.smk"
+include: "rules/align.smk"
+include: "rules/graphs.smk"
+include: "rules/interpolate.smk"
+
+
+rule all:
+    input:
+        expand_sequences(),
+    default_target: True

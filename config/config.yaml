@@ -1,0 +1,25 @@
+# The default experiment: a generated humanoid family (no download needed).
+# Every key is documented in config/schema.yaml.
+results: results
+database:
+  name: humanoid
+  generate:
+    kind: humanoid
+    shapes: 24
+    seed: 0
+segment:
+  parts: 10
+align:
+  reference: null
+interpolate:
+  pairs:
+    - [pose_001, pose_007]
+  random_pairs: 2
+  pairs_seed: 0
+  frames: 7
+  methods: [parts, whole, linear]
+  prune_factor: 1.5
+  seam_width: 2
+  taubin_passes: 20
+export:
+  format: ply

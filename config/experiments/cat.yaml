@@ -1,0 +1,14 @@
+# Cat poses (deformation transfer). Run from the repository root:
+#   snakemake --cores 2 --configfile config/experiments/cat.yaml
+# Elsewhere, point at the data with
+#   --config 'database={name: cat, path: /path/to/cat}'
+database:
+  name: cat
+  path: ../shared/data/cat
+segment:
+  parts: 5
+interpolate:
+  pairs: []
+  random_pairs: 3
+  pairs_seed: 0
+  frames: 7

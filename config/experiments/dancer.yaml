@@ -1,0 +1,14 @@
+# Samba dancer (articulated mesh animation). Run from the repository root:
+#   snakemake --cores 2 --configfile config/experiments/dancer.yaml
+# Elsewhere, point at the data with
+#   --config 'database={name: dancer, path: /path/to/dancer}'
+database:
+  name: dancer
+  path: ../shared/data/dancer
+segment:
+  parts: 7
+interpolate:
+  pairs: []
+  random_pairs: 3
+  pairs_seed: 0
+  frames: 7

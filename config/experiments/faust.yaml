@@ -1,0 +1,14 @@
+# FAUST registrations, 10 people x 10 poses. Run from the repository root:
+#   snakemake --cores 2 --configfile config/experiments/faust.yaml
+# Elsewhere, point at the data with
+#   --config 'database={name: faust, path: /path/to/faust}'
+database:
+  name: faust
+  path: ../shared/data/faust
+segment:
+  parts: 9
+interpolate:
+  pairs: []
+  random_pairs: 3
+  pairs_seed: 0
+  frames: 7

@@ -1,0 +1,14 @@
+# METU hand gestures. Run from the repository root:
+#   snakemake --cores 2 --configfile config/experiments/hand.yaml
+# Elsewhere, point at the data with
+#   --config 'database={name: hand, path: /path/to/hand}'
+database:
+  name: hand
+  path: ../shared/data/hand
+segment:
+  parts: 11
+interpolate:
+  pairs: []
+  random_pairs: 3
+  pairs_seed: 0
+  frames: 7

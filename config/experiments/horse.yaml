@@ -1,0 +1,14 @@
+# Horse poses (deformation transfer). Run from the repository root:
+#   snakemake --cores 2 --configfile config/experiments/horse.yaml
+# Elsewhere, point at the data with
+#   --config 'database={name: horse, path: /path/to/horse}'
+database:
+  name: horse
+  path: ../shared/data/horse
+segment:
+  parts: 7
+interpolate:
+  pairs: []
+  random_pairs: 3
+  pairs_seed: 0
+  frames: 7

@@ -1,0 +1,14 @@
+# SCAPE: 71 poses of one actor. Run from the repository root:
+#   snakemake --cores 2 --configfile config/experiments/scape.yaml
+# Elsewhere, point at the data with
+#   --config 'database={name: scape, path: /path/to/scape}'
+database:
+  name: scape
+  path: ../shared/data/scape
+segment:
+  parts: 9
+interpolate:
+  pairs: []
+  random_pairs: 3
+  pairs_seed: 0
+  frames: 7

@@ -1,0 +1,159 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: partmorph workflow configuration
+description: >
+  One experiment: a database (a directory of meshes in vertex correspondence,
+  or a generated family) and the parameters of every stage. Each stage's
+  results go to <results>/<database.name>/<stage>/<version>/, the version
+  being a hash of the stage's parameters and inputs.
+type: object
+additionalProperties: false
+required: [database]
+properties:
+  results:
+    type: string
+    default: results
+    description: Root directory of all outputs.
+  database:
+    type: object
+    additionalProperties: false
+    required: [name]
+    description: >
+      The shapes: `path`, a directory of meshes, or else `generate`, a
+      generated family (`path` wins when both are set, so an experiment
+      config that sets `path` overrides the default generated database).
+    properties:
+      name:
+        type: string
+        pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
+        description: Name used in output paths (e.g. hand, scape).
+      path:
+        type: [string, "null"]
+        default: null
+        description: Directory of OFF/OBJ/PLY meshes with identical faces, relative to the working directory.
+      generate:
+        type: [object, "null"]
+        additionalProperties: false
+        description: A generated articulated family (partmorph.synthetic).
+        properties:
+          kind:
+            type: string
+            enum: [humanoid, hand]
+            default: humanoid
+            description: Which character.
+          shapes:
+            type: integer
+            minimum: 2
+            maximum: 500
+            default: 24
+            description: Number of poses (pose_000 is the rest pose).
+          seed:
+            type: integer
+            minimum: 0
+            default: 0
+            description: Seed of the random poses.
+          resolution:
+            type: [integer, "null"]
+            minimum: 24
+            maximum: 400
+            default: null
+            description: Marching-cubes grid resolution (null = the kind's default).
+    anyOf:
+      - required: [path]
+        properties: {path: {type: string}}
+      - required: [generate]
+        properties: {generate: {type: object}}
+  segment:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      parts:
+        type: integer
+        minimum: 1
+        default: 6
+        description: Number of automatic near-rigid parts (ignored when labels is set).
+      labels:
+        type: [string, "null"]
+        default: null
+        description: Part label file (one integer per vertex, or JSON/YAML part name -> vertex indices).
+      dominant:
+        type: [string, "null"]
+        default: null
+        description: Name of the dominant part (null = the largest part).
+      max_shapes:
+        type: integer
+        minimum: 1
+        default: 64
+        description: At most this many shapes (evenly spaced) feed the automatic segmentation.
+  align:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      reference:
+        type: [string, "null"]
+        default: null
+        description: Shape every other shape is aligned to (null = the first shape).
+  interpolate:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      pairs:
+        type: array
+        default: []
+        description: Explicit (source, target) shape name pairs.
+        items:
+          type: array
+          items: {type: string}
+          minItems: 2
+          maxItems: 2
+      random_pairs:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Number of extra random distinct pairs (seeded by pairs_seed).
+      pairs_seed:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Seed of the random pairs.
+      frames:
+        type: integer
+        minimum: 2
+        default: 7
+        description: Frames per sequence, alpha = i / (frames - 1).
+      methods:
+        type: array
+        default: [parts, whole, linear]
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [parts, whole, linear]
+        description: parts = the paper's method, whole = M1, linear = M2.
+      prune_factor:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.5
+        description: Prune graph edges heavier than this x the mean edge weight.
+      seam_width:
+        type: integer
+        minimum: 0
+        default: 2
+        description: Vertex rings on each side of a seam that are smoothed.
+      taubin_passes:
+        type: integer
+        minimum: 0
+        default: 20
+        description: At most this many Taubin smoothing passes on the seams.
+  export:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      format:
+        type: string
+        enum: [ply, obj, off]
+        default: ply
+        description: Mesh format of the exported frames.

@@ -1,0 +1,15 @@
+# Conda environment of every rule (snakemake --use-conda). The rule scripts
+# import partmorph from the repository's src/, so only its dependencies are here.
+channels:
+  - conda-forge
+dependencies:
+  - python=3.11
+  - pip
+  - pip:
+      - numpy==2.4.6
+      - scipy==1.17.1
+      - trimesh==5.2.5
+      - pymeshlab==2025.7.post1
+      - libigl==2.6.3
+      - pyyaml==6.0.4
+      - snakemake==9.27.1

@@ -1,0 +1,18 @@
+"""Rule graphs: the Eq. 2 weights of every part."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+from partmorph.database import Database  # noqa: E402
+from partmorph.graphs import PartGraphs, edge_weights  # noqa: E402
+from partmorph.segmentation import Segmentation  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk) as log:
+    db = Database.load(smk.input.aligned)
+    seg = Segmentation.load(smk.input.segmentation)
+    PartGraphs(edge_weights(db.X, seg.labels, seg.part_count)).save(smk.output.graphs)
+    log.info("%d part graphs over %d shapes", seg.part_count, db.shape_count)

@@ -1,0 +1,19 @@
+"""Rule ingest: read and validate a mesh directory into one database artifact."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+from pathlib import Path  # noqa: E402
+
+from partmorph.database import ingest  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk) as log:
+    # The generated directory itself, or the files of a database directory.
+    meshes = [Path(p) for p in smk.input.meshes]
+    database = ingest(meshes[0] if meshes[0].is_dir() else meshes[0].parent)
+    database.save(smk.output.database)
+    log.info("%d shapes of %d vertices", database.shape_count, database.vertex_count)

@@ -1,0 +1,57 @@
+"""Glue between Snakemake rule scripts and the library: one stage's bookkeeping."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from .provenance import now, point_latest, write_manifest
+
+
+def _files(paths: Any) -> list[Path]:
+    """The files named by a Snakemake input/output list, directories expanded."""
+    files = []
+    for p in map(Path, paths):
+        files += sorted(q for q in p.rglob("*") if q.is_file()) if p.is_dir() else [p]
+    return files
+
+
+@contextlib.contextmanager
+def stage(snakemake: Any) -> Iterator[logging.Logger]:
+    """Run one rule's body, then write its manifest and move `latest`.
+
+    The rule must have ``output.manifest`` and ``params.version``; the script
+    has already sent its stderr to the rule's log, where messages go.
+    """
+    logging.basicConfig(
+        stream=sys.stderr,
+        level=logging.INFO,
+        format="%(asctime)s %(levelname)s %(message)s",
+        force=True,
+    )
+    log = logging.getLogger(snakemake.rule)
+    started = now()
+    log.info("%s %s started", snakemake.rule, snakemake.params.version)
+    yield log
+    manifest = Path(snakemake.output.manifest)
+    outputs = [p for p in snakemake.output if Path(p) != manifest]
+    params = {k: v for k, v in snakemake.params.items() if k != "version"}
+    write_manifest(
+        manifest,
+        snakemake.rule,
+        snakemake.params.version,
+        _files(snakemake.input),
+        _files(outputs),
+        params,
+        started,
+        Path(snakemake.scriptdir),
+    )
+    version_dir = next(
+        p for p in manifest.parents if p.name == snakemake.params.version
+    )
+    point_latest(version_dir)
+    log.info("%s %s finished", snakemake.rule, snakemake.params.version)
