@@ -9,6 +9,7 @@ rule interpolate:
     output:
         frames=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/frames.npz",
         summary=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/summary.json",
+        timings=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/timings.json",
         manifest=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/manifest.json",
     params:
         query=QUERY,

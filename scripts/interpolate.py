@@ -34,4 +34,5 @@ with stage(smk) as log:
         smk.output.frames, {"frames": sequence.frames, "F": db.F, "alphas": alphas}
     )
     write_json(smk.output.summary, sequence.summary(db.names, seg.part_names))
+    write_json(smk.output.timings, {"timings_ms": sequence.timings_ms})
     log.info("timings (ms): %s", sequence.timings_ms)

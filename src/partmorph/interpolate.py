@@ -38,7 +38,10 @@ class Sequence:
     timings_ms: dict[str, float] = field(default_factory=dict)
 
     def summary(self, names: tuple[str, ...], part_names: tuple[str, ...]) -> dict:
-        """JSON-ready description: per part the path as shape names, and timings.
+        """JSON-ready description: per part the path as shape names.
+
+        Timings are left out (they differ from run to run); they are in
+        `timings_ms`.
 
         Parameters
         ----------
@@ -61,7 +64,6 @@ class Sequence:
                 }
                 for part, path in zip(parts, self.paths, strict=True)
             ],
-            "timings_ms": dict(self.timings_ms),
         }
 
 

@@ -1,0 +1,252 @@
+"""End to end: the Snakemake workflow in temporary directories."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+import yaml
+from conftest import ROOT, real_database
+
+from partmorph.database import Database
+from partmorph.provenance import sha256_file
+from partmorph.segmentation import label_agreement, read_label_file
+
+SNAKEFILE = ROOT / "Snakefile"
+
+
+def snakemake(
+    workdir: Path, *args: str, check: bool = True
+) -> subprocess.CompletedProcess:
+    result = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir),
+         "--cores", "2", *args],
+        capture_output=True,
+        text=True,
+    )  # fmt: skip
+    if check:
+        assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    return result
+
+
+def override(workdir: Path, name: str, values: dict) -> str:
+    """A config file with `values`, merged over the default by --configfile."""
+    path = workdir.parent / f"{workdir.name}-{name}.yaml"
+    path.write_text(yaml.safe_dump(values))
+    return str(path)
+
+
+def data_artifacts(workdir: Path) -> dict[str, bytes]:
+    """Every result file except manifests, timings, logs and `latest` links."""
+    root = workdir / "results"
+    return {
+        str(p.relative_to(root)): p.read_bytes()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+        and p.name not in ("manifest.json", "timings.json")
+        and "logs" not in p.relative_to(root).parts
+        and "latest" not in p.relative_to(root).parts
+    }
+
+
+def versions(workdir: Path, stage: str) -> list[str]:
+    stage_dir = workdir / "results" / "humanoid" / stage
+    return sorted(p.name for p in stage_dir.iterdir() if p.name != "latest")
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory) -> Path:
+    workdir = tmp_path_factory.mktemp("default")
+    snakemake(workdir)
+    return workdir
+
+
+STAGES = ("synthesize", "ingest", "segment", "align", "graphs", "interpolate", "export")
+
+
+def test_default_run_produces_every_stage(default_run):
+    results = default_run / "results" / "humanoid"
+    for stage in STAGES:
+        assert len(versions(default_run, stage)) == 1, stage
+        assert (results / stage / "latest").resolve().parent == results / stage
+    aligned = Database.load(results / "align" / "latest" / "aligned.npz")
+    for method in ("parts", "whole", "linear"):
+        seq = results / "interpolate" / "latest" / method / "pose_001" / "pose_007"
+        frames = np.load(seq / "frames.npz")["frames"]
+        assert frames.shape == (7, aligned.vertex_count, 3)
+        assert np.abs(frames[0] - aligned.X[1]).max() < 1e-9
+        assert np.abs(frames[-1] - aligned.X[7]).max() < 1e-9
+        summary = json.loads((seq / "summary.json").read_text())
+        assert summary["source"] == "pose_001" and summary["method"] == method
+        exported = (
+            results / "export" / "latest" / method / "pose_001" / "pose_007" / "frames"
+        )
+        assert sorted(p.name for p in exported.glob("*.ply")) == [
+            f"frame_{i:03d}.ply" for i in range(7)
+        ]
+    # The default pair plus two random ones, three methods each.
+    assert len(list((results / "interpolate" / "latest").glob("*/*/*/frames.npz"))) == 9
+
+
+def test_generated_database_is_watertight_and_its_parts_are_recovered(default_run):
+    results = default_run / "results" / "humanoid"
+    meshes = sorted((results / "synthesize" / "latest" / "meshes").glob("*.ply"))
+    assert len(meshes) == 24
+    faces = None
+    for path in meshes:
+        mesh = trimesh.load(path, process=False)
+        assert mesh.is_watertight and mesh.volume > 0, path.name
+        faces = mesh.faces if faces is None else faces
+        assert np.array_equal(mesh.faces, faces)
+    truth, _ = read_label_file(
+        results / "synthesize" / "latest" / "truth_labels.json", len(mesh.vertices)
+    )
+    report = json.loads((results / "segment" / "latest" / "parts.json").read_text())
+    found = np.load(results / "segment" / "latest" / "segmentation.npz")["labels"]
+    agreement = report["agreement_with_truth"]
+    assert agreement["found_in_true"] == pytest.approx(label_agreement(found, truth))
+    assert agreement["found_in_true"] > 0.9 and agreement["true_in_found"] > 0.9
+
+
+def test_manifests_hash_their_inputs_and_outputs(default_run):
+    manifests = list((default_run / "results").rglob("manifest.json"))
+    assert len(manifests) >= len(STAGES)
+    for path in manifests:
+        manifest = json.loads(path.read_text())
+        assert manifest["inputs"] or manifest["stage"] == "synthesize", path
+        for name, digest in {**manifest["inputs"], **manifest["outputs"]}.items():
+            file = Path(name) if Path(name).is_absolute() else default_run / name
+            assert sha256_file(file) == digest, (path, name)
+        assert {"packages", "git_commit", "started", "finished", "params"} <= set(
+            manifest
+        )
+
+
+def test_rerun_does_no_work(default_run):
+    before = {
+        p: p.stat().st_mtime_ns
+        for p in (default_run / "results").rglob("*")
+        if p.is_file()
+    }
+    result = snakemake(default_run)
+    assert "Nothing to be done" in result.stdout + result.stderr
+    after = {
+        p: p.stat().st_mtime_ns
+        for p in (default_run / "results").rglob("*")
+        if p.is_file()
+    }
+    assert after == before
+
+
+def test_two_fresh_runs_give_byte_identical_artifacts(default_run, tmp_path):
+    snakemake(tmp_path)
+    assert data_artifacts(tmp_path) == data_artifacts(default_run)
+
+
+def test_a_changed_parameter_versions_its_stage_and_downstream(default_run, tmp_path):
+    workdir = tmp_path / "w"
+    workdir.mkdir()
+    snakemake(workdir)
+    old = data_artifacts(workdir)
+    nine = override(workdir, "nine", {"segment": {"parts": 9}})
+    snakemake(workdir, "--configfile", nine)
+    for stage in ("synthesize", "ingest"):
+        assert len(versions(workdir, stage)) == 1, stage
+    for stage in ("segment", "align", "graphs", "interpolate", "export"):
+        assert len(versions(workdir, stage)) == 2, stage
+    new = data_artifacts(workdir)
+    assert all(new[key] == value for key, value in old.items())  # old kept intact
+    seam = override(
+        workdir, "seam", {"segment": {"parts": 9}, "interpolate": {"seam_width": 1}}
+    )
+    snakemake(workdir, "--configfile", seam)
+    assert len(versions(workdir, "segment")) == 2
+    assert len(versions(workdir, "interpolate")) == 3
+
+
+def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
+    workdir = tmp_path / "k"
+    workdir.mkdir()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir), "--cores", "1"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    killed = _kill_job(proc, "segment.py")
+    proc.wait(timeout=120)
+    assert killed, "never saw the segment job running"
+    assert proc.returncode != 0
+    assert not list(
+        (workdir / "results" / "humanoid" / "segment").glob("*/segmentation.npz")
+    )
+    snakemake(workdir)
+    assert data_artifacts(workdir) == data_artifacts(default_run)
+
+
+def _kill_job(proc: subprocess.Popen, script: str) -> bool:
+    deadline = time.time() + 120
+    while proc.poll() is None and time.time() < deadline:
+        for pid in os.listdir("/proc"):
+            if not pid.isdigit():
+                continue
+            try:
+                cmdline = (
+                    Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace")
+                )
+            except OSError:
+                continue
+            if script in cmdline and "python" in cmdline and int(pid) != proc.pid:
+                time.sleep(0.3)  # let it get into the stage's work
+                os.kill(int(pid), signal.SIGKILL)
+                return True
+        time.sleep(0.01)
+    return False
+
+
+def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
+    bad = override(tmp_path, "frames", {"interpolate": {"frames": 1}})
+    result = snakemake(tmp_path, "--configfile", bad, check=False)
+    assert result.returncode != 0
+    assert "frames" in result.stderr and "minimum" in result.stderr
+    assert not (tmp_path / "results").exists()
+    result = snakemake(
+        tmp_path, "--config", "interpolate={pairs: [[pose_001, nobody]]}", check=False
+    )
+    assert result.returncode != 0 and "unknown shape name 'nobody'" in result.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_lint_is_clean():
+    result = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--lint"],
+        capture_output=True, text=True, cwd=ROOT,
+    )  # fmt: skip
+    assert "Congratulations" in result.stdout + result.stderr, (
+        result.stdout + result.stderr
+    )
+
+
+def test_hand_experiment_config(tmp_path):
+    hand = real_database("hand")
+    here = override(tmp_path, "hand", {"database": {"name": "hand", "path": str(hand)}})
+    snakemake(
+        tmp_path, "--configfile", str(ROOT / "config/experiments/hand.yaml"), here
+    )  # fmt: skip
+    results = tmp_path / "results" / "hand"
+    report = json.loads((results / "segment" / "latest" / "parts.json").read_text())
+    assert len(report["parts"]) == 11
+    sequences = list(
+        (results / "interpolate" / "latest").glob("parts/*/*/summary.json")
+    )
+    assert len(sequences) == 3
+    for path in sequences:
+        summary = json.loads(path.read_text())
+        assert len(summary["paths"]) == 11
