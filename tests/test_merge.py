@@ -2,6 +2,7 @@ import numpy as np
 from conftest import bent_tubes
 
 from partmorph.bezier import bezier_frames
+from partmorph.geometry import mesh_edges
 from partmorph.merge import (
     interface_centroids,
     interface_translations,
@@ -10,7 +11,7 @@ from partmorph.merge import (
     seam_smoother,
     taubin_seams,
 )
-from partmorph.segmentation import mesh_edges, segmentation_from_labels
+from partmorph.segmentation import segmentation_from_labels
 
 
 def _setup(width=2):

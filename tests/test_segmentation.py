@@ -9,10 +9,10 @@ from partmorph.errors import PartmorphError
 from partmorph.segmentation import (
     Segmentation,
     read_label_file,
-    label_agreement as agreement,
     rigid_segmentation,
     segmentation_from_labels,
 )
+from partmorph.segmentation import label_agreement as agreement
 
 
 def test_rigid_segmentation_recovers_rigid_segments():

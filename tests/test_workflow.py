@@ -23,15 +23,19 @@ from partmorph.segmentation import label_agreement, read_label_file
 SNAKEFILE = ROOT / "Snakefile"
 
 
+def snakemake_command(workdir: Path, *args: str, cores: int = 2) -> list[str]:
+    return [
+        *(sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE)),
+        *("--directory", str(workdir), "--cores", str(cores), *args),
+    ]
+
+
 def snakemake(
     workdir: Path, *args: str, check: bool = True
 ) -> subprocess.CompletedProcess:
     result = subprocess.run(
-        [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir),
-         "--cores", "2", *args],
-        capture_output=True,
-        text=True,
-    )  # fmt: skip
+        snakemake_command(workdir, *args), capture_output=True, text=True
+    )
     if check:
         assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return result
@@ -176,10 +180,10 @@ def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
     workdir = tmp_path / "k"
     workdir.mkdir()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir), "--cores", "1"],
+        snakemake_command(workdir, cores=1),
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-    )  # fmt: skip
+    )
     killed = _kill_job(proc, "segment.py")
     proc.wait(timeout=120)
     assert killed, "never saw the segment job running"

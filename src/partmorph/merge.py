@@ -9,7 +9,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from .bezier import bezier_frames
-from .segmentation import Segmentation, mesh_edges
+from .geometry import mesh_edges
+from .segmentation import Segmentation
 
 TAUBIN_LAMBDA = 0.6307
 TAUBIN_MU = -0.6732

@@ -17,10 +17,17 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 import yaml
-from scipy.sparse.csgraph import connected_components
 
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
+from .geometry import (
+    deformation_gradients,
+    face_areas,
+    half_edges,
+    mesh_edges,
+    polar,
+    vertex_components,
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,27 +100,6 @@ class Segmentation:
             raise PartmorphError(
                 f"{path}: not a segmentation artifact (no {key})"
             ) from None
-
-
-def mesh_edges(F: np.ndarray) -> np.ndarray:
-    """Unique undirected edges of a triangle mesh.
-
-    Parameters
-    ----------
-    F : (f, 3) triangles.
-
-    Returns
-    -------
-    E : (e, 2) int64 vertex pairs with E[:, 0] < E[:, 1], sorted.
-    """
-    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    return np.unique(np.sort(E, axis=1), axis=0).astype(np.int64)
-
-
-def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(f,) triangle areas of one mesh V (n, 3)."""
-    e1, e2 = V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]
-    return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
 
 
 def segmentation_from_labels(
@@ -249,44 +235,9 @@ def read_label_file(
     return labels.astype(np.int64), tuple(f"part{v}" for v in values)
 
 
-def face_rotations(X: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """Rotation of every face from shape 0 to each shape.
-
-    Parameters
-    ----------
-    X : (m, n, 3) database vertices.
-    F : (f, 3) triangles.
-
-    Returns
-    -------
-    R : (m, f, 3, 3) rotation part (polar decomposition) of each face's
-        deformation gradient, with a fourth point off the face along the normal.
-    """
-
-    def frames(V: np.ndarray) -> np.ndarray:
-        e1, e2 = (
-            V[..., F[:, 1], :] - V[..., F[:, 0], :],
-            V[..., F[:, 2], :] - V[..., F[:, 0], :],
-        )
-        normal = np.cross(e1, e2)
-        normal /= np.sqrt(np.linalg.norm(normal, axis=-1, keepdims=True)) + 1e-300
-        return np.stack([e1, e2, normal], axis=-1)
-
-    rest = frames(X[0])
-    # Degenerate faces get the identity frame rather than a singular inverse.
-    ok = np.abs(np.linalg.det(rest)) > 1e-30
-    rest[~ok] = np.eye(3)
-    J = frames(X) @ np.linalg.inv(rest)
-    U, _, Vt = np.linalg.svd(J)
-    d = np.sign(np.linalg.det(U @ Vt))
-    U[..., :, 2] *= d[..., None]
-    return U @ Vt
-
-
 def _face_adjacency(F: np.ndarray) -> np.ndarray:
     """(a, 2) pairs of faces that share an edge."""
-    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    E = np.sort(E, axis=1)
+    E = np.sort(half_edges(F), axis=1)
     face = np.tile(np.arange(len(F)), 3)
     order = np.lexsort((E[:, 1], E[:, 0]))
     E, face = E[order], face[order]
@@ -365,9 +316,7 @@ def _connected_parts(labels: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:
     """Give every part's stray pieces to the neighbouring part they touch most."""
     labels = labels.copy()
     for _ in range(100):
-        same = labels[E[:, 0]] == labels[E[:, 1]]
-        G = sp.coo_matrix((np.ones(same.sum()), (E[same, 0], E[same, 1])), shape=(n, n))
-        ncomp, comp = connected_components(G, directed=False)
+        ncomp, comp = vertex_components(E[labels[E[:, 0]] == labels[E[:, 1]]], n)
         comp_label = np.zeros(ncomp, dtype=np.int64)
         comp_label[comp] = labels
         comp_size = np.bincount(comp, minlength=ncomp)
@@ -425,10 +374,7 @@ def rigid_segmentation(
     m, n, _ = X.shape
     f = len(F)
     E = mesh_edges(F)
-    components, _ = connected_components(
-        sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)),
-        directed=False,
-    )
+    components, _ = vertex_components(E, n)
     if not 1 <= K <= min(f, n):
         raise PartmorphError(
             f"cannot segment into {K} parts: K must be between 1 and the number of "
@@ -443,7 +389,8 @@ def rigid_segmentation(
     if K == 1:
         return np.zeros(n, dtype=np.int64)
     pick = np.unique(np.linspace(1, m - 1, min(m - 1, max_shapes)).round().astype(int))
-    R = face_rotations(X[np.concatenate([[0], pick])], F)[1:]
+    # Rotation of every face from shape 0 into each picked shape.
+    R, _ = polar(deformation_gradients(X[0], X[pick], F))
     features = np.ascontiguousarray(R.transpose(1, 0, 2, 3).reshape(f, -1))
     root = _ward_regions(features, _face_adjacency(F), K, area / area.mean())
     _, face_label = np.unique(root, return_inverse=True)

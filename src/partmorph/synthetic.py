@@ -42,8 +42,8 @@ from dataclasses import dataclass
 import igl
 import numpy as np
 import pymeshlab
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
+
+from .geometry import half_edges, signed_volume, vertex_components
 
 __all__ = ["KINDS", "SyntheticFamily", "articulated_family"]
 
@@ -530,20 +530,9 @@ def _poses(
 # --------------------------------------------------------------------------
 
 
-def _edges(F: np.ndarray) -> np.ndarray:
-    """(3f, 2) directed half-edges of the faces F (f, 3)."""
-    return np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-
-
-def _components(E: np.ndarray, n: int) -> tuple[int, np.ndarray]:
-    """Connected components (count, (n,) labels) of the graph of edges E."""
-    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n))
-    return connected_components(A, directed=False)
-
-
 def _largest_component(V: np.ndarray, F: np.ndarray):
     """Keep the largest connected component; drop unreferenced vertices."""
-    _, cc = _components(_edges(F), len(V))
+    _, cc = vertex_components(half_edges(F), len(V))
     cf = cc[F[:, 0]]
     F = F[cf == np.bincount(cf).argmax()]
     used = np.zeros(len(V), dtype=bool)
@@ -555,13 +544,13 @@ def _is_closed_sphere(V: np.ndarray, F: np.ndarray) -> bool:
     """Whether (V, F) is a closed, consistently oriented, connected genus-0
     edge-manifold using every vertex, without degenerate triangles."""
     n = len(V)
-    E = _edges(F)
+    E = half_edges(F)
     key = E[:, 0] * n + E[:, 1]
     if len(np.unique(key)) != len(key):
         return False
     if not np.isin(E[:, 1] * n + E[:, 0], key).all():
         return False
-    if len(np.unique(F)) != n or _components(E, n)[0] != 1:
+    if len(np.unique(F)) != n or vertex_components(E, n)[0] != 1:
         return False
     if n - len(E) // 2 + len(F) != 2:
         return False
@@ -569,11 +558,6 @@ def _is_closed_sphere(V: np.ndarray, F: np.ndarray) -> bool:
         np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1
     )
     return bool(area.min() > 1e-8 * area.mean())
-
-
-def _signed_volume(V: np.ndarray, F: np.ndarray) -> float:
-    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -604,15 +588,15 @@ def _rest_model(kind: str, resolution: int) -> _RestModel:
     V, F = _largest_component(V, F.astype(np.int64))
     V, F = _remesh(V, F, h)
     V, F = _largest_component(V, F)
-    if _signed_volume(V, F) < 0:
+    if signed_volume(V, F) < 0:
         F = np.ascontiguousarray(F[:, ::-1])
     if not _is_closed_sphere(V, F):
         msg = f"resolution={resolution} is too low to mesh the {kind!r} shape"
         raise ValueError(msg)
     W = _skin_weights(V, ch)
     labels = W.argmax(axis=1).astype(np.int64)
-    E = _edges(F)
-    _, cc = _components(E[labels[E[:, 0]] == labels[E[:, 1]]], len(V))
+    E = half_edges(F)
+    _, cc = vertex_components(E[labels[E[:, 0]] == labels[E[:, 1]]], len(V))
     for b in range(len(ch.parts)):
         if len(np.unique(cc[labels == b])) != 1:
             msg = f"resolution={resolution} is too low to label the {kind!r} parts"

@@ -1,0 +1,99 @@
+"""Small mesh quantities shared by the stages: edges, areas, volumes, gradients."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+
+def half_edges(F: np.ndarray) -> np.ndarray:
+    """(3f, 2) directed edges of the triangles F (f, 3), face by face."""
+    return np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+
+
+def mesh_edges(F: np.ndarray) -> np.ndarray:
+    """Unique undirected edges of a triangle mesh.
+
+    Parameters
+    ----------
+    F : (f, 3) triangles.
+
+    Returns
+    -------
+    E : (e, 2) int64 vertex pairs with E[:, 0] < E[:, 1], sorted.
+    """
+    return np.unique(np.sort(half_edges(F), axis=1), axis=0).astype(np.int64)
+
+
+def vertex_components(E: np.ndarray, n: int) -> tuple[int, np.ndarray]:
+    """Connected components of the graph of edges E (k, 2) over n vertices.
+
+    Returns
+    -------
+    count : number of components.
+    labels : (n,) component of each vertex.
+    """
+    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n))
+    return connected_components(A, directed=False)
+
+
+def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(..., f) triangle areas of one mesh V (n, 3) or a batch (..., n, 3)."""
+    e1 = V[..., F[:, 1], :] - V[..., F[:, 0], :]
+    e2 = V[..., F[:, 2], :] - V[..., F[:, 0], :]
+    return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=-1)
+
+
+def signed_volume(V: np.ndarray, F: np.ndarray) -> np.ndarray | float:
+    """Enclosed volume by the divergence theorem, of V (n, 3) or (..., n, 3).
+
+    Positive for a closed, outward-oriented surface; a self-intersecting
+    surface counts overlapping regions with their winding number.
+    """
+    a, b, c = V[..., F[:, 0], :], V[..., F[:, 1], :], V[..., F[:, 2], :]
+    volume = np.einsum("...ij,...ij->...", a, np.cross(b, c)) / 6.0
+    return float(volume) if np.ndim(volume) == 0 else volume
+
+
+def face_frames(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(..., f, 3, 3) per face the columns e1, e2 and a normal of length sqrt|e1 x e2|.
+
+    The normal is the fourth point of the classic deformation-gradient
+    construction; its length keeps the frame's scale that of the edges.
+    """
+    e1 = V[..., F[:, 1], :] - V[..., F[:, 0], :]
+    e2 = V[..., F[:, 2], :] - V[..., F[:, 0], :]
+    normal = np.cross(e1, e2)
+    normal /= np.sqrt(np.linalg.norm(normal, axis=-1, keepdims=True)) + 1e-300
+    return np.stack([e1, e2, normal], axis=-1)
+
+
+def deformation_gradients(V0: np.ndarray, V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Affine map of every face from V0 (n, 3) to V (..., n, 3).
+
+    Returns
+    -------
+    (..., f, 3, 3) J with ``J @ frame(V0) = frame(V)`` (`face_frames`);
+    degenerate rest faces get the identity frame.
+    """
+    rest = face_frames(V0, F)
+    ok = np.abs(np.linalg.det(rest)) > 1e-30
+    rest[~ok] = np.eye(3)
+    return face_frames(V, F) @ np.linalg.inv(rest)
+
+
+def polar(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Polar decomposition J = R S of (..., 3, 3) maps into a rotation and a stretch.
+
+    Returns
+    -------
+    R : (..., 3, 3) proper rotations (det +1).
+    S : (..., 3, 3) symmetric stretches, ``S = R.T @ J``.
+    """
+    U, _, Vt = np.linalg.svd(J)
+    d = np.sign(np.linalg.det(U @ Vt))
+    d = np.where(d == 0, 1.0, d)
+    U[..., :, 2] *= d[..., None]
+    R = U @ Vt
+    return R, np.swapaxes(R, -1, -2) @ J
