@@ -1,6 +1,6 @@
 # partmorph: part-based data-driven shape interpolation, as a workflow.
 # Stages (rules/*.smk): synthesize -> ingest -> segment -> align -> graphs
-# -> interpolate -> export. Config keys: config/schema.yaml.
+# -> interpolate -> export, evaluate -> tables. Config keys: config/schema.yaml.
 from pathlib import Path
 
 
@@ -13,9 +13,11 @@ include: "rules/segment.smk"
 include: "rules/align.smk"
 include: "rules/graphs.smk"
 include: "rules/interpolate.smk"
+include: "rules/evaluate.smk"
 
 
 rule all:
     input:
         expand_sequences(),
+        expand_tables(),
     default_target: True

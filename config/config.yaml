@@ -17,9 +17,13 @@ interpolate:
   random_pairs: 2
   pairs_seed: 0
   frames: 7
-  methods: [parts, whole, linear]
+  methods: [parts, whole, linear, arap]
   prune_factor: 1.5
   seam_width: 2
   taubin_passes: 20
+evaluate:
+  parts: []
+  pairs: 3
+  seed: 0
 export:
   format: ply

@@ -130,8 +130,8 @@ properties:
         uniqueItems: true
         items:
           type: string
-          enum: [parts, whole, linear]
-        description: parts = the paper's method, whole = M1, linear = M2.
+          enum: [parts, whole, linear, arap]
+        description: parts = the paper's method, whole = M1, linear = M2, arap = M5.
       prune_factor:
         type: number
         exclusiveMinimum: 0
@@ -147,6 +147,40 @@ properties:
         minimum: 0
         default: 20
         description: At most this many Taubin smoothing passes on the seams.
+  evaluate:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      parts:
+        type: array
+        default: []
+        items: {type: integer, minimum: 1}
+        description: Part counts to evaluate besides segment.parts (the paper's, e.g. [2, 5, 9]).
+      pairs:
+        type: integer
+        minimum: 1
+        default: 20
+        description: Number of random evaluation pairs (capped at all ordered pairs).
+      seed:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Seed of the evaluation pairs.
+      methods:
+        type: array
+        default: [parts, whole, linear, arap]
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [parts, whole, linear, arap]
+        description: Methods scored (Ours, M1, M2, M5); the in-betweens are the interior frames of interpolate.frames.
+      backend:
+        type: string
+        enum: [fast, tetwild]
+        default: fast
+        description: Volume backend of V (fast = exact self-union volume; tetwild = fTetWild per frame).
   export:
     type: object
     additionalProperties: false

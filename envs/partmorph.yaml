@@ -12,4 +12,7 @@ dependencies:
       - pymeshlab==2025.7.post1
       - libigl==2.6.3
       - pyyaml==6.0.4
+      - pytetwild==0.4.2
+      - pyvista==0.49.3
+      - vtk==9.7.2
       - snakemake==9.27.1

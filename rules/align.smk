@@ -4,16 +4,16 @@
 rule align:
     input:
         database=rules.ingest.output.database,
-        segmentation=rules.segment.output.segmentation,
+        segmentation=upstream("segment", "align", "segmentation.npz"),
     output:
-        aligned=f"{RESULTS}/align/{V_ALIGN}/aligned.npz",
-        transforms=f"{RESULTS}/align/{V_ALIGN}/transforms.npz",
-        manifest=f"{RESULTS}/align/{V_ALIGN}/manifest.json",
+        aligned=f"{RESULTS}/align/{{version}}/aligned.npz",
+        transforms=f"{RESULTS}/align/{{version}}/transforms.npz",
+        manifest=f"{RESULTS}/align/{{version}}/manifest.json",
     params:
         align=ALIGN,
-        version=V_ALIGN,
+        version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/align/{V_ALIGN}.log",
+        f"{RESULTS}/logs/align/{{version}}.log",
     threads: 1
     conda:
         ENV

@@ -49,22 +49,66 @@ SEGMENT = config["segment"]
 LABELS = [SEGMENT["labels"]] if SEGMENT.get("labels") else []
 if LABELS and not Path(LABELS[0]).is_file():
     _fail(f"segment.labels: no such file {LABELS[0]}")
-V_SEGMENT = stage_version("segment", SEGMENT, [V_INGEST], files_digest(LABELS))
-
 ALIGN = config["align"]
 if ALIGN.get("reference") is not None and ALIGN["reference"] not in NAMES:
     _fail(f"align.reference: unknown shape name {ALIGN['reference']!r}")
-V_ALIGN = stage_version("align", ALIGN, [V_INGEST, V_SEGMENT])
-V_GRAPHS = stage_version("graphs", {}, [V_ALIGN, V_SEGMENT])
-
 INTERPOLATE = config["interpolate"]
 QUERY = {
     key: INTERPOLATE[key]
     for key in ("frames", "prune_factor", "seam_width", "taubin_passes")
 }
-V_INTERPOLATE = stage_version("interpolate", QUERY, [V_ALIGN, V_SEGMENT, V_GRAPHS])
 EXPORT = config["export"]
-V_EXPORT = stage_version("export", EXPORT, [V_INTERPOLATE])
+EVALUATE = config["evaluate"]
+
+
+def _chain(parts):
+    """The versions of every stage downstream of ingest for one part count."""
+    segment = {**SEGMENT, "parts": parts}
+    v = {"parts": parts, "segment_params": segment}
+    v["segment"] = stage_version("segment", segment, [V_INGEST], files_digest(LABELS))
+    v["align"] = stage_version("align", ALIGN, [V_INGEST, v["segment"]])
+    v["graphs"] = stage_version("graphs", {}, [v["align"], v["segment"]])
+    v["interpolate"] = stage_version(
+        "interpolate", QUERY, [v["align"], v["segment"], v["graphs"]]
+    )
+    v["export"] = stage_version("export", EXPORT, [v["interpolate"]])
+    scoring = {k: EVALUATE[k] for k in ("backend", "methods")}
+    v["evaluate"] = stage_version("evaluate", scoring, [v["interpolate"]])
+    return v
+
+
+# One chain per part count: the main one (segment.parts) and those of the
+# evaluation (evaluate.parts); a label file gives a single chain.
+PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
+    dict.fromkeys([SEGMENT["parts"], *EVALUATE["parts"]])
+)
+CHAINS = {parts: _chain(parts) for parts in PART_COUNTS}
+MAIN = CHAINS[SEGMENT["parts"]]
+_BY_VERSION = {
+    (stage, chain[stage]): chain
+    for chain in CHAINS.values()
+    for stage in ("segment", "align", "graphs", "interpolate", "export", "evaluate")
+}
+
+
+def chain_of(stage, version):
+    """The chain a stage version belongs to."""
+    try:
+        return _BY_VERSION[(stage, version)]
+    except KeyError:
+        raise PartmorphError(
+            f"{stage} version {version} is not one of this config's"
+        ) from None
+
+
+def artifact(stage, chain, name):
+    """Path of an artifact of `stage` in `chain`."""
+    return f"{RESULTS}/{stage}/{chain[stage]}/{name}"
+
+
+def upstream(stage, of, name):
+    """Input function: artifact `name` of `stage` in the chain of `of`'s version."""
+    return lambda wildcards: artifact(stage, chain_of(of, wildcards.version), name)
 
 
 def _pairs():
@@ -87,10 +131,18 @@ def _pairs():
 PAIRS = _pairs()
 if not PAIRS:
     _fail("interpolate: no pairs (set interpolate.pairs or interpolate.random_pairs)")
+EVALUATION_PAIRS = [
+    (NAMES[s], NAMES[t])
+    for s, t in random_pairs(
+        len(NAMES), min(EVALUATE["pairs"], len(NAMES) * (len(NAMES) - 1)), EVALUATE["seed"]
+    )
+]
+V_TABLES = stage_version("tables", {}, [c["evaluate"] for c in CHAINS.values()])
 
 
 wildcard_constraints:
-    method="parts|whole|linear",
+    version="[0-9a-f]{10}",
+    method="parts|whole|linear|arap",
     source="[^/]+",
     target="[^/]+",
 
@@ -100,8 +152,14 @@ def expand_sequences():
     out = []
     for method in INTERPOLATE["methods"]:
         for source, target in PAIRS:
-            out.append(f"{RESULTS}/export/{V_EXPORT}/{method}/{source}/{target}/frames")
-            out.append(
-                f"{RESULTS}/interpolate/{V_INTERPOLATE}/{method}/{source}/{target}/summary.json"
-            )
+            out.append(artifact("export", MAIN, f"{method}/{source}/{target}/frames"))
+            out.append(artifact("interpolate", MAIN, f"{method}/{source}/{target}/summary.json"))
     return out
+
+
+def expand_tables():
+    """The evaluation tables of all part counts."""
+    return [f"{RESULTS}/tables/{V_TABLES}/{name}" for name in TABLES]
+
+
+TABLES = ("table1.csv", "table1.md", "table2.csv", "table2.md")

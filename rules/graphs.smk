@@ -3,15 +3,16 @@
 
 rule graphs:
     input:
-        aligned=rules.align.output.aligned,
-        segmentation=rules.segment.output.segmentation,
+        aligned=upstream("align", "graphs", "aligned.npz"),
+        segmentation=upstream("segment", "graphs", "segmentation.npz"),
     output:
-        graphs=f"{RESULTS}/graphs/{V_GRAPHS}/graphs.npz",
-        manifest=f"{RESULTS}/graphs/{V_GRAPHS}/manifest.json",
+        graphs=f"{RESULTS}/graphs/{{version}}/graphs.npz",
+        timings=f"{RESULTS}/graphs/{{version}}/timings.json",
+        manifest=f"{RESULTS}/graphs/{{version}}/manifest.json",
     params:
-        version=V_GRAPHS,
+        version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/graphs/{V_GRAPHS}.log",
+        f"{RESULTS}/logs/graphs/{{version}}.log",
     threads: 1
     conda:
         ENV

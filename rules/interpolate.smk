@@ -1,21 +1,23 @@
 # One job per (method, source, target): the sequence, then its mesh files.
 
+SEQUENCE = "{method}/{source}/{target}"
+
 
 rule interpolate:
     input:
-        aligned=rules.align.output.aligned,
-        segmentation=rules.segment.output.segmentation,
-        graphs=rules.graphs.output.graphs,
+        aligned=upstream("align", "interpolate", "aligned.npz"),
+        segmentation=upstream("segment", "interpolate", "segmentation.npz"),
+        graphs=upstream("graphs", "interpolate", "graphs.npz"),
     output:
-        frames=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/frames.npz",
-        summary=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/summary.json",
-        timings=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/timings.json",
-        manifest=f"{RESULTS}/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}/manifest.json",
+        frames=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/frames.npz",
+        summary=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/summary.json",
+        timings=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/timings.json",
+        manifest=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/manifest.json",
     params:
         query=QUERY,
-        version=V_INTERPOLATE,
+        version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/interpolate/{V_INTERPOLATE}/{{method}}/{{source}}/{{target}}.log",
+        f"{RESULTS}/logs/interpolate/{{version}}/{SEQUENCE}.log",
     threads: 1
     conda:
         ENV
@@ -25,17 +27,15 @@ rule interpolate:
 
 rule export:
     input:
-        frames=rules.interpolate.output.frames,
+        frames=upstream("interpolate", "export", f"{SEQUENCE}/frames.npz"),
     output:
-        frames=directory(
-            f"{RESULTS}/export/{V_EXPORT}/{{method}}/{{source}}/{{target}}/frames"
-        ),
-        manifest=f"{RESULTS}/export/{V_EXPORT}/{{method}}/{{source}}/{{target}}/manifest.json",
+        frames=directory(f"{RESULTS}/export/{{version}}/{SEQUENCE}/frames"),
+        manifest=f"{RESULTS}/export/{{version}}/{SEQUENCE}/manifest.json",
     params:
         format=EXPORT["format"],
-        version=V_EXPORT,
+        version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/export/{V_EXPORT}/{{method}}/{{source}}/{{target}}.log",
+        f"{RESULTS}/logs/export/{{version}}/{SEQUENCE}.log",
     threads: 1
     conda:
         ENV

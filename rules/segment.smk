@@ -8,14 +8,14 @@ rule segment:
         labels=LABELS,
         truth=TRUTH,
     output:
-        segmentation=f"{RESULTS}/segment/{V_SEGMENT}/segmentation.npz",
-        parts=f"{RESULTS}/segment/{V_SEGMENT}/parts.json",
-        manifest=f"{RESULTS}/segment/{V_SEGMENT}/manifest.json",
+        segmentation=f"{RESULTS}/segment/{{version}}/segmentation.npz",
+        parts=f"{RESULTS}/segment/{{version}}/parts.json",
+        manifest=f"{RESULTS}/segment/{{version}}/manifest.json",
     params:
-        segment=SEGMENT,
-        version=V_SEGMENT,
+        segment=lambda wildcards: chain_of("segment", wildcards.version)["segment_params"],
+        version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/segment/{V_SEGMENT}.log",
+        f"{RESULTS}/logs/segment/{{version}}.log",
     threads: 1
     conda:
         ENV

@@ -5,6 +5,9 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
 
+import time  # noqa: E402
+
+from partmorph.artifacts import write_json  # noqa: E402
 from partmorph.database import Database  # noqa: E402
 from partmorph.graphs import PartGraphs, edge_weights  # noqa: E402
 from partmorph.segmentation import Segmentation  # noqa: E402
@@ -14,5 +17,9 @@ smk = snakemake  # noqa: F821
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     seg = Segmentation.load(smk.input.segmentation)
-    PartGraphs(edge_weights(db.X, seg.labels, seg.part_count)).save(smk.output.graphs)
+    start = time.perf_counter()
+    W = edge_weights(db.X, seg.labels, seg.part_count)
+    weights_ms = 1e3 * (time.perf_counter() - start)
+    PartGraphs(W).save(smk.output.graphs)
+    write_json(smk.output.timings, {"edge_weights_ms": weights_ms})
     log.info("%d part graphs over %d shapes", seg.part_count, db.shape_count)

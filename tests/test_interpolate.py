@@ -15,13 +15,14 @@ def interpolator():
     return Interpolator.prepare(X, F, seg, edge_weights(X, labels), seam_width=2)
 
 
-@pytest.mark.parametrize("method", ["parts", "whole", "linear"])
+@pytest.mark.parametrize("method", ["parts", "whole", "linear", "arap"])
 def test_endpoints_are_the_source_and_target(interpolator, method):
     seq = interpolator.interpolate(2, 9, np.array([0.0, 0.25, 0.5, 1.0]), method)
     X = interpolator.X
     assert np.abs(seq.frames[0] - X[2]).max() < 1e-9
     assert np.abs(seq.frames[-1] - X[9]).max() < 1e-9
-    assert set(seq.timings_ms) == {"paths", "bezier", "merge"}
+    steps = {"setup", "frames"} if method == "arap" else {"paths", "bezier", "merge"}
+    assert set(seq.timings_ms) == steps
 
 
 def test_linear_is_eq_1(interpolator):

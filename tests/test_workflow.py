@@ -49,13 +49,13 @@ def override(workdir: Path, name: str, values: dict) -> str:
 
 
 def data_artifacts(workdir: Path) -> dict[str, bytes]:
-    """Every result file except manifests, timings, logs and `latest` links."""
+    """Every result file except manifests, measured timings, logs and `latest` links."""
     root = workdir / "results"
     return {
         str(p.relative_to(root)): p.read_bytes()
         for p in sorted(root.rglob("*"))
         if p.is_file()
-        and p.name not in ("manifest.json", "timings.json")
+        and p.name not in ("manifest.json", "timings.json", "table1.csv", "table1.md")
         and "logs" not in p.relative_to(root).parts
         and "latest" not in p.relative_to(root).parts
     }
@@ -73,7 +73,10 @@ def default_run(tmp_path_factory) -> Path:
     return workdir
 
 
-STAGES = ("synthesize", "ingest", "segment", "align", "graphs", "interpolate", "export")
+STAGES = (
+    *("synthesize", "ingest", "segment", "align", "graphs", "interpolate", "export"),
+    *("evaluate", "tables"),
+)
 
 
 def test_default_run_produces_every_stage(default_run):
@@ -82,7 +85,7 @@ def test_default_run_produces_every_stage(default_run):
         assert len(versions(default_run, stage)) == 1, stage
         assert (results / stage / "latest").resolve().parent == results / stage
     aligned = Database.load(results / "align" / "latest" / "aligned.npz")
-    for method in ("parts", "whole", "linear"):
+    for method in ("parts", "whole", "linear", "arap"):
         seq = results / "interpolate" / "latest" / method / "pose_001" / "pose_007"
         frames = np.load(seq / "frames.npz")["frames"]
         assert frames.shape == (7, aligned.vertex_count, 3)
@@ -96,8 +99,20 @@ def test_default_run_produces_every_stage(default_run):
         assert sorted(p.name for p in exported.glob("*.ply")) == [
             f"frame_{i:03d}.ply" for i in range(7)
         ]
-    # The default pair plus two random ones, three methods each.
-    assert len(list((results / "interpolate" / "latest").glob("*/*/*/frames.npz"))) == 9
+    # Three evaluation pairs, each scored for the four methods.
+    scores = list((results / "evaluate" / "latest").glob("*/*/scores.json"))
+    assert len(scores) == 3
+    for path in scores:
+        methods = json.loads(path.read_text())
+        assert set(methods) == {"parts", "whole", "linear", "arap"}
+        assert methods["parts"]["V"] < methods["linear"]["V"]
+    table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
+    assert table2[0] == "database,parts,method,V,P,pairs"
+    assert [row.split(",")[2] for row in table2[1:]] == ["Ours", "M1", "M2", "M5"]
+    table1 = (results / "tables" / "latest" / "table1.csv").read_text().splitlines()
+    assert (
+        table1[0] == "database,parts,method,edge_weights_ms,paths_ms,bezier_ms,frame_ms"
+    )
 
 
 def test_generated_database_is_watertight_and_its_parts_are_recovered(default_run):
@@ -164,7 +179,15 @@ def test_a_changed_parameter_versions_its_stage_and_downstream(default_run, tmp_
     snakemake(workdir, "--configfile", nine)
     for stage in ("synthesize", "ingest"):
         assert len(versions(workdir, stage)) == 1, stage
-    for stage in ("segment", "align", "graphs", "interpolate", "export"):
+    for stage in (
+        "segment",
+        "align",
+        "graphs",
+        "interpolate",
+        "export",
+        "evaluate",
+        "tables",
+    ):
         assert len(versions(workdir, stage)) == 2, stage
     new = data_artifacts(workdir)
     assert all(new[key] == value for key, value in old.items())  # old kept intact

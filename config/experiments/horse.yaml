@@ -12,3 +12,7 @@ interpolate:
   random_pairs: 3
   pairs_seed: 0
   frames: 7
+evaluate:
+  parts: []
+  pairs: 20
+  seed: 0

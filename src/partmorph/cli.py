@@ -1,8 +1,9 @@
-"""Command-line entry point: ``partmorph interpolate DB_DIR ...``."""
+"""Command-line entry points: ``partmorph interpolate`` and ``partmorph metrics``."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -16,6 +17,8 @@ from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
 from .graphs import edge_weights
 from .interpolate import METHODS, Interpolator
+from .meshio import read_mesh
+from .metrics import BACKENDS, score_sequence
 from .segmentation import read_label_file, rigid_segmentation, segmentation_from_labels
 
 DEFAULT_PARTS = 6
@@ -63,7 +66,7 @@ def _parser() -> argparse.ArgumentParser:
         "--method",
         choices=METHODS,
         default="parts",
-        help="parts (the paper's method), whole (M1) or linear (M2)",
+        help="parts (the paper's method), whole (M1), linear (M2) or arap (M5)",
     )
     p.add_argument(
         "--frames",
@@ -98,7 +101,40 @@ def _parser() -> argparse.ArgumentParser:
         default=20,
         help="at most this many Taubin passes (default 20)",
     )
+    m = sub.add_parser(
+        "metrics",
+        help="score any mesh sequence: volume change V and self-intersection P",
+        description=(
+            "Score the in-between FRAME files of a sequence from SOURCE to TARGET "
+            "(all with the same faces) and print one JSON object with V, P, "
+            "source_P, target_P and per frame its volume and P."
+        ),
+    )
+    m.add_argument("--source", required=True, type=Path, help="source mesh file")
+    m.add_argument("--target", required=True, type=Path, help="target mesh file")
+    m.add_argument("frames", metavar="FRAME_FILE", nargs="+", type=Path)
+    m.add_argument("--backend", choices=BACKENDS, default="fast", help="volume backend")
+    m.add_argument(
+        "--cache", type=Path, help="directory to cache tetrahedralizations in"
+    )
     return parser
+
+
+def metrics_command(args: argparse.Namespace) -> None:
+    source, F = read_mesh(args.source)
+    target, _ = _same_faces(args.target, F, len(source))
+    frames = [_same_faces(path, F, len(source))[0] for path in args.frames]
+    scores = score_sequence(
+        source, target, np.stack(frames), F, args.backend, args.cache
+    )
+    print(json.dumps(scores, indent=2))
+
+
+def _same_faces(path: Path, F: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    V, G = read_mesh(path)
+    if len(V) != n or not np.array_equal(G, F):
+        raise PartmorphError(f"{path}: its vertices or faces differ from the source's")
+    return V, G
 
 
 def interpolate_command(args: argparse.Namespace) -> None:
@@ -147,8 +183,9 @@ def interpolate_command(args: argparse.Namespace) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    command = {"interpolate": interpolate_command, "metrics": metrics_command}
     try:
-        interpolate_command(args)
+        command[args.command](args)
     except PartmorphError as error:
         print(f"partmorph: error: {error}", file=sys.stderr)
         return 1

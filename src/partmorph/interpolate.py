@@ -8,14 +8,16 @@ from functools import cached_property
 
 import numpy as np
 
+from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError
 from .graphs import PartPath, shortest_part_paths
 from .merge import SeamSmoother, interface_centroids, merge_parts, seam_smoother
 from .segmentation import Segmentation, segmentation_from_labels
 
-METHODS = ("parts", "whole", "linear")
-"""parts: the paper's method; whole: M1 (one part); linear: M2 (Eq. 1)."""
+METHODS = ("parts", "whole", "linear", "arap")
+"""parts: the paper's method; whole: M1 (one part); linear: M2 (Eq. 1);
+arap: M5 (as-rigid-as-possible morphing)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -28,7 +30,8 @@ class Sequence:
     alphas : (T,) times.
     paths : one `PartPath` per part (a single one for whole / linear).
     method : one of `METHODS`.
-    timings_ms : milliseconds spent in "paths", "bezier" and "merge".
+    timings_ms : milliseconds spent in "paths", "bezier" and "merge" (for
+        "arap": "setup", the decomposition and factorisation, and "frames").
     """
 
     frames: np.ndarray
@@ -146,7 +149,7 @@ class Interpolator:
         ----------
         source, target : shape indices into X.
         alphas : (T,) times in [0, 1]; 0 gives the source, 1 the target.
-        method : "parts", "whole" (M1) or "linear" (M2).
+        method : "parts", "whole" (M1), "linear" (M2) or "arap" (M5).
         prune_factor : graph pruning factor (the paper: 1.5).
         taubin_passes : at most this many seam smoothing passes.
 
@@ -174,6 +177,14 @@ class Interpolator:
                 raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
         timings = {}
         start = time.perf_counter()
+        if method == "arap":
+            morph = ArapMorph.prepare(self.X[source], self.X[target], self.F)
+            timings["setup"] = 1e3 * (time.perf_counter() - start)
+            start = time.perf_counter()
+            frames = morph.frames(alphas)
+            timings["frames"] = 1e3 * (time.perf_counter() - start)
+            direct = PartPath((source, target), prune_factor, False)
+            return Sequence(frames, alphas, [direct], method, timings)
         if method == "linear":
             paths = [PartPath((source, target), prune_factor, False)]
         else:

@@ -1,0 +1,27 @@
+"""Rule evaluate: V and P of every method's sequence for one pair."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+from partmorph.artifacts import load_npz, write_json  # noqa: E402
+from partmorph.database import Database  # noqa: E402
+from partmorph.metrics import score_sequence  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk) as log:
+    db = Database.load(smk.input.aligned)
+    source = db.X[db.index(smk.wildcards.source)]
+    target = db.X[db.index(smk.wildcards.target)]
+    scores = {}
+    for method in smk.params.methods:
+        frames = load_npz(smk.input[method], "frames")["frames"]
+        result = score_sequence(
+            source, target, frames[1:-1], db.F, smk.params.backend, smk.params.cache
+        )
+        result["frame_count"] = len(frames)
+        scores[method] = result
+        log.info("%s: V %.3f P %.3f", method, result["V"], result["P"])
+    write_json(smk.output.scores, scores)

@@ -1,0 +1,44 @@
+"""Rule tables: Tables 1 and 2 (CSV and Markdown) over all part counts."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+import json  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from partmorph.tables import (  # noqa: E402
+    TABLE1_COLUMNS,
+    TABLE2_COLUMNS,
+    csv_text,
+    table1_markdown,
+    table1_rows,
+    table2_markdown,
+    table2_rows,
+)
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk):
+    parts = smk.params.parts
+    pairs = smk.params.pairs
+    methods = smk.params.methods
+    loaded = [json.loads(Path(p).read_text()) for p in smk.input.scores]
+    timings = iter(
+        json.loads(Path(p).read_text())["timings_ms"] for p in smk.input.timings
+    )
+    for pair in loaded:  # the inputs list timings pair by pair, method by method
+        for method in methods:
+            pair[method]["timings_ms"] = next(timings)
+    scores = {k: loaded[i * pairs : (i + 1) * pairs] for i, k in enumerate(parts)}
+    weights = {
+        k: json.loads(Path(p).read_text())["edge_weights_ms"]
+        for k, p in zip(parts, smk.input.graphs, strict=True)
+    }
+    rows2 = table2_rows(smk.params.database, scores, methods)
+    rows1 = table1_rows(smk.params.database, scores, weights, methods)
+    Path(smk.output.table2_csv).write_text(csv_text(rows2, TABLE2_COLUMNS))
+    Path(smk.output.table2_md).write_text(table2_markdown(rows2))
+    Path(smk.output.table1_csv).write_text(csv_text(rows1, TABLE1_COLUMNS))
+    Path(smk.output.table1_md).write_text(table1_markdown(rows1))

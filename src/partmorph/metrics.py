@@ -1,0 +1,186 @@
+"""The paper's quality measures of an interpolated sequence: V and P.
+
+V (Eq. 4) is the mean absolute change of enclosed volume over the in-betweens,
+relative to the mean of the source's and target's volumes, in units of the
+source's mean tetrahedron volume. P is the percentage of triangles that
+intersect another, non-adjacent triangle of the same mesh.
+
+Two volume backends: "tetwild" (the paper's: the volume of an fTetWild
+tetrahedralization, robust to defects, seconds per mesh) and "fast" (the
+exact volume of the self-union of the surface from libigl's CGAL booleans,
+also robust to self-intersections, a fraction of a second); both take `a`
+from one tetrahedralization of the source.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .artifacts import load_npz, save_npz
+from .errors import PartmorphError
+from .geometry import signed_volume
+
+BACKENDS = ("fast", "tetwild")
+TETWILD_SETTINGS = {"edge_length_fac": 0.05, "optimize": False, "epsilon": 1e-3}
+"""fTetWild settings: the default ideal edge length (bbox diagonal / 20) and
+envelope, without the (slow, volume-neutral) quality optimisation."""
+
+
+def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    import pytetwild  # imports pyvista and VTK: only when needed
+
+    return pytetwild.tetrahedralize(
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(F, dtype=np.int32),
+        quiet=True,
+        **TETWILD_SETTINGS,
+    )
+
+
+def tet_volumes(V: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """(t,) absolute volumes of the tetrahedra T (t, 4) over vertices V (n, 3)."""
+    a, b, c, d = (V[T[:, i]] for i in range(4))
+    return np.abs(np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a)) / 6.0
+
+
+def tetwild_volume(
+    V: np.ndarray, F: np.ndarray, cache: str | os.PathLike | None = None
+) -> tuple[float, float, int]:
+    """Volume of a mesh by fTetWild, cached by content.
+
+    Parameters
+    ----------
+    V : (n, 3) vertices. F : (f, 3) triangles.
+    cache : directory of cached results (keyed by the sha256 of V, F and the
+        settings); None disables caching.
+
+    Returns
+    -------
+    total : sum of |tet volume|.
+    mean : mean |tet volume| (the paper's unit `a`).
+    count : number of tetrahedra.
+    """
+    key = hashlib.sha256(
+        np.ascontiguousarray(V, dtype=np.float64).tobytes()
+        + np.ascontiguousarray(F, dtype=np.int64).tobytes()
+        + repr(sorted(TETWILD_SETTINGS.items())).encode()
+    ).hexdigest()
+    path = Path(cache) / f"{key}.npz" if cache is not None else None
+    if path is not None and path.exists():
+        data = load_npz(path, "tetwild cache")
+        return float(data["total"]), float(data["mean"]), int(data["count"])
+    vertices, tets = _tetrahedra(V, F)
+    if len(tets) == 0:
+        raise PartmorphError("fTetWild produced no tetrahedra (is the mesh empty?)")
+    volumes = tet_volumes(vertices, tets)
+    total, mean, count = float(volumes.sum()), float(volumes.mean()), len(volumes)
+    if path is not None:
+        save_npz(path, {"total": total, "mean": mean, "count": count})
+    return total, mean, count
+
+
+def enclosed_volume(V: np.ndarray, F: np.ndarray) -> float:
+    """Exact volume of the region the surface encloses, self-intersections resolved.
+
+    The self-union (CGAL mesh boolean with an empty mesh) turns overlapping
+    or self-penetrating regions into one outer surface, whose volume counts
+    every enclosed point once.
+    """
+    import igl.copyleft.cgal as cgal
+
+    U, G, _ = cgal.mesh_boolean(
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(F, dtype=np.int64),
+        np.zeros((0, 3)),
+        np.zeros((0, 3), dtype=np.int64),
+        "union",
+    )
+    return abs(signed_volume(U, G)) if len(G) else 0.0
+
+
+def self_intersection_percent(V: np.ndarray, F: np.ndarray) -> float:
+    """P: percentage of triangles that intersect a non-adjacent triangle.
+
+    Uses libigl's exact-predicate self-intersection search (an AABB tree);
+    triangles that only share a vertex or an edge do not count.
+    """
+    import igl.predicates
+
+    _, pairs, _ = igl.predicates.find_self_intersections(
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(F, dtype=np.int64),
+    )
+    return 100.0 * len(np.unique(pairs)) / len(F)
+
+
+def volume_change(
+    volumes: np.ndarray, source: float, target: float, unit: float
+) -> float:
+    """Eq. 4: V = (1/a) (1/m) sum_i |vol* - vol_i|, vol* = (source + target) / 2.
+
+    Parameters
+    ----------
+    volumes : (m,) volumes of the in-betweens I_1..I_m.
+    source, target : volumes of the source and target.
+    unit : a, the mean tetrahedron volume of the source.
+    """
+    reference = 0.5 * (source + target)
+    return float(np.abs(reference - np.asarray(volumes)).mean() / unit)
+
+
+def score_sequence(
+    source: np.ndarray,
+    target: np.ndarray,
+    frames: Sequence[np.ndarray] | np.ndarray,
+    F: np.ndarray,
+    backend: str = "fast",
+    cache: str | os.PathLike | None = None,
+) -> dict:
+    """V and P of a sequence of in-betweens.
+
+    Parameters
+    ----------
+    source, target : (n, 3) the end shapes.
+    frames : (m, n, 3) the in-betweens I_1..I_m (without the end shapes).
+    F : (f, 3) triangles shared by all.
+    backend : "fast" or "tetwild" (see the module notes).
+    cache : directory for cached tetrahedralizations.
+
+    Returns
+    -------
+    {"V", "P", "source_P", "target_P", "unit", "source_volume",
+    "target_volume", "frames": [{"volume", "P"}, ...]}.
+    """
+    if backend not in BACKENDS:
+        raise PartmorphError(
+            f"unknown volume backend {backend!r}; choose one of {', '.join(BACKENDS)}"
+        )
+    if len(frames) == 0:
+        raise PartmorphError("no in-between frames to score")
+    source_total, unit, _ = tetwild_volume(source, F, cache)
+    if backend == "tetwild":
+        volume = lambda V: tetwild_volume(V, F, cache)[0]  # noqa: E731
+        source_volume = source_total
+    else:
+        volume = lambda V: enclosed_volume(V, F)  # noqa: E731
+        source_volume = volume(source)
+    target_volume = volume(target)
+    frame_volumes = [volume(V) for V in frames]
+    frame_P = [self_intersection_percent(V, F) for V in frames]
+    return {
+        "V": volume_change(np.array(frame_volumes), source_volume, target_volume, unit),
+        "P": float(np.mean(frame_P)),
+        "source_P": self_intersection_percent(source, F),
+        "target_P": self_intersection_percent(target, F),
+        "unit": unit,
+        "source_volume": source_volume,
+        "target_volume": target_volume,
+        "frames": [
+            {"volume": v, "P": p} for v, p in zip(frame_volumes, frame_P, strict=True)
+        ],
+    }

@@ -1,0 +1,159 @@
+"""Tables 1 and 2 from per-pair scores, with the paper's figures beside ours."""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections.abc import Mapping, Sequence
+
+from .paper import METHOD_NAMES, TABLE1_FRAME, TABLE1_STEPS, TABLE2
+
+TABLE1_COLUMNS = ("database", "parts", "method")
+TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "frame_ms")
+TABLE2_COLUMNS = ("database", "parts", "method", "V", "P", "pairs")
+
+
+def table2_rows(
+    database: str, scores: Mapping[int, Sequence[Mapping]], methods: Sequence[str]
+) -> list[dict]:
+    """Mean V and P over the pairs, per part count and method.
+
+    Parameters
+    ----------
+    database : database name.
+    scores : part count -> per-pair score dicts (method -> {"V", "P", ...}).
+    methods : methods in table order.
+    """
+    rows = []
+    for parts, pairs in scores.items():
+        for method in methods:
+            rows.append(
+                {
+                    "database": database,
+                    "parts": parts,
+                    "method": METHOD_NAMES.get(method, method),
+                    "V": statistics.fmean(p[method]["V"] for p in pairs),
+                    "P": statistics.fmean(p[method]["P"] for p in pairs),
+                    "pairs": len(pairs),
+                }
+            )
+    return rows
+
+
+def _median(values: list[float]) -> float:
+    return statistics.median(values) if values else math.nan
+
+
+def table1_rows(
+    database: str,
+    scores: Mapping[int, Sequence[Mapping]],
+    edge_weights_ms: Mapping[int, float],
+    methods: Sequence[str],
+) -> list[dict]:
+    """Median step and per-frame timings over the pairs, per part count and method.
+
+    Parameters
+    ----------
+    database : database name.
+    scores : part count -> per-pair score dicts with ``[method]["timings_ms"]``
+        and ``[method]["frame_count"]``.
+    edge_weights_ms : part count -> time of the graphs stage's edge weights.
+    methods : methods in table order.
+    """
+    rows = []
+    for parts, pairs in scores.items():
+        for method in methods:
+            timings = [p[method]["timings_ms"] for p in pairs]
+            per_frame = [
+                sum(t.values()) / p[method]["frame_count"]
+                for t, p in zip(timings, pairs, strict=True)
+            ]
+            graph = method in ("parts", "whole")
+            rows.append(
+                {
+                    "database": database,
+                    "parts": parts if method == "parts" else 1,
+                    "method": METHOD_NAMES.get(method, method),
+                    "edge_weights_ms": edge_weights_ms[parts] if graph else math.nan,
+                    "paths_ms": _median([t["paths"] for t in timings])
+                    if graph
+                    else math.nan,
+                    "bezier_ms": _median([t["bezier"] for t in timings])
+                    if graph
+                    else math.nan,
+                    "frame_ms": _median(per_frame),
+                }
+            )
+    # M1, M2, M5 do not depend on the part count: keep one row each.
+    seen, unique = set(), []
+    for row in rows:
+        key = (row["method"], row["parts"])
+        if row["method"] == "Ours" or key not in seen:
+            seen.add(key)
+            unique.append(row)
+    return unique
+
+
+def csv_text(rows: Sequence[Mapping], columns: Sequence[str]) -> str:
+    lines = [",".join(columns)]
+    for row in rows:
+        lines.append(",".join(_format(row[c]) for c in columns))
+    return "\n".join(lines) + "\n"
+
+
+def _format(value) -> str:
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.6g}"
+    return str(value)
+
+
+def _code(method_name: str) -> str:
+    return {v: k for k, v in METHOD_NAMES.items()}.get(method_name, method_name)
+
+
+def table1_markdown(rows: Sequence[Mapping]) -> str:
+    """Table 1 with the paper's figures in brackets."""
+    lines = [
+        "| database | parts | method | edge weights ms (paper) | paths ms (paper) "
+        "| Bezier ms (paper) | per frame ms (paper) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        db, parts, code = row["database"], row["parts"], _code(row["method"])
+        steps = TABLE1_STEPS.get((db, parts if code == "parts" else 1))
+        paper_frame = TABLE1_FRAME.get(db, {}).get(code)
+        cells = []
+        for i, key in enumerate(("edge_weights_ms", "paths_ms", "bezier_ms")):
+            ours = row[key]
+            paper = steps[i] if steps and not math.isnan(ours) else None
+            cells.append(_with_paper(ours, paper))
+        cells.append(_with_paper(row["frame_ms"], paper_frame))
+        lines.append(
+            f"| {db} | {parts} | {row['method']} | " + " | ".join(cells) + " |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def table2_markdown(rows: Sequence[Mapping]) -> str:
+    """Table 2 with the paper's figures in brackets."""
+    lines = [
+        "| database | parts | method | V (paper) | P % (paper) | pairs |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        paper = TABLE2.get(row["database"], {}).get(_code(row["method"]))
+        cells = [
+            _with_paper(row["V"], paper[0] if paper else None),
+            _with_paper(row["P"], paper[1] if paper else None),
+        ]
+        lines.append(
+            f"| {row['database']} | {row['parts']} | {row['method']} | "
+            + " | ".join(cells)
+            + f" | {row['pairs']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _with_paper(ours: float, paper: float | None) -> str:
+    text = "-" if math.isnan(ours) else f"{ours:.3g}"
+    return f"{text} ({paper:g})" if paper is not None else text
