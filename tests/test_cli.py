@@ -168,3 +168,25 @@ def test_an_existing_output_is_never_overwritten(hand_dir, tmp_path):
     result = interpolate(hand_dir, out)
     assert result.returncode != 0 and "already exists and is not empty" in result.stderr
     assert [p.name for p in out.iterdir()] == ["mine.txt"]
+
+
+def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
+    out = tmp_path / "arap"
+    result = interpolate(hand_dir, out, "--method", "arap")
+    assert result.returncode == 0, result.stderr
+    frames = sorted(out.glob("frame_*.ply"))
+    result = run_cli(
+        "metrics", "--source", frames[0], "--target", frames[-1], *frames[1:-1],
+        "--cache", tmp_path / "cache",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    scores = json.loads(result.stdout)
+    assert set(scores) >= {"V", "P", "source_P", "target_P", "frames"}
+    assert len(scores["frames"]) == 3 and scores["V"] >= 0
+    assert all(f["volume"] > 0 for f in scores["frames"])
+    other = tmp_path / "other.off"
+    write_mesh(other, *read_mesh(hand_dir / "0.off"))
+    V, F = read_mesh(other)
+    write_mesh(other, V, F[::-1])
+    bad = run_cli("metrics", "--source", frames[0], "--target", other, frames[1])
+    assert bad.returncode != 0 and "faces differ" in bad.stderr

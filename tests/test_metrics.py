@@ -67,3 +67,14 @@ def test_self_intersection_is_zero_on_a_sphere_and_positive_on_two():
         np.concatenate([V, V2]), np.concatenate([F, F2 + len(V)])
     )
     assert 0.0 < both < 50.0
+
+
+def test_an_open_mesh_is_closed_before_measuring():
+    V, F = _box()
+    open_faces = F[1:]  # remove one triangle: a hole with 3 boundary edges
+    from partmorph.geometry import close_boundaries
+
+    closed_V, closed_F = close_boundaries(V, open_faces)
+    assert len(closed_V) == len(V) + 1 and len(closed_F) == len(F) - 1 + 3
+    assert trimesh.Trimesh(closed_V, closed_F, process=False).is_watertight
+    assert enclosed_volume(V, open_faces) == pytest.approx(2.0)

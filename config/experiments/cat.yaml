@@ -1,7 +1,7 @@
 # Cat poses (deformation transfer). Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/cat.yaml
-# Elsewhere, point at the data with
-#   --config 'database={name: cat, path: /path/to/cat}'
+# Elsewhere, add a config file of your own after this one that sets
+#   database: {name: cat, path: /path/to/cat}
 database:
   name: cat
   path: ../shared/data/cat

@@ -1,7 +1,7 @@
 # Samba dancer (articulated mesh animation). Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/dancer.yaml
-# Elsewhere, point at the data with
-#   --config 'database={name: dancer, path: /path/to/dancer}'
+# Elsewhere, add a config file of your own after this one that sets
+#   database: {name: dancer, path: /path/to/dancer}
 database:
   name: dancer
   path: ../shared/data/dancer

@@ -1,7 +1,7 @@
 # FAUST registrations, 10 people x 10 poses. Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/faust.yaml
-# Elsewhere, point at the data with
-#   --config 'database={name: faust, path: /path/to/faust}'
+# Elsewhere, add a config file of your own after this one that sets
+#   database: {name: faust, path: /path/to/faust}
 database:
   name: faust
   path: ../shared/data/faust

@@ -1,7 +1,7 @@
 # METU hand gestures. Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/hand.yaml
-# Elsewhere, point at the data with
-#   --config 'database={name: hand, path: /path/to/hand}'
+# Elsewhere, add a config file of your own after this one that sets
+#   database: {name: hand, path: /path/to/hand}
 database:
   name: hand
   path: ../shared/data/hand

@@ -1,7 +1,7 @@
 # Horse poses (deformation transfer). Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/horse.yaml
-# Elsewhere, point at the data with
-#   --config 'database={name: horse, path: /path/to/horse}'
+# Elsewhere, add a config file of your own after this one that sets
+#   database: {name: horse, path: /path/to/horse}
 database:
   name: horse
   path: ../shared/data/horse

@@ -1,7 +1,7 @@
 # SCAPE: 71 poses of one actor. Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/scape.yaml
-# Elsewhere, point at the data with
-#   --config 'database={name: scape, path: /path/to/scape}'
+# Elsewhere, add a config file of your own after this one that sets
+#   database: {name: scape, path: /path/to/scape}
 database:
   name: scape
   path: ../shared/data/scape

@@ -97,3 +97,36 @@ def polar(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     U[..., :, 2] *= d[..., None]
     R = U @ Vt
     return R, np.swapaxes(R, -1, -2) @ J
+
+
+def close_boundaries(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Close every boundary loop with a fan around the loop's centroid.
+
+    Parameters
+    ----------
+    V : (n, 3) vertices. F : (f, 3) consistently oriented triangles.
+
+    Returns
+    -------
+    V : (n + h, 3) with one centroid per hole appended.
+    F : (f + b, 3) with one triangle per boundary edge, oriented like its
+        neighbour; unchanged when the mesh is closed. The added faces depend
+        only on the connectivity, so a sequence of meshes stays in
+        correspondence.
+    """
+    H = half_edges(F)
+    n = len(V)
+    forward = H[:, 0] * n + H[:, 1]
+    backward = H[:, 1] * n + H[:, 0]
+    boundary = H[~np.isin(backward, forward)]
+    if len(boundary) == 0:
+        return V, F
+    _, component = vertex_components(boundary, n)
+    loops, loop_of_edge = np.unique(component[boundary[:, 0]], return_inverse=True)
+    members = np.unique(boundary)
+    sums = np.zeros((len(loops), 3))
+    np.add.at(sums, np.searchsorted(loops, component[members]), V[members])
+    counts = np.bincount(np.searchsorted(loops, component[members]), minlength=len(loops))
+    centroids = sums / counts[:, None]
+    fan = np.stack([boundary[:, 1], boundary[:, 0], n + loop_of_edge], axis=1)
+    return np.concatenate([V, centroids]), np.concatenate([F, fan])

@@ -23,7 +23,7 @@ import numpy as np
 
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
-from .geometry import signed_volume
+from .geometry import close_boundaries, signed_volume
 
 BACKENDS = ("fast", "tetwild")
 TETWILD_SETTINGS = {"edge_length_fac": 0.05, "optimize": False, "epsilon": 1e-3}
@@ -87,19 +87,26 @@ def tetwild_volume(
 def enclosed_volume(V: np.ndarray, F: np.ndarray) -> float:
     """Exact volume of the region the surface encloses, self-intersections resolved.
 
-    The self-union (CGAL mesh boolean with an empty mesh) turns overlapping
-    or self-penetrating regions into one outer surface, whose volume counts
-    every enclosed point once.
+    Holes are closed first (`geometry.close_boundaries`: the horse's hoof has
+    an open slit). The self-union (CGAL mesh boolean with an empty mesh) then
+    turns overlapping or self-penetrating regions into one outer surface,
+    whose volume counts every enclosed point once. Should CGAL refuse the
+    mesh, the divergence-theorem volume of the closed surface is returned
+    instead (it counts overlaps by their winding number).
     """
     import igl.copyleft.cgal as cgal
 
-    U, G, _ = cgal.mesh_boolean(
-        np.ascontiguousarray(V, dtype=np.float64),
-        np.ascontiguousarray(F, dtype=np.int64),
-        np.zeros((0, 3)),
-        np.zeros((0, 3), dtype=np.int64),
-        "union",
-    )
+    V, F = close_boundaries(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64))
+    try:
+        U, G, _ = cgal.mesh_boolean(
+            np.ascontiguousarray(V),
+            np.ascontiguousarray(F),
+            np.zeros((0, 3)),
+            np.zeros((0, 3), dtype=np.int64),
+            "union",
+        )
+    except RuntimeError:
+        return abs(signed_volume(V, F))
     return abs(signed_volume(U, G)) if len(G) else 0.0
 
 
