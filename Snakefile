@@ -7,6 +7,9 @@ from pathlib import Path
 configfile: Path(workflow.basedir) / "config/config.yaml"
 
 
+report: "report/workflow.rst"
+
+
 include: "rules/common.smk"
 include: "rules/ingest.smk"
 include: "rules/segment.smk"

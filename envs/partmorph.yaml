@@ -15,4 +15,5 @@ dependencies:
       - pytetwild==0.4.2
       - pyvista==0.49.3
       - vtk==9.7.2
+      - matplotlib==3.11.2
       - snakemake==9.27.1

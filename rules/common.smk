@@ -162,4 +162,14 @@ def expand_tables():
     return [f"{RESULTS}/tables/{V_TABLES}/{name}" for name in TABLES]
 
 
-TABLES = ("table1.csv", "table1.md", "table2.csv", "table2.md")
+TABLES = ("table1.csv", "table1.md", "table2.csv", "table2.md", "frames.png")
+
+
+def evaluation_sequences(wildcards):
+    """Input function of evaluate: the pair's frames of every method."""
+    chain = chain_of("evaluate", wildcards.version)
+    pair = f"{wildcards.source}/{wildcards.target}"
+    return {
+        method: artifact("interpolate", chain, f"{method}/{pair}/frames.npz")
+        for method in EVALUATE["methods"]
+    }

@@ -2,18 +2,9 @@
 # the paper's Tables 1 and 2 over all part counts.
 
 
-def _sequences(wildcards):
-    chain = chain_of("evaluate", wildcards.version)
-    pair = f"{wildcards.source}/{wildcards.target}"
-    return {
-        method: artifact("interpolate", chain, f"{method}/{pair}/frames.npz")
-        for method in EVALUATE["methods"]
-    }
-
-
 rule evaluate:
     input:
-        unpack(_sequences),
+        unpack(evaluation_sequences),
         aligned=upstream("align", "evaluate", "aligned.npz"),
     output:
         scores=f"{RESULTS}/evaluate/{{version}}/{{source}}/{{target}}/scores.json",
@@ -47,10 +38,23 @@ rule tables:
         ],
         graphs=[artifact("graphs", chain, "timings.json") for chain in CHAINS.values()],
     output:
-        table1_csv=f"{RESULTS}/tables/{V_TABLES}/table1.csv",
+        table1_csv=report(
+            f"{RESULTS}/tables/{V_TABLES}/table1.csv",
+            caption="../report/table1.rst",
+            category="Evaluation",
+        ),
         table1_md=f"{RESULTS}/tables/{V_TABLES}/table1.md",
-        table2_csv=f"{RESULTS}/tables/{V_TABLES}/table2.csv",
+        table2_csv=report(
+            f"{RESULTS}/tables/{V_TABLES}/table2.csv",
+            caption="../report/table2.rst",
+            category="Evaluation",
+        ),
         table2_md=f"{RESULTS}/tables/{V_TABLES}/table2.md",
+        frames_plot=report(
+            f"{RESULTS}/tables/{V_TABLES}/frames.png",
+            caption="../report/frames.rst",
+            category="Evaluation",
+        ),
         manifest=f"{RESULTS}/tables/{V_TABLES}/manifest.json",
     params:
         database=DB,

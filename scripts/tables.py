@@ -8,6 +8,7 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout'
 import json  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+from partmorph.plots import frame_metrics_plot  # noqa: E402
 from partmorph.tables import (  # noqa: E402
     TABLE1_COLUMNS,
     TABLE2_COLUMNS,
@@ -42,3 +43,9 @@ with stage(smk):
     Path(smk.output.table2_md).write_text(table2_markdown(rows2))
     Path(smk.output.table1_csv).write_text(csv_text(rows1, TABLE1_COLUMNS))
     Path(smk.output.table1_md).write_text(table1_markdown(rows1))
+    frame_metrics_plot(
+        smk.output.frames_plot,
+        scores[parts[0]],
+        methods,
+        f"{smk.params.database}, {parts[0]} parts, {pairs} pairs",
+    )

@@ -251,6 +251,13 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+def test_report_gathers_the_tables_and_plot(default_run):
+    snakemake(default_run, "--report", "report.html")
+    html = (default_run / "report.html").read_text(errors="replace")
+    assert "table1.csv" in html and "table2.csv" in html and "frames.png" in html
+    assert "Table 2: mean V" in html  # the caption
+
+
 def test_lint_is_clean():
     result = subprocess.run(
         [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--lint"],

@@ -126,7 +126,9 @@ def close_boundaries(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarr
     members = np.unique(boundary)
     sums = np.zeros((len(loops), 3))
     np.add.at(sums, np.searchsorted(loops, component[members]), V[members])
-    counts = np.bincount(np.searchsorted(loops, component[members]), minlength=len(loops))
+    counts = np.bincount(
+        np.searchsorted(loops, component[members]), minlength=len(loops)
+    )
     centroids = sums / counts[:, None]
     fan = np.stack([boundary[:, 1], boundary[:, 0], n + loop_of_edge], axis=1)
     return np.concatenate([V, centroids]), np.concatenate([F, fan])

@@ -96,7 +96,9 @@ def enclosed_volume(V: np.ndarray, F: np.ndarray) -> float:
     """
     import igl.copyleft.cgal as cgal
 
-    V, F = close_boundaries(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64))
+    V, F = close_boundaries(
+        np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64)
+    )
     try:
         U, G, _ = cgal.mesh_boolean(
             np.ascontiguousarray(V),
