@@ -5,4 +5,4 @@ The stages, each a module of plain functions over arrays:
 `merge` -> `interpolate` -> `export`.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -322,8 +322,7 @@ def _connected_parts(labels: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:
         comp_size = np.bincount(comp, minlength=ncomp)
         # The largest component of each label keeps it.
         order = np.lexsort((np.arange(ncomp), -comp_size, comp_label))
-        first = np.ones(ncomp, dtype=bool)
-        first[order[1:]] = comp_label[order[1:]] != comp_label[order[:-1]]
+        first = np.r_[True, comp_label[order[1:]] != comp_label[order[:-1]]]
         keep = np.zeros(ncomp, dtype=bool)
         keep[order[first]] = True
         stray = ~keep[comp]
