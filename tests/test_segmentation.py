@@ -113,3 +113,15 @@ def test_rigid_segmentation_recovers_the_synthetic_ground_truth(kind):
     assert len(np.unique(labels)) == K
     assert agreement(labels, family.labels) > 0.9
     assert agreement(family.labels, labels) > 0.9
+
+
+def test_stray_pieces_join_a_neighbouring_part_and_parts_stay_whole():
+    from partmorph.geometry import mesh_edges
+    from partmorph.segmentation import _connected_parts
+
+    X, F, truth = bent_tubes(m=3)
+    labels = truth.copy()
+    rings = np.arange(X.shape[1]).reshape(24, 12)
+    labels[rings[20]] = 0  # a ring of part 2 wrongly in part 0, far from it
+    fixed = _connected_parts(labels, mesh_edges(F), X.shape[1])
+    assert np.array_equal(fixed, truth)  # the stray ring goes back to part 2
