@@ -142,6 +142,14 @@ properties:
         minimum: 0
         default: 2
         description: Vertex rings on each side of a seam that are smoothed.
+      blend_width:
+        type: integer
+        minimum: 0
+        default: 0
+        description: >
+          Rings on each side of a seam whose vertices blend their own part's
+          motion with the part's across the seam (1/2 on the seam, falling
+          linearly); 0 = the paper's merge (translation + Taubin only).
       taubin_passes:
         type: integer
         minimum: 0

@@ -55,7 +55,7 @@ if ALIGN.get("reference") is not None and ALIGN["reference"] not in NAMES:
 INTERPOLATE = config["interpolate"]
 QUERY = {
     key: INTERPOLATE[key]
-    for key in ("frames", "prune_factor", "seam_width", "taubin_passes")
+    for key in ("frames", "prune_factor", "seam_width", "blend_width", "taubin_passes")
 }
 EXPORT = config["export"]
 EVALUATE = config["evaluate"]

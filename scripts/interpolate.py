@@ -20,7 +20,9 @@ with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     seg = Segmentation.load(smk.input.segmentation)
     W = PartGraphs.load(smk.input.graphs).W
-    interpolator = Interpolator.prepare(db.X, db.F, seg, W, query["seam_width"])
+    interpolator = Interpolator.prepare(
+        db.X, db.F, seg, W, query["seam_width"], query["blend_width"]
+    )
     alphas = np.linspace(0.0, 1.0, query["frames"])
     sequence = interpolator.interpolate(
         db.index(smk.wildcards.source),

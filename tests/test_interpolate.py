@@ -95,3 +95,14 @@ def test_bad_queries_are_refused(interpolator):
         interpolator.interpolate(0, 1, np.array([1.5]))
     with pytest.raises(PartmorphError, match="source index 40"):
         interpolator.interpolate(40, 1, np.array([0.5]))
+
+
+def test_seam_blending_keeps_the_endpoints():
+    X, F, labels = bent_tubes(m=12, seed=3)
+    seg = segmentation_from_labels(labels, X[0], F)
+    blended = Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=3)
+    seq = blended.interpolate(2, 9, np.array([0.0, 0.5, 1.0]))
+    assert np.abs(seq.frames[0] - X[2]).max() < 1e-9
+    assert np.abs(seq.frames[-1] - X[9]).max() < 1e-9
+    with pytest.raises(PartmorphError, match="blend width"):
+        Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=-1)

@@ -94,3 +94,31 @@ def test_merge_returns_the_source_and_target_exactly():
 
     assert longest_seam_edge(frames[1]) > longest_seam_edge(X)
     assert longest_seam_edge(merged[1]) < longest_seam_edge(X)
+
+
+def test_blending_across_seams_keeps_the_endpoints_and_closes_the_seams():
+    X, F, seg, smoother = _setup()
+    from partmorph.merge import seam_blend
+
+    blend = seam_blend(F, seg.labels, 3)
+    # Three rings on each side of both seams, weights 1/2, 1/3, 1/6.
+    assert len(blend.vertices) == 2 * 2 * 3 * 12
+    assert sorted(np.unique(blend.weight.round(6))) == [0.166667, 0.333333, 0.5]
+    assert (blend.other != seg.labels[blend.vertices]).all()
+    paths = [(1, 4, 6), (1, 6), (1, 0, 2, 6)]
+    alphas = np.array([0.0, 0.5, 1.0])
+    frames = np.empty((3, *X.shape[1:]))
+    for k, path in enumerate(paths):
+        v = np.flatnonzero(seg.labels == k)
+        frames[:, v] = bezier_frames(X[list(path)][:, v], alphas)
+    plain = merge_parts(frames, X, paths, alphas, seg, smoother)
+    blended = merge_parts(frames, X, paths, alphas, seg, smoother, blend=blend)
+    assert np.abs(blended[0] - X[1]).max() < 1e-12
+    assert np.abs(blended[2] - X[6]).max() < 1e-12
+    E = mesh_edges(F)
+    E = E[seg.labels[E[:, 0]] != seg.labels[E[:, 1]]]
+
+    def longest_seam_edge(V):
+        return np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).max()
+
+    assert longest_seam_edge(blended[1]) < longest_seam_edge(plain[1])

@@ -96,6 +96,13 @@ def _parser() -> argparse.ArgumentParser:
         help="vertex rings smoothed on each side of a seam (default 2)",
     )
     p.add_argument(
+        "--blend-width",
+        type=int,
+        default=0,
+        help="rings on each side of a seam that blend the neighbouring parts' "
+        "motions (default 0: the paper's merge)",
+    )
+    p.add_argument(
         "--taubin-passes",
         type=int,
         default=20,
@@ -160,7 +167,9 @@ def interpolate_command(args: argparse.Namespace) -> None:
     start = time.perf_counter()
     W = edge_weights(X, segmentation.labels, segmentation.part_count)
     weights_ms = 1e3 * (time.perf_counter() - start)
-    interpolator = Interpolator.prepare(X, db.F, segmentation, W, args.seam_width)
+    interpolator = Interpolator.prepare(
+        X, db.F, segmentation, W, args.seam_width, args.blend_width
+    )
     alphas = np.linspace(0.0, 1.0, args.frames)
     sequence = interpolator.interpolate(
         source, target, alphas, args.method, args.prune_factor, args.taubin_passes

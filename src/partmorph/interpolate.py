@@ -12,7 +12,14 @@ from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError
 from .graphs import PartPath, shortest_part_paths
-from .merge import SeamSmoother, interface_centroids, merge_parts, seam_smoother
+from .merge import (
+    SeamBlend,
+    SeamSmoother,
+    interface_centroids,
+    merge_parts,
+    seam_blend,
+    seam_smoother,
+)
 from .segmentation import Segmentation, segmentation_from_labels
 
 METHODS = ("parts", "whole", "linear", "arap")
@@ -88,6 +95,7 @@ class Interpolator:
     segmentation: Segmentation
     W: np.ndarray
     smoother: SeamSmoother
+    blend: SeamBlend | None = None
 
     @classmethod
     def prepare(
@@ -97,6 +105,7 @@ class Interpolator:
         segmentation: Segmentation,
         W: np.ndarray,
         seam_width: int = 2,
+        blend_width: int = 0,
     ) -> Interpolator:
         if W.shape != (segmentation.part_count, len(X), len(X)):
             raise PartmorphError(
@@ -105,8 +114,11 @@ class Interpolator:
             )
         if seam_width < 0:
             raise PartmorphError(f"seam width must be >= 0, got {seam_width}")
+        if blend_width < 0:
+            raise PartmorphError(f"blend width must be >= 0, got {blend_width}")
         smoother = seam_smoother(X[0], F, segmentation.labels, seam_width)
-        return cls(X, F, segmentation, W, smoother)
+        blend = seam_blend(F, segmentation.labels, blend_width) if blend_width else None
+        return cls(X, F, segmentation, W, smoother, blend)
 
     @cached_property
     def part_vertices(self) -> list[np.ndarray]:
@@ -209,6 +221,7 @@ class Interpolator:
                 self.smoother,
                 taubin_passes,
                 self.centroids,
+                self.blend,
             )
         timings["merge"] = 1e3 * (time.perf_counter() - start)
         return Sequence(frames, alphas, paths, method, timings)

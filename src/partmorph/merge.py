@@ -234,6 +234,54 @@ def taubin_seams(
     return out
 
 
+@dataclass(frozen=True, eq=False)
+class SeamBlend:
+    """Vertices near a seam and how much they follow the part across it.
+
+    Attributes
+    ----------
+    vertices : (b,) vertices within `width` rings of a seam.
+    other : (b,) the part across the nearest seam.
+    weight : (b,) share of that part's motion: 1/2 on the seam, falling
+        linearly to 0 at `width` + 1 rings.
+    """
+
+    vertices: np.ndarray
+    other: np.ndarray
+    weight: np.ndarray
+
+
+def seam_blend(F: np.ndarray, labels: np.ndarray, width: int) -> SeamBlend:
+    """Prepare the blending of neighbouring parts' motions across the seams.
+
+    Parameters
+    ----------
+    F : (f, 3) triangles.
+    labels : (n,) part labels.
+    width : rings on each side of a seam that blend (0 disables blending).
+    """
+    n = len(labels)
+    E = mesh_edges(F)
+    both = np.concatenate([E, E[:, ::-1]])
+    ring = np.full(n, np.iinfo(np.int64).max)
+    other = np.full(n, -1)
+    across = both[labels[both[:, 0]] != labels[both[:, 1]]]
+    if width > 0 and len(across):
+        # First ring: the seam vertices; the smallest part across decides.
+        order = np.lexsort((labels[across[:, 1]], across[:, 0]))
+        first = across[order][np.r_[True, np.diff(across[order, 0]) != 0]]
+        ring[first[:, 0]], other[first[:, 0]] = 1, labels[first[:, 1]]
+        inside = both[labels[both[:, 0]] == labels[both[:, 1]]]
+        for step in range(2, width + 1):
+            grow = inside[
+                (ring[inside[:, 0]] == step - 1) & (ring[inside[:, 1]] > step)
+            ]
+            ring[grow[:, 1]], other[grow[:, 1]] = step, other[grow[:, 0]]
+    vertices = np.flatnonzero(other >= 0)
+    weight = 0.5 * (1.0 - (ring[vertices] - 1) / max(width, 1))
+    return SeamBlend(vertices, other[vertices], weight)
+
+
 def merge_parts(
     frames: np.ndarray,
     X: np.ndarray,
@@ -243,6 +291,7 @@ def merge_parts(
     smoother: SeamSmoother,
     passes: int = 20,
     centroids: np.ndarray | None = None,
+    blend: SeamBlend | None = None,
 ) -> np.ndarray:
     """Join separately interpolated parts into one mesh per frame.
 
@@ -256,6 +305,10 @@ def merge_parts(
     smoother : seam smoothing prepared by `seam_smoother`.
     passes : Taubin passes (0 disables smoothing).
     centroids : (P, m, 3) `interface_centroids(X, segmentation)`, if at hand.
+    blend : from `seam_blend`: near a seam, a vertex's position is mixed
+        with where the part across the seam (its curves and translation)
+        would put it, like skinning weights at a joint. None: no blending
+        (the paper's merge).
 
     Returns
     -------
@@ -264,7 +317,10 @@ def merge_parts(
     Notes
     -----
     Parts are translated to meet their parents (`interface_translations`),
-    then the seams are smoothed. The smoothing acts on the deviation from the
+    optionally blended across the seams, then the seams are smoothed. Every
+    part's curve passes through the source at alpha = 0 and the target at
+    alpha = 1, so neither the translations nor the blending change the
+    endpoints. The smoothing acts on the deviation from the
     linear blend of source and target: that blend has no seams, so seams that
     already agree (alpha = 0 and 1) are left exactly as they are, and only
     the mismatch the parts introduce is smoothed.
@@ -273,6 +329,14 @@ def merge_parts(
         centroids = interface_centroids(X, segmentation)
     shift = interface_translations(centroids, paths, segmentation, alphas)
     merged = frames + shift[:, segmentation.labels]
+    if blend is not None and len(blend.vertices):
+        across = np.empty((len(alphas), len(blend.vertices), 3))
+        for k in np.unique(blend.other):
+            sel = blend.other == k
+            control = X[np.ix_(paths[k], blend.vertices[sel])]
+            across[:, sel] = bezier_frames(control, alphas) + shift[:, k, None]
+        w = blend.weight[None, :, None]
+        merged[:, blend.vertices] = (1.0 - w) * merged[:, blend.vertices] + w * across
     region, ring = smoother.region, smoother.ring
     a = np.asarray(alphas, dtype=np.float64)[:, None, None]
     source, target = X[paths[0][0]], X[paths[0][-1]]

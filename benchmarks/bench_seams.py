@@ -1,0 +1,70 @@
+"""Seam blending against the paper's merge: P and V on real databases.
+
+Usage: python benchmarks/bench_seams.py [NAME ...] [--pairs 8] [--width 3]
+
+For each database (default: horse and dancer, 7 parts), the same random
+pairs are interpolated with the paper's merge (translation + Taubin), with
+seam blending of `--width` rings, and linearly; prints mean P (%) and mean V
+(fast backend) of the interior frames as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from partmorph.align import rigid_alignment
+from partmorph.database import ingest, random_pairs
+from partmorph.graphs import edge_weights
+from partmorph.interpolate import Interpolator
+from partmorph.metrics import score_sequence
+from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+
+ROOT = Path(__file__).resolve().parents[1]
+PARTS = {"horse": 7, "dancer": 7, "cat": 5, "hand": 11, "faust": 9, "scape": 9}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("names", nargs="*", default=["horse", "dancer"])
+    parser.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data")
+    parser.add_argument("--pairs", type=int, default=8)
+    parser.add_argument("--width", type=int, default=3)
+    args = parser.parse_args()
+    out = {}
+    for name in args.names:
+        db = ingest(args.data / name)
+        labels = rigid_segmentation(db.X, db.F, PARTS[name])
+        seg = segmentation_from_labels(labels, db.X[0], db.F)
+        X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
+        W = edge_weights(X, labels)
+        variants = {
+            "paper_merge": (Interpolator.prepare(X, db.F, seg, W), "parts"),
+            f"blend_{args.width}": (
+                Interpolator.prepare(X, db.F, seg, W, blend_width=args.width),
+                "parts",
+            ),
+            "linear": (Interpolator.prepare(X, db.F, seg, W), "linear"),
+        }
+        scores = {key: {"P": [], "V": []} for key in variants}
+        alphas = np.linspace(0, 1, 7)
+        for s, t in random_pairs(len(X), args.pairs, seed=0):
+            for key, (interp, method) in variants.items():
+                frames = interp.interpolate(s, t, alphas, method).frames[1:-1]
+                result = score_sequence(
+                    X[s], X[t], frames, db.F, "fast", ROOT / "results" / "cache"
+                )
+                scores[key]["P"].append(result["P"])
+                scores[key]["V"].append(result["V"])
+        out[name] = {
+            key: {m: float(np.mean(v)) for m, v in values.items()}
+            for key, values in scores.items()
+        }
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
