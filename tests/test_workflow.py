@@ -270,7 +270,15 @@ def test_lint_is_clean():
 
 def test_hand_experiment_config(tmp_path):
     hand = real_database("hand")
-    here = override(tmp_path, "hand", {"database": {"name": "hand", "path": str(hand)}})
+    # The experiment as shipped, pointed at the data, with a small evaluation.
+    here = override(
+        tmp_path,
+        "hand",
+        {
+            "database": {"name": "hand", "path": str(hand)},
+            "evaluate": {"parts": [], "pairs": 2},
+        },
+    )
     snakemake(
         tmp_path, "--configfile", str(ROOT / "config/experiments/hand.yaml"), here
     )  # fmt: skip
@@ -284,3 +292,5 @@ def test_hand_experiment_config(tmp_path):
     for path in sequences:
         summary = json.loads(path.read_text())
         assert len(summary["paths"]) == 11
+    table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
+    assert len(table2) == 1 + 4 and all(",11," in row for row in table2[1:])
