@@ -184,6 +184,14 @@ properties:
           type: string
           enum: [parts, whole, linear, arap]
         description: Methods scored (Ours, M1, M2, M5); the in-betweens are the interior frames of interpolate.frames.
+      cache:
+        type: [string, "null"]
+        default: null
+        description: >
+          Directory of cached fTetWild results, keyed by the mesh's content
+          (null = $XDG_CACHE_HOME/partmorph/tetwild or ~/.cache/partmorph/tetwild).
+          fTetWild is not deterministic, so sharing the cache is what makes
+          V repeatable from one run (and results directory) to the next.
       backend:
         type: string
         enum: [fast, tetwild]

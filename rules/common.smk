@@ -1,5 +1,6 @@
 # Parse-time set-up shared by all rules: config validation, the stage
 # versions and the list of pairs. Every output path carries its stage version.
+import os
 import sys
 from pathlib import Path
 
@@ -59,6 +60,9 @@ QUERY = {
 }
 EXPORT = config["export"]
 EVALUATE = config["evaluate"]
+TETWILD_CACHE = EVALUATE.get("cache") or str(
+    Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "partmorph" / "tetwild"
+)
 
 
 def _chain(parts):

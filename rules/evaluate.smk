@@ -12,7 +12,7 @@ rule evaluate:
     params:
         methods=EVALUATE["methods"],
         backend=EVALUATE["backend"],
-        cache=f"{RESULTS}/cache/tetwild",
+        cache=TETWILD_CACHE,
         version=lambda wildcards: wildcards.version,
     log:
         f"{RESULTS}/logs/evaluate/{{version}}/{{source}}/{{target}}.log",
