@@ -288,7 +288,7 @@ def test_hand_experiment_config(tmp_path):
     sequences = list(
         (results / "interpolate" / "latest").glob("parts/*/*/summary.json")
     )
-    assert len(sequences) == 3
+    assert len(sequences) == 3 + 2  # three random pairs and two evaluation pairs
     for path in sequences:
         summary = json.loads(path.read_text())
         assert len(summary["paths"]) == 11
