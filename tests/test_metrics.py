@@ -40,13 +40,15 @@ def test_box_sequence_with_a_shrunk_frame(tmp_path):
         assert scores["P"] == 0.0 and scores["source_P"] == 0.0
 
 
-def test_fast_and_tetwild_volumes_agree_on_a_closed_mesh(tmp_path):
+def test_fast_and_tetwild_volumes_agree_on_a_closed_mesh(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     V, F = _sphere()
     exact = enclosed_volume(V, F)
     total, mean, count = tetwild_volume(V, F, tmp_path)
     assert count > 100 and mean > 0
     assert total == pytest.approx(exact, rel=2e-3)
     assert tetwild_volume(V, F, tmp_path) == (total, mean, count)  # cached
+    assert not list(tmp_path.glob("*.stl"))  # fTetWild's scratch file stays out
 
 
 def test_overlapping_spheres_count_their_union_once():

@@ -14,8 +14,10 @@ from one tetrahedralization of the source.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -34,12 +36,14 @@ envelope, without the (slow, volume-neutral) quality optimisation."""
 def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     import pytetwild  # imports pyvista and VTK: only when needed
 
-    return pytetwild.tetrahedralize(
-        np.ascontiguousarray(V, dtype=np.float64),
-        np.ascontiguousarray(F, dtype=np.int32),
-        quiet=True,
-        **TETWILD_SETTINGS,
-    )
+    # fTetWild leaves a __tracked_surface.stl in the working directory.
+    with tempfile.TemporaryDirectory() as scratch, contextlib.chdir(scratch):
+        return pytetwild.tetrahedralize(
+            np.ascontiguousarray(V, dtype=np.float64),
+            np.ascontiguousarray(F, dtype=np.int32),
+            quiet=True,
+            **TETWILD_SETTINGS,
+        )
 
 
 def tet_volumes(V: np.ndarray, T: np.ndarray) -> np.ndarray:
