@@ -20,6 +20,26 @@ def _setup(width=2):
     return X, F, seg, seam_smoother(X[0], F, labels, width)
 
 
+def _unmerged(X, seg):
+    """Fixed part paths, three times, and every part on its own curves."""
+    paths = [(1, 4, 6), (1, 6), (1, 0, 2, 6)]
+    alphas = np.array([0.0, 0.5, 1.0])
+    frames = np.empty((3, *X.shape[1:]))
+    for k, path in enumerate(paths):
+        v = np.flatnonzero(seg.labels == k)
+        frames[:, v] = bezier_frames(X[list(path)][:, v], alphas)
+    return paths, alphas, frames
+
+
+def _longest_seam_edge(F, labels):
+    """A function of V (..., n, 3): its longest edge across a seam."""
+    E = mesh_edges(F)
+    E = E[labels[E[:, 0]] != labels[E[:, 1]]]
+    return lambda V: np.linalg.norm(
+        V[..., E[:, 0], :] - V[..., E[:, 1], :], axis=-1
+    ).max()
+
+
 def test_the_tree_grows_outward_from_the_dominant_part():
     X, F, seg, _ = _setup()
     parent, _, order = part_tree(seg)
@@ -74,24 +94,14 @@ def test_a_zero_field_stops_at_once_and_stays_zero():
 
 def test_merge_returns_the_source_and_target_exactly():
     X, F, seg, smoother = _setup()
-    paths = [(1, 4, 6), (1, 6), (1, 0, 2, 6)]
-    alphas = np.array([0.0, 0.5, 1.0])
-    frames = np.empty((3, *X.shape[1:]))
-    for k, path in enumerate(paths):
-        v = np.flatnonzero(seg.labels == k)
-        frames[:, v] = bezier_frames(X[list(path)][:, v], alphas)
+    paths, alphas, frames = _unmerged(X, seg)
     merged = merge_parts(frames, X, paths, alphas, seg, smoother)
     assert np.abs(merged[0] - X[1]).max() < 1e-12
     assert np.abs(merged[2] - X[6]).max() < 1e-12
     # In between, merging closes the gaps at the seams: no edge across a
     # seam is longer than the longest such edge in the database, while the
     # unmerged parts tear apart.
-    E = mesh_edges(F)
-    E = E[seg.labels[E[:, 0]] != seg.labels[E[:, 1]]]
-
-    def longest_seam_edge(V):
-        return np.linalg.norm(V[..., E[:, 0], :] - V[..., E[:, 1], :], axis=-1).max()
-
+    longest_seam_edge = _longest_seam_edge(F, seg.labels)
     assert longest_seam_edge(frames[1]) > longest_seam_edge(X)
     assert longest_seam_edge(merged[1]) < longest_seam_edge(X)
 
@@ -105,20 +115,10 @@ def test_blending_across_seams_keeps_the_endpoints_and_closes_the_seams():
     assert len(blend.vertices) == 2 * 2 * 3 * 12
     assert sorted(np.unique(blend.weight.round(6))) == [0.166667, 0.333333, 0.5]
     assert (blend.other != seg.labels[blend.vertices]).all()
-    paths = [(1, 4, 6), (1, 6), (1, 0, 2, 6)]
-    alphas = np.array([0.0, 0.5, 1.0])
-    frames = np.empty((3, *X.shape[1:]))
-    for k, path in enumerate(paths):
-        v = np.flatnonzero(seg.labels == k)
-        frames[:, v] = bezier_frames(X[list(path)][:, v], alphas)
+    paths, alphas, frames = _unmerged(X, seg)
     plain = merge_parts(frames, X, paths, alphas, seg, smoother)
     blended = merge_parts(frames, X, paths, alphas, seg, smoother, blend=blend)
     assert np.abs(blended[0] - X[1]).max() < 1e-12
     assert np.abs(blended[2] - X[6]).max() < 1e-12
-    E = mesh_edges(F)
-    E = E[seg.labels[E[:, 0]] != seg.labels[E[:, 1]]]
-
-    def longest_seam_edge(V):
-        return np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).max()
-
+    longest_seam_edge = _longest_seam_edge(F, seg.labels)
     assert longest_seam_edge(blended[1]) < longest_seam_edge(plain[1])

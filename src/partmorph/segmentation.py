@@ -142,7 +142,7 @@ def segmentation_from_labels(
 
     if dominant is None:
         area = np.bincount(
-            np.repeat(labels[F], 1, axis=0).reshape(-1),
+            labels[F].reshape(-1),
             weights=np.repeat(face_areas(V, F) / 3.0, 3),
             minlength=K,
         )
