@@ -145,7 +145,7 @@ properties:
       blend_width:
         type: integer
         minimum: 0
-        default: 0
+        default: 3
         description: >
           Rings on each side of a seam whose vertices blend their own part's
           motion with the part's across the seam (1/2 on the seam, falling

@@ -44,15 +44,17 @@ def test_every_part_shares_one_alpha_whatever_its_path_length(interpolator):
     alphas = np.array([0.3, 0.6])
     seq = interpolator.interpolate(0, 11, alphas, "parts", taubin_passes=0)
     assert len({len(p.shapes) for p in seq.paths}) > 1  # paths differ in length
-    # Away from the seams (and before translation, i.e. on the dominant part),
-    # every vertex sits on its own part's Bezier curve at the same alpha.
+    # Away from the seams (neither smoothed nor blended) and on the dominant
+    # part (never translated), every vertex sits on its own part's Bezier
+    # curve at the same alpha.
     from partmorph.bezier import bezier_frames
 
     dom = interpolator.segmentation.dominant
+    near_seams = np.union1d(interpolator.smoother.region, interpolator.blend.vertices)
     v = np.setdiff1d(
-        np.flatnonzero(interpolator.segmentation.labels == dom),
-        interpolator.smoother.region,
+        np.flatnonzero(interpolator.segmentation.labels == dom), near_seams
     )
+    assert len(v) > 0
     control = interpolator.X[list(seq.paths[dom].shapes)][:, v]
     np.testing.assert_allclose(
         seq.frames[:, v], bezier_frames(control, alphas), atol=1e-12
@@ -102,7 +104,7 @@ def test_seam_blending_keeps_the_endpoints():
     seg = segmentation_from_labels(labels, X[0], F)
     blended = Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=3)
     seq = blended.interpolate(2, 9, np.array([0.0, 0.5, 1.0]))
-    assert np.abs(seq.frames[0] - X[2]).max() < 1e-9
-    assert np.abs(seq.frames[-1] - X[9]).max() < 1e-9
+    assert np.array_equal(seq.frames[0], X[2])
+    assert np.array_equal(seq.frames[-1], X[9])
     with pytest.raises(PartmorphError, match="blend width"):
         Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=-1)

@@ -98,9 +98,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--blend-width",
         type=int,
-        default=0,
+        default=3,
         help="rings on each side of a seam that blend the neighbouring parts' "
-        "motions (default 0: the paper's merge)",
+        "motions (default 3; 0 = the paper's merge)",
     )
     p.add_argument(
         "--taubin-passes",

@@ -105,8 +105,20 @@ class Interpolator:
         segmentation: Segmentation,
         W: np.ndarray,
         seam_width: int = 2,
-        blend_width: int = 0,
+        blend_width: int = 3,
     ) -> Interpolator:
+        """Prepare the seam operators for a database and its segmentation.
+
+        Parameters
+        ----------
+        X : (m, n, 3) aligned database.
+        F : (f, 3) triangles.
+        segmentation : the parts.
+        W : (K, m, m) part weights.
+        seam_width : vertex rings smoothed on each side of a seam.
+        blend_width : rings on each side of a seam that blend the two parts'
+            motions (`merge.seam_blend`); 0 is the paper's merge.
+        """
         if W.shape != (segmentation.part_count, len(X), len(X)):
             raise PartmorphError(
                 f"graph weights of shape {W.shape} do not match "

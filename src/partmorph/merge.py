@@ -335,8 +335,10 @@ def merge_parts(
             sel = blend.other == k
             control = X[np.ix_(paths[k], blend.vertices[sel])]
             across[:, sel] = bezier_frames(control, alphas) + shift[:, k, None]
+        # Written as a correction so that where both agree (the endpoints)
+        # the result is bit-for-bit unchanged.
         w = blend.weight[None, :, None]
-        merged[:, blend.vertices] = (1.0 - w) * merged[:, blend.vertices] + w * across
+        merged[:, blend.vertices] += w * (across - merged[:, blend.vertices])
     region, ring = smoother.region, smoother.ring
     a = np.asarray(alphas, dtype=np.float64)[:, None, None]
     source, target = X[paths[0][0]], X[paths[0][-1]]
