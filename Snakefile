@@ -1,6 +1,7 @@
 # partmorph: part-based data-driven shape interpolation, as a workflow.
 # Stages (rules/*.smk): synthesize -> ingest -> segment -> align -> graphs
-# -> interpolate -> export, evaluate -> tables. Config keys: config/schema.yaml.
+# -> interpolate -> export, evaluate -> tables; augment (target `augmentation`)
+# feeds a new database through the same chain. Config keys: config/schema.yaml.
 from pathlib import Path
 
 
@@ -17,6 +18,11 @@ include: "rules/align.smk"
 include: "rules/graphs.smk"
 include: "rules/interpolate.smk"
 include: "rules/evaluate.smk"
+
+
+if AUGMENTS:
+
+    include: "rules/augment.smk"
 
 
 rule all:

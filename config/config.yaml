@@ -27,3 +27,7 @@ evaluate:
   seed: 0
 export:
   format: ply
+augment:
+  pairs: 20
+  seed: 0
+  samples: 10

@@ -207,3 +207,51 @@ properties:
         enum: [ply, obj, off]
         default: ply
         description: Mesh format of the exported frames.
+  augment:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Database augmentation (the paper's Section 5.3.2), run by the target
+      `augmentation`: the part-based sequences of `pairs` random pairs are
+      sampled, scored, and their lowest-V samples join the database as a new
+      database `name`, evaluated like the original.
+    properties:
+      pairs:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Number of random unordered pairs (the paper's 100); 0 disables augmentation.
+      seed:
+        type: integer
+        minimum: 0
+        default: 0
+        description: Seed of the augmentation pairs; a new seed makes a new version.
+      samples:
+        type: integer
+        minimum: 1
+        default: 10
+        description: Samples per pair, at alpha = i / (samples + 1), i = 1..samples.
+      admit_count:
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+        description: Number of samples admitted (lowest V first).
+      admit_fraction:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 1
+        default: null
+        description: >
+          Fraction of the scored samples admitted. With neither this nor
+          admit_count, the database grows by the paper's ratio (71 -> 200).
+      backend:
+        type: string
+        enum: [fast, tetwild]
+        default: fast
+        description: Volume backend of the samples' V.
+      name:
+        type: [string, "null"]
+        pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
+        default: null
+        description: Name of the augmented database (default <database.name>-A).

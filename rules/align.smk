@@ -3,17 +3,17 @@
 
 rule align:
     input:
-        database=rules.ingest.output.database,
+        database=upstream("ingest", "align", "database.npz"),
         segmentation=upstream("segment", "align", "segmentation.npz"),
     output:
-        aligned=f"{RESULTS}/align/{{version}}/aligned.npz",
-        transforms=f"{RESULTS}/align/{{version}}/transforms.npz",
-        manifest=f"{RESULTS}/align/{{version}}/manifest.json",
+        aligned=f"{ROOT}/{{db}}/align/{{version}}/aligned.npz",
+        transforms=f"{ROOT}/{{db}}/align/{{version}}/transforms.npz",
+        manifest=f"{ROOT}/{{db}}/align/{{version}}/manifest.json",
     params:
         align=ALIGN,
         version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/align/{{version}}.log",
+        f"{ROOT}/{{db}}/logs/align/{{version}}.log",
     threads: 1
     conda:
         ENV

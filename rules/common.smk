@@ -1,6 +1,7 @@
 # Parse-time set-up shared by all rules: config validation, the stage
 # versions and the list of pairs. Every output path carries its stage version.
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -10,6 +11,7 @@ from snakemake.utils import validate
 # scripts do the same from their own location).
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
+from partmorph.augment import admission_count, augmentation_pairs, sample_alphas
 from partmorph.database import mesh_files, random_pairs, shape_name
 from partmorph.errors import PartmorphError
 from partmorph.provenance import files_digest, stage_version
@@ -19,8 +21,9 @@ from partmorph.synthetic import shape_names
 validate(config, Path(workflow.basedir) / "config/schema.yaml")
 
 ENV = "../envs/partmorph.yaml"
+ROOT = config["results"]
 DB = config["database"]["name"]
-RESULTS = f"{config['results']}/{DB}"
+RESULTS = f"{ROOT}/{DB}"
 GENERATE = None if config["database"].get("path") else config["database"]["generate"]
 
 
@@ -65,12 +68,12 @@ TETWILD_CACHE = EVALUATE.get("cache") or str(
 )
 
 
-def _chain(parts):
-    """The versions of every stage downstream of ingest for one part count."""
-    segment = {**SEGMENT, "parts": parts}
-    v = {"parts": parts, "segment_params": segment}
-    v["segment"] = stage_version("segment", segment, [V_INGEST], files_digest(LABELS))
-    v["align"] = stage_version("align", ALIGN, [V_INGEST, v["segment"]])
+def _chain(db, ingest, parts, segment, segment_inputs):
+    """The versions of every stage downstream of ingest for one database and
+    part count; `segment_inputs` are the files the segmentation reads."""
+    v = {"db": db, "ingest": ingest, "parts": parts, "segment_params": segment}
+    v["segment"] = stage_version("segment", segment, [ingest], segment_inputs)
+    v["align"] = stage_version("align", ALIGN, [ingest, v["segment"]])
     v["graphs"] = stage_version("graphs", {}, [v["align"], v["segment"]])
     v["interpolate"] = stage_version(
         "interpolate", QUERY, [v["align"], v["segment"], v["graphs"]]
@@ -86,13 +89,28 @@ def _chain(parts):
 PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
     dict.fromkeys([SEGMENT["parts"], *EVALUATE["parts"]])
 )
-CHAINS = {parts: _chain(parts) for parts in PART_COUNTS}
-MAIN = CHAINS[SEGMENT["parts"]]
-_BY_VERSION = {
-    (stage, chain[stage]): chain
-    for chain in CHAINS.values()
-    for stage in ("segment", "align", "graphs", "interpolate", "export", "evaluate")
+CHAINS = {
+    parts: _chain(DB, V_INGEST, parts, {**SEGMENT, "parts": parts}, files_digest(LABELS))
+    for parts in PART_COUNTS
 }
+MAIN = CHAINS[SEGMENT["parts"]]
+INGEST_INPUTS = {V_INGEST: MESH_INPUTS}
+SEGMENT_INPUTS = {
+    chain["segment"]: {"labels": LABELS, "truth": TRUTH, "inherit": []}
+    for chain in CHAINS.values()
+}
+TABLE_SETS = {}
+
+
+def _index_chains(chains):
+    return {
+        (stage, chain[stage]): chain
+        for chain in chains
+        for stage in ("segment", "align", "graphs", "interpolate", "export", "evaluate")
+    }
+
+
+_BY_VERSION = _index_chains(CHAINS.values())
 
 
 def chain_of(stage, version):
@@ -107,7 +125,7 @@ def chain_of(stage, version):
 
 def artifact(stage, chain, name):
     """Path of an artifact of `stage` in `chain`."""
-    return f"{RESULTS}/{stage}/{chain[stage]}/{name}"
+    return f"{ROOT}/{chain['db']}/{stage}/{chain[stage]}/{name}"
 
 
 def upstream(stage, of, name):
@@ -135,16 +153,83 @@ def _pairs():
 PAIRS = _pairs()
 if not PAIRS:
     _fail("interpolate: no pairs (set interpolate.pairs or interpolate.random_pairs)")
+
+# Augmentation (rules/augment.smk): pairs of the original database whose
+# sampled sequences feed a new database, AUGMENTED, with a chain of its own
+# at the main part count; its segmentation is the main one, transferred.
+AUGMENT = config["augment"]
+AUGMENTS = AUGMENT["pairs"] > 0
+AUGMENT_PAIRS = []
+if AUGMENTS:
+    try:
+        AUGMENT_PAIRS = [
+            (NAMES[s], NAMES[t])
+            for s, t in augmentation_pairs(len(NAMES), AUGMENT["pairs"], AUGMENT["seed"])
+        ]
+        AUGMENT_ALPHAS = [float(a) for a in sample_alphas(AUGMENT["samples"])]
+        admission_count(
+            len(NAMES),
+            len(AUGMENT_PAIRS) * AUGMENT["samples"],
+            AUGMENT["admit_count"],
+            AUGMENT["admit_fraction"],
+        )
+    except PartmorphError as error:
+        _fail(f"augment: {error}")
+    AUGMENTED = AUGMENT["name"] or f"{DB}-A"
+    if AUGMENTED == DB:
+        _fail(f"augment.name: the augmented database cannot be called {DB!r} too")
+    V_AUGMENT = stage_version(
+        "augment", {**AUGMENT, "name": AUGMENTED}, [MAIN["interpolate"]]
+    )
+    AUGMENT_DIR = f"{RESULTS}/augment/{V_AUGMENT}"
+    V_INGEST_AUGMENTED = stage_version("ingest", {}, [V_AUGMENT])
+    INGEST_INPUTS[V_INGEST_AUGMENTED] = [f"{AUGMENT_DIR}/database/meshes"]
+    INHERITED = artifact("segment", MAIN, "segmentation.npz")
+    AUGMENTED_CHAIN = _chain(
+        AUGMENTED,
+        V_INGEST_AUGMENTED,
+        SEGMENT["parts"],
+        {"inherit": MAIN["segment"]},
+        {},
+    )
+    SEGMENT_INPUTS[AUGMENTED_CHAIN["segment"]] = {
+        "labels": [],
+        "truth": [],
+        "inherit": [INHERITED],
+    }
+    _BY_VERSION.update(_index_chains([AUGMENTED_CHAIN]))
+
+# Evaluation pairs: never an augmentation pair (either way round), so that no
+# evaluated sequence can walk through samples of its own interpolation.
+_index = {name: i for i, name in enumerate(NAMES)}
+_exclude = [
+    pair
+    for s, t in AUGMENT_PAIRS
+    for pair in ((_index[s], _index[t]), (_index[t], _index[s]))
+]
 EVALUATION_PAIRS = [
     (NAMES[s], NAMES[t])
     for s, t in random_pairs(
-        len(NAMES), min(EVALUATE["pairs"], len(NAMES) * (len(NAMES) - 1)), EVALUATE["seed"]
+        len(NAMES),
+        min(EVALUATE["pairs"], len(NAMES) * (len(NAMES) - 1) - len(_exclude)),
+        EVALUATE["seed"],
+        _exclude,
     )
 ]
 V_TABLES = stage_version("tables", {}, [c["evaluate"] for c in CHAINS.values()])
+TABLE_SETS[V_TABLES] = (DB, list(CHAINS.values()))
+DATABASES = [DB]
+if AUGMENTS:
+    V_TABLES_AUGMENTED = stage_version("tables", {}, [AUGMENTED_CHAIN["evaluate"]])
+    TABLE_SETS[V_TABLES_AUGMENTED] = (AUGMENTED, [AUGMENTED_CHAIN])
+    V_COMPARISON = stage_version(
+        "comparison", {}, [MAIN["evaluate"], AUGMENTED_CHAIN["evaluate"]]
+    )
+    DATABASES.append(AUGMENTED)
 
 
 wildcard_constraints:
+    db="|".join(re.escape(name) for name in DATABASES),
     version="[0-9a-f]{10}",
     method="parts|whole|linear|arap",
     source="[^/]+",
@@ -161,12 +246,46 @@ def expand_sequences():
     return out
 
 
-def expand_tables():
-    """The evaluation tables of all part counts."""
-    return [f"{RESULTS}/tables/{V_TABLES}/{name}" for name in TABLES]
-
-
 TABLES = ("table1.csv", "table1.md", "table2.csv", "table2.md", "frames.png")
+
+
+def expand_tables(version=V_TABLES):
+    """The evaluation tables of one table set (default: the original database's)."""
+    db = TABLE_SETS[version][0]
+    return [f"{ROOT}/{db}/tables/{version}/{name}" for name in TABLES]
+
+
+def ingest_inputs(wildcards):
+    """Input function of ingest: the mesh files (or directory) of the database."""
+    return INGEST_INPUTS[wildcards.version]
+
+
+def segment_inputs(wildcards):
+    """Input function of segment: the database and whatever labels it reads."""
+    chain = chain_of("segment", wildcards.version)
+    return {
+        "database": artifact("ingest", chain, "database.npz"),
+        **SEGMENT_INPUTS[chain["segment"]],
+    }
+
+
+def table_inputs(wildcards):
+    """Input function of tables: scores, timings and graph timings of a set."""
+    _, chains = TABLE_SETS[wildcards.version]
+    return {
+        "scores": [
+            artifact("evaluate", chain, f"{source}/{target}/scores.json")
+            for chain in chains
+            for source, target in EVALUATION_PAIRS
+        ],
+        "timings": [
+            artifact("interpolate", chain, f"{method}/{source}/{target}/timings.json")
+            for chain in chains
+            for source, target in EVALUATION_PAIRS
+            for method in EVALUATE["methods"]
+        ],
+        "graphs": [artifact("graphs", chain, "timings.json") for chain in chains],
+    }
 
 
 def evaluation_sequences(wildcards):

@@ -7,15 +7,15 @@ rule evaluate:
         unpack(evaluation_sequences),
         aligned=upstream("align", "evaluate", "aligned.npz"),
     output:
-        scores=f"{RESULTS}/evaluate/{{version}}/{{source}}/{{target}}/scores.json",
-        manifest=f"{RESULTS}/evaluate/{{version}}/{{source}}/{{target}}/manifest.json",
+        scores=f"{ROOT}/{{db}}/evaluate/{{version}}/{{source}}/{{target}}/scores.json",
+        manifest=f"{ROOT}/{{db}}/evaluate/{{version}}/{{source}}/{{target}}/manifest.json",
     params:
         methods=EVALUATE["methods"],
         backend=EVALUATE["backend"],
         cache=TETWILD_CACHE,
         version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/evaluate/{{version}}/{{source}}/{{target}}.log",
+        f"{ROOT}/{{db}}/logs/evaluate/{{version}}/{{source}}/{{target}}.log",
     threads: 1
     conda:
         ENV
@@ -25,45 +25,37 @@ rule evaluate:
 
 rule tables:
     input:
-        scores=[
-            artifact("evaluate", chain, f"{source}/{target}/scores.json")
-            for chain in CHAINS.values()
-            for source, target in EVALUATION_PAIRS
-        ],
-        timings=[
-            artifact("interpolate", chain, f"{method}/{source}/{target}/timings.json")
-            for chain in CHAINS.values()
-            for source, target in EVALUATION_PAIRS
-            for method in EVALUATE["methods"]
-        ],
-        graphs=[artifact("graphs", chain, "timings.json") for chain in CHAINS.values()],
+        unpack(table_inputs),
     output:
         table1_csv=report(
-            f"{RESULTS}/tables/{V_TABLES}/table1.csv",
+            f"{ROOT}/{{db}}/tables/{{version}}/table1.csv",
             caption="../report/table1.rst",
             category="Evaluation",
+            subcategory="{db}",
         ),
-        table1_md=f"{RESULTS}/tables/{V_TABLES}/table1.md",
+        table1_md=f"{ROOT}/{{db}}/tables/{{version}}/table1.md",
         table2_csv=report(
-            f"{RESULTS}/tables/{V_TABLES}/table2.csv",
+            f"{ROOT}/{{db}}/tables/{{version}}/table2.csv",
             caption="../report/table2.rst",
             category="Evaluation",
+            subcategory="{db}",
         ),
-        table2_md=f"{RESULTS}/tables/{V_TABLES}/table2.md",
+        table2_md=f"{ROOT}/{{db}}/tables/{{version}}/table2.md",
         frames_plot=report(
-            f"{RESULTS}/tables/{V_TABLES}/frames.png",
+            f"{ROOT}/{{db}}/tables/{{version}}/frames.png",
             caption="../report/frames.rst",
             category="Evaluation",
+            subcategory="{db}",
         ),
-        manifest=f"{RESULTS}/tables/{V_TABLES}/manifest.json",
+        manifest=f"{ROOT}/{{db}}/tables/{{version}}/manifest.json",
     params:
-        database=DB,
+        database=lambda wildcards: TABLE_SETS[wildcards.version][0],
         methods=EVALUATE["methods"],
-        parts=[chain["parts"] for chain in CHAINS.values()],
+        parts=lambda wildcards: [c["parts"] for c in TABLE_SETS[wildcards.version][1]],
         pairs=len(EVALUATION_PAIRS),
-        version=V_TABLES,
+        version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/tables/{V_TABLES}.log",
+        f"{ROOT}/{{db}}/logs/tables/{{version}}.log",
     threads: 1
     conda:
         ENV

@@ -6,13 +6,13 @@ rule graphs:
         aligned=upstream("align", "graphs", "aligned.npz"),
         segmentation=upstream("segment", "graphs", "segmentation.npz"),
     output:
-        graphs=f"{RESULTS}/graphs/{{version}}/graphs.npz",
-        timings=f"{RESULTS}/graphs/{{version}}/timings.json",
-        manifest=f"{RESULTS}/graphs/{{version}}/manifest.json",
+        graphs=f"{ROOT}/{{db}}/graphs/{{version}}/graphs.npz",
+        timings=f"{ROOT}/{{db}}/graphs/{{version}}/timings.json",
+        manifest=f"{ROOT}/{{db}}/graphs/{{version}}/manifest.json",
     params:
         version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/graphs/{{version}}.log",
+        f"{ROOT}/{{db}}/logs/graphs/{{version}}.log",
     threads: 1
     conda:
         ENV

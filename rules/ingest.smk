@@ -21,14 +21,14 @@ rule synthesize:
 
 rule ingest:
     input:
-        meshes=MESH_INPUTS,
+        meshes=ingest_inputs,
     output:
-        database=f"{RESULTS}/ingest/{V_INGEST}/database.npz",
-        manifest=f"{RESULTS}/ingest/{V_INGEST}/manifest.json",
+        database=f"{ROOT}/{{db}}/ingest/{{version}}/database.npz",
+        manifest=f"{ROOT}/{{db}}/ingest/{{version}}/manifest.json",
     params:
-        version=V_INGEST,
+        version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/ingest/{V_INGEST}.log",
+        f"{ROOT}/{{db}}/logs/ingest/{{version}}.log",
     threads: 1
     conda:
         ENV

@@ -9,15 +9,15 @@ rule interpolate:
         segmentation=upstream("segment", "interpolate", "segmentation.npz"),
         graphs=upstream("graphs", "interpolate", "graphs.npz"),
     output:
-        frames=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/frames.npz",
-        summary=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/summary.json",
-        timings=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/timings.json",
-        manifest=f"{RESULTS}/interpolate/{{version}}/{SEQUENCE}/manifest.json",
+        frames=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/frames.npz",
+        summary=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/summary.json",
+        timings=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/timings.json",
+        manifest=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/manifest.json",
     params:
         query=QUERY,
         version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/interpolate/{{version}}/{SEQUENCE}.log",
+        f"{ROOT}/{{db}}/logs/interpolate/{{version}}/{SEQUENCE}.log",
     threads: 1
     conda:
         ENV
@@ -29,13 +29,13 @@ rule export:
     input:
         frames=upstream("interpolate", "export", f"{SEQUENCE}/frames.npz"),
     output:
-        frames=directory(f"{RESULTS}/export/{{version}}/{SEQUENCE}/frames"),
-        manifest=f"{RESULTS}/export/{{version}}/{SEQUENCE}/manifest.json",
+        frames=directory(f"{ROOT}/{{db}}/export/{{version}}/{SEQUENCE}/frames"),
+        manifest=f"{ROOT}/{{db}}/export/{{version}}/{SEQUENCE}/manifest.json",
     params:
         format=EXPORT["format"],
         version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/export/{{version}}/{SEQUENCE}.log",
+        f"{ROOT}/{{db}}/logs/export/{{version}}/{SEQUENCE}.log",
     threads: 1
     conda:
         ENV

@@ -4,18 +4,16 @@
 
 rule segment:
     input:
-        database=rules.ingest.output.database,
-        labels=LABELS,
-        truth=TRUTH,
+        unpack(segment_inputs),
     output:
-        segmentation=f"{RESULTS}/segment/{{version}}/segmentation.npz",
-        parts=f"{RESULTS}/segment/{{version}}/parts.json",
-        manifest=f"{RESULTS}/segment/{{version}}/manifest.json",
+        segmentation=f"{ROOT}/{{db}}/segment/{{version}}/segmentation.npz",
+        parts=f"{ROOT}/{{db}}/segment/{{version}}/parts.json",
+        manifest=f"{ROOT}/{{db}}/segment/{{version}}/manifest.json",
     params:
         segment=lambda wildcards: chain_of("segment", wildcards.version)["segment_params"],
         version=lambda wildcards: wildcards.version,
     log:
-        f"{RESULTS}/logs/segment/{{version}}.log",
+        f"{ROOT}/{{db}}/logs/segment/{{version}}.log",
     threads: 1
     conda:
         ENV

@@ -9,7 +9,9 @@ import numpy as np  # noqa: E402
 
 from partmorph.artifacts import write_json  # noqa: E402
 from partmorph.database import Database  # noqa: E402
+from partmorph.errors import PartmorphError  # noqa: E402
 from partmorph.segmentation import (  # noqa: E402
+    Segmentation,
     label_agreement,
     read_label_file,
     rigid_segmentation,
@@ -21,12 +23,22 @@ smk = snakemake  # noqa: F821
 params = smk.params.segment
 with stage(smk) as log:
     db = Database.load(smk.input.database)
-    if params.get("labels"):
+    dominant = params.get("dominant")
+    if smk.input.inherit:  # an augmented database keeps its origin's parts
+        origin = Segmentation.load(smk.input.inherit[0])
+        if len(origin.labels) != db.vertex_count:
+            raise PartmorphError(
+                f"{smk.input.inherit[0]}: {len(origin.labels)} labels for "
+                f"{db.vertex_count} vertices"
+            )
+        labels, names = origin.labels, origin.part_names
+        dominant = origin.part_names[origin.dominant]
+    elif params.get("labels"):
         labels, names = read_label_file(params["labels"], db.vertex_count)
     else:
         labels = rigid_segmentation(db.X, db.F, params["parts"], params["max_shapes"])
         names = None
-    seg = segmentation_from_labels(labels, db.X[0], db.F, names, params.get("dominant"))
+    seg = segmentation_from_labels(labels, db.X[0], db.F, names, dominant)
     seg.save(smk.output.segmentation)
     report = {
         "parts": [

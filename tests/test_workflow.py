@@ -16,7 +16,7 @@ import trimesh
 import yaml
 from conftest import ROOT, real_database
 
-from partmorph.database import Database
+from partmorph.database import Database, ingest
 from partmorph.provenance import sha256_file
 from partmorph.segmentation import label_agreement, read_label_file
 
@@ -294,3 +294,126 @@ def test_hand_experiment_config(tmp_path):
         assert len(summary["paths"]) == 11
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
     assert len(table2) == 1 + 4 and all(",11," in row for row in table2[1:])
+
+
+AUGMENT = {
+    "augment": {"pairs": 6, "seed": 0, "samples": 3, "admit_count": 8},
+    "evaluate": {"pairs": 2},
+    "interpolate": {"random_pairs": 0},
+}
+
+
+@pytest.fixture(scope="module")
+def augmented_run(tmp_path_factory) -> Path:
+    workdir = tmp_path_factory.mktemp("augmented")
+    snakemake(
+        workdir, "augmentation", "--configfile", override(workdir, "augment", AUGMENT)
+    )
+    return workdir
+
+
+def test_augmentation_admits_samples_that_trace_back_to_their_pair(augmented_run):
+    results = augmented_run / "results"
+    augment = results / "humanoid" / "augment" / "latest"
+    pairs = json.loads((augment / "pairs" / "pairs.json").read_text())["pairs"]
+    assert len({frozenset(p.values()) for p in pairs}) == 6  # distinct, unordered
+    shapes = json.loads((augment / "database" / "shapes.json").read_text())
+    assert len(shapes["original_shapes"]) == 24 and len(shapes["added"]) == 8
+    # The mesh directory re-ingests (normal validation) into 24 + 8 shapes.
+    db = ingest(augment / "database" / "meshes")
+    assert db.shape_count == 32 and set(shapes["original_shapes"]) < set(db.names)
+    aligned = Database.load(results / "humanoid" / "align" / "latest" / "aligned.npz")
+    for name in shapes["original_shapes"]:
+        assert np.array_equal(db.X[db.index(name)], aligned.X[aligned.index(name)])
+    scored = []
+    for added in shapes["added"]:
+        pair = augment / "samples" / added["source"] / added["target"]
+        samples = np.load(pair / "samples.npz")
+        i = int(np.flatnonzero(samples["alphas"] == added["alpha"])[0])
+        assert 0 < added["alpha"] < 1
+        assert np.array_equal(db.X[db.index(added["name"])], samples["frames"][i])
+        score = json.loads(
+            (
+                augment / "scores" / added["source"] / added["target"] / "scores.json"
+            ).read_text()
+        )["samples"][i]
+        assert score["V"] == added["V"]
+        scored.append(added["V"])
+    # The admitted are the lowest V of all 6 x 3 samples.
+    every = [
+        s["V"]
+        for path in (augment / "scores").glob("*/*/scores.json")
+        for s in json.loads(path.read_text())["samples"]
+    ]
+    assert len(every) == 18 and scored == sorted(every)[:8]
+
+
+def test_the_augmented_database_runs_the_whole_chain(augmented_run):
+    results = augmented_run / "results"
+    augmented = results / "humanoid-A"
+    for stage in ("ingest", "segment", "align", "graphs", "interpolate", "evaluate"):
+        assert (augmented / stage / "latest").is_dir(), stage
+    assert (
+        Database.load(augmented / "ingest" / "latest" / "database.npz").shape_count
+        == 32
+    )
+    original = np.load(results / "humanoid" / "segment" / "latest" / "segmentation.npz")
+    inherited = np.load(augmented / "segment" / "latest" / "segmentation.npz")
+    assert np.array_equal(original["labels"], inherited["labels"])
+    table2 = (augmented / "tables" / "latest" / "table2.csv").read_text().splitlines()
+    assert [r.split(",")[:3] for r in table2[1:]] == [
+        ["humanoid-A", "10", m] for m in ("Ours", "M1", "M2", "M5")
+    ]
+    comparison = (augmented / "comparison" / "latest" / "comparison.csv").read_text()
+    rows = [r.split(",") for r in comparison.splitlines()[1:]]
+    assert [r[:3] for r in rows] == [
+        ["humanoid", "10", "Ours"], ["humanoid", "10", "M1"],
+        ["humanoid-A", "10", "Ours"], ["humanoid-A", "10", "M1"],
+    ]  # fmt: skip
+    # Never evaluated on an augmentation pair, either way round.
+    pairs = json.loads(
+        (
+            results / "humanoid" / "augment" / "latest" / "pairs" / "pairs.json"
+        ).read_text()
+    )["pairs"]
+    used = {frozenset(p.values()) for p in pairs}
+    evaluated = list((augmented / "evaluate" / "latest").glob("*/*/scores.json"))
+    assert len(evaluated) == 2
+    assert all(frozenset(p.parts[-3:-1]) not in used for p in evaluated)
+
+
+def test_augmentation_repeats_exactly_and_a_new_seed_is_a_new_version(
+    augmented_run, tmp_path
+):
+    augment = augmented_run / "results" / "humanoid" / "augment"
+    first = sorted(p.name for p in augment.iterdir() if p.name != "latest")
+    meshes = f"results/humanoid/augment/{first[0]}/database/meshes"
+    snakemake(tmp_path, meshes, "--configfile", override(tmp_path, "augment", AUGMENT))
+    again, before = ingest(tmp_path / meshes), ingest(augmented_run / meshes)
+    assert again.names == before.names and np.array_equal(again.X, before.X)
+
+    old = {p: p.read_bytes() for p in augment.rglob("*") if p.is_file()}
+    reseeded = {**AUGMENT, "augment": {**AUGMENT["augment"], "seed": 1}}
+    snakemake(
+        augmented_run, "augmentation",
+        "--configfile", override(augmented_run, "seed1", reseeded),
+        "--until", "augment_database",
+    )  # fmt: skip
+    assert len([p for p in augment.iterdir() if p.name != "latest"]) == 2
+    assert all(path.read_bytes() == data for path, data in old.items())
+
+
+def test_the_slurm_profile_spreads_every_pair_as_its_own_job(tmp_path):
+    result = snakemake(
+        tmp_path,
+        "augmentation",
+        "-n",
+        "--workflow-profile",
+        str(ROOT / "profiles/slurm"),
+    )
+    stats = dict(
+        line.split()[:2]
+        for line in result.stdout.splitlines()
+        if line.startswith(("augment_sample ", "augment_score ", "evaluate "))
+    )
+    assert stats == {"augment_sample": "20", "augment_score": "20", "evaluate": "6"}

@@ -16,3 +16,7 @@ evaluate:
   parts: [6]
   pairs: 20
   seed: 0
+augment:
+  pairs: 100
+  seed: 0
+  samples: 10

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .artifacts import load_npz, save_npz
+from .artifacts import atomic_directory, load_npz, save_npz
 from .errors import PartmorphError
-from .meshio import MESH_SUFFIXES, read_mesh
+from .meshio import MESH_SUFFIXES, read_mesh, write_mesh
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,22 +164,48 @@ def ingest(directory: str | os.PathLike) -> Database:
     return Database(X, F0, tuple(names))
 
 
-def random_pairs(m: int, count: int, seed: int) -> list[tuple[int, int]]:
+def write_database(db: Database, directory: str | os.PathLike) -> Path:
+    """Write every shape as `<name>.ply` (binary float64) into a new directory.
+
+    The directory reads back through `ingest` with the same names and
+    coordinates, provided no name sorts differently (natural order).
+    """
+    with atomic_directory(directory) as tmp:
+        for name, V in zip(db.names, db.X, strict=True):
+            write_mesh(tmp / f"{name}.ply", V, db.F)
+    return Path(directory)
+
+
+def random_pairs(
+    m: int, count: int, seed: int, exclude: Iterable[tuple[int, int]] = ()
+) -> list[tuple[int, int]]:
     """Distinct (source, target) index pairs with source != target, seeded.
 
     Parameters
     ----------
     m : number of shapes.
-    count : number of pairs, at most m (m - 1).
+    count : number of pairs, at most m (m - 1) minus the excluded ones.
     seed : random seed; the same arguments give the same pairs.
+    exclude : ordered pairs never to draw. Drawn pairs that are excluded are
+        replaced by further draws, so pairs that were not excluded stay put.
     """
-    if m < 2 or not 0 < count <= m * (m - 1):
+    total = m * (m - 1)
+    excluded = {(s, t) for s, t in exclude if 0 <= s < m and 0 <= t < m and s != t}
+    if m < 2 or not 0 < count <= total - len(excluded):
         raise PartmorphError(
             f"cannot draw {count} distinct ordered pairs from {m} shapes "
-            f"(at most {m * (m - 1)})"
+            f"(at most {total - len(excluded)})"
         )
+
+    def pair(flat: int) -> tuple[int, int]:
+        source, offset = divmod(int(flat), m - 1)
+        return source, offset + (offset >= source)
+
     rng = np.random.default_rng(seed)
-    flat = rng.choice(m * (m - 1), size=count, replace=False)
-    source, offset = np.divmod(flat, m - 1)
-    target = offset + (offset >= source)
-    return [(int(s), int(t)) for s, t in zip(source, target, strict=True)]
+    drawn = [pair(f) for f in rng.choice(total, size=count, replace=False)]
+    kept = [p for p in drawn if p not in excluded]
+    if len(kept) < count:
+        taken = set(drawn)
+        rest = [p for p in map(pair, rng.permutation(total)) if p not in taken]
+        kept += [p for p in rest if p not in excluded][: count - len(kept)]
+    return kept

@@ -131,6 +131,25 @@ def self_intersection_percent(V: np.ndarray, F: np.ndarray) -> float:
     return 100.0 * len(np.unique(pairs)) / len(F)
 
 
+def volume_changes(
+    volumes: np.ndarray, source: float, target: float, unit: float
+) -> np.ndarray:
+    """Each in-between's term of Eq. 4: |vol* - vol_i| / a.
+
+    Parameters
+    ----------
+    volumes : (m,) volumes of the in-betweens I_1..I_m.
+    source, target : volumes of the source and target; vol* is their mean.
+    unit : a, the mean tetrahedron volume of the source.
+
+    Returns
+    -------
+    (m,) volume changes; their mean is V (`volume_change`).
+    """
+    reference = 0.5 * (source + target)
+    return np.abs(reference - np.asarray(volumes, dtype=np.float64)) / unit
+
+
 def volume_change(
     volumes: np.ndarray, source: float, target: float, unit: float
 ) -> float:
@@ -142,8 +161,7 @@ def volume_change(
     source, target : volumes of the source and target.
     unit : a, the mean tetrahedron volume of the source.
     """
-    reference = 0.5 * (source + target)
-    return float(np.abs(reference - np.asarray(volumes)).mean() / unit)
+    return float(volume_changes(volumes, source, target, unit).mean())
 
 
 def score_sequence(
@@ -153,6 +171,7 @@ def score_sequence(
     F: np.ndarray,
     backend: str = "fast",
     cache: str | os.PathLike | None = None,
+    unit_mesh: np.ndarray | None = None,
 ) -> dict:
     """V and P of a sequence of in-betweens.
 
@@ -163,6 +182,9 @@ def score_sequence(
     F : (f, 3) triangles shared by all.
     backend : "fast" or "tetwild" (see the module notes).
     cache : directory for cached tetrahedralizations.
+    unit_mesh : (n, 3) the mesh whose tetrahedralization gives `a`; default
+        the source (the paper's). One shared mesh puts many sequences in one
+        unit, so that their volume changes compare.
 
     Returns
     -------
@@ -175,13 +197,12 @@ def score_sequence(
         )
     if len(frames) == 0:
         raise PartmorphError("no in-between frames to score")
-    source_total, unit, _ = tetwild_volume(source, F, cache)
+    _, unit, _ = tetwild_volume(source if unit_mesh is None else unit_mesh, F, cache)
     if backend == "tetwild":
         volume = lambda V: tetwild_volume(V, F, cache)[0]  # noqa: E731
-        source_volume = source_total
     else:
         volume = lambda V: enclosed_volume(V, F)  # noqa: E731
-        source_volume = volume(source)
+    source_volume = volume(source)
     target_volume = volume(target)
     frame_volumes = [volume(V) for V in frames]
     frame_P = [self_intersection_percent(V, F) for V in frames]

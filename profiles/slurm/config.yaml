@@ -1,0 +1,26 @@
+# SLURM cluster profile (snakemake-executor-plugin-slurm; install with
+# `pip install -e '.[cluster]'`). Every pair of the augmentation and of the
+# evaluation is its own job, so they spread over the cluster:
+#   snakemake --workflow-profile profiles/slurm \
+#       --configfile config/experiments/scape.yaml augmentation
+# Add your site's account and partition below (or on the command line with
+# --default-resources slurm_account=... slurm_partition=...).
+executor: slurm
+jobs: 100
+rerun-incomplete: true
+printshellcmds: true
+# Shared file systems can show a finished job's files late.
+latency-wait: 60
+default-resources:
+  mem_mb: 4000
+  runtime: 30
+  # slurm_account: my_account
+  # slurm_partition: my_partition
+set-resources:
+  # fTetWild on a 12k-vertex mesh takes up to about a minute.
+  augment_score:
+    mem_mb: 8000
+    runtime: 60
+  evaluate:
+    mem_mb: 8000
+    runtime: 60

@@ -1,0 +1,53 @@
+"""Rule augment_database: the original shapes plus the admitted samples, as meshes."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+import json  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from partmorph.artifacts import load_npz, write_json  # noqa: E402
+from partmorph.augment import Sample, augmented_database  # noqa: E402
+from partmorph.database import Database, write_database  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk) as log:
+    db = Database.load(smk.input.aligned)
+    admitted = json.loads(Path(smk.input.admitted).read_text())["admitted"]
+    admitted = [
+        Sample(s["source"], s["target"], s["alpha"], s["V"], s["P"]) for s in admitted
+    ]
+    wanted = {(s.source, s.target) for s in admitted}
+    frames = {}
+    for path in smk.input.samples:
+        source, target = Path(path).parts[-3:-1]
+        if (source, target) in wanted:
+            data = load_npz(path, "augmentation samples")
+            frames[(source, target)] = (data["alphas"], data["frames"])
+    augmented = augmented_database(db, admitted, frames)
+    write_database(augmented, smk.output.meshes)
+    write_json(
+        smk.output.shapes,
+        {
+            "name": smk.params.name,
+            "original_shapes": list(db.names),
+            "added": [
+                {
+                    "name": s.name,
+                    "source": s.source,
+                    "target": s.target,
+                    "alpha": s.alpha,
+                    "V": s.V,
+                    "P": s.P,
+                }
+                for s in admitted
+            ],
+        },
+    )
+    log.info(
+        "%s: %d shapes (%d original + %d admitted)",
+        smk.params.name, augmented.shape_count, db.shape_count, len(admitted),
+    )  # fmt: skip

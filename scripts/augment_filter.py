@@ -1,0 +1,41 @@
+"""Rule augment_filter: admit the samples of smallest V over all pairs."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+import json  # noqa: E402
+from dataclasses import asdict  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from partmorph.artifacts import write_json  # noqa: E402
+from partmorph.augment import Sample, admission_count, lowest_volume_change  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk) as log:
+    samples = []
+    for path in smk.input.scores:
+        pair = json.loads(Path(path).read_text())
+        samples += [
+            Sample(pair["source"], pair["target"], s["alpha"], s["V"], s["P"])
+            for s in pair["samples"]
+        ]
+    count = admission_count(
+        smk.params.shapes,
+        len(samples),
+        smk.params.admit_count,
+        smk.params.admit_fraction,
+    )
+    admitted = lowest_volume_change(samples, count)
+    write_json(
+        smk.output.admitted,
+        {
+            "candidates": len(samples),
+            "admitted": [{"name": s.name, **asdict(s)} for s in admitted],
+        },
+    )
+    log.info(
+        "admitted %d of %d samples (V up to %.4g)", count, len(samples), admitted[-1].V
+    )

@@ -1,0 +1,42 @@
+"""Rule augment_score: V and P of one pair's samples, in one unit for all pairs."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+from partmorph.artifacts import load_npz, write_json  # noqa: E402
+from partmorph.database import Database  # noqa: E402
+from partmorph.metrics import score_sequence, volume_changes  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk) as log:
+    db = Database.load(smk.input.aligned)
+    samples = load_npz(smk.input.samples, "augmentation samples")
+    s, t = db.index(smk.wildcards.source), db.index(smk.wildcards.target)
+    # `a` of the template (shape 0) for every pair: one unit for the ranking.
+    scores = score_sequence(
+        db.X[s], db.X[t], samples["frames"], db.F,
+        smk.params.backend, smk.params.cache, unit_mesh=db.X[0],
+    )  # fmt: skip
+    volumes = [f["volume"] for f in scores["frames"]]
+    V = volume_changes(
+        volumes, scores["source_volume"], scores["target_volume"], scores["unit"]
+    )
+    write_json(
+        smk.output.scores,
+        {
+            "source": smk.wildcards.source,
+            "target": smk.wildcards.target,
+            "unit": scores["unit"],
+            "unit_shape": db.names[0],
+            "V": scores["V"],
+            "P": scores["P"],
+            "samples": [
+                {"alpha": float(a), "V": float(v), "P": f["P"], "volume": f["volume"]}
+                for a, v, f in zip(samples["alphas"], V, scores["frames"], strict=True)
+            ],
+        },
+    )
+    log.info("V %.4g, P %.4g", scores["V"], scores["P"])

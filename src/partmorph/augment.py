@@ -1,0 +1,152 @@
+"""Database augmentation (the paper's Section 5.3.2): admit the database's own
+lowest-V interpolations as new shapes.
+
+Pairs are drawn, each pair's part-based sequence is sampled strictly inside
+(0, 1), every sample is scored (V, P), and the samples of smallest V join the
+original shapes. The samples are ranked by their volume change in one unit
+for the whole sweep (the template's mean tetrahedron volume), so the ranking
+does not depend on any tetrahedralization: a common unit does not change the
+order of |vol* - vol_i|.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .database import Database
+from .errors import PartmorphError
+
+PAPER_GROWTH = 200 / 71
+"""SCAPE grew from 71 to 200 shapes (SCAPE-A)."""
+
+
+def augmentation_pairs(m: int, count: int, seed: int) -> list[tuple[int, int]]:
+    """Distinct unordered pairs of shapes (source < target), seeded.
+
+    A pair and its reverse give the same samples (at 1 - alpha), so only one
+    of them is ever drawn.
+
+    Parameters
+    ----------
+    m : number of shapes.
+    count : number of pairs, at most m (m - 1) / 2.
+    seed : random seed.
+    """
+    total = m * (m - 1) // 2
+    if m < 2 or not 0 < count <= total:
+        raise PartmorphError(
+            f"cannot draw {count} distinct pairs from {m} shapes (at most {total})"
+        )
+    source, target = np.triu_indices(m, k=1)
+    chosen = np.random.default_rng(seed).choice(total, size=count, replace=False)
+    return [(int(source[i]), int(target[i])) for i in chosen]
+
+
+def sample_alphas(count: int) -> np.ndarray:
+    """`count` evenly spaced times strictly inside (0, 1): i / (count + 1)."""
+    if count < 1:
+        raise PartmorphError(f"need at least one sample per pair, got {count}")
+    return np.arange(1, count + 1) / (count + 1)
+
+
+def admission_count(
+    shapes: int,
+    candidates: int,
+    count: int | None = None,
+    fraction: float | None = None,
+) -> int:
+    """How many samples join a database of `shapes` shapes.
+
+    Parameters
+    ----------
+    shapes : size of the original database.
+    candidates : number of scored samples.
+    count : admit exactly this many.
+    fraction : admit this fraction of the candidates (rounded).
+    Neither: grow the database by the paper's ratio (71 -> 200).
+    """
+    if count is not None and fraction is not None:
+        raise PartmorphError(
+            "admit either a count or a fraction of the samples, not both"
+        )
+    if fraction is not None:
+        if not 0 < fraction <= 1:
+            raise PartmorphError(f"admitted fraction must be in (0, 1], got {fraction}")
+        admitted = round(fraction * candidates)
+    elif count is not None:
+        admitted = count
+    else:
+        admitted = round(shapes * (PAPER_GROWTH - 1))
+    if not 0 < admitted <= candidates:
+        raise PartmorphError(
+            f"cannot admit {admitted} samples: {candidates} were scored"
+        )
+    return admitted
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One scored in-between of an augmentation pair."""
+
+    source: str
+    target: str
+    alpha: float
+    V: float
+    P: float
+
+    @property
+    def name(self) -> str:
+        """Its shape name in the augmented database: pair and alpha."""
+        return sample_name(self.source, self.target, self.alpha)
+
+
+def sample_name(source: str, target: str, alpha: float) -> str:
+    """`<source>+<target>+a<alpha in ten-thousandths>`, e.g. `3+17+a0909`."""
+    return f"{source}+{target}+a{round(alpha * 1e4):04d}"
+
+
+def lowest_volume_change(samples: Sequence[Sample], count: int) -> list[Sample]:
+    """The `count` samples of smallest V (ties: pair, then alpha), in that order."""
+    if any(not math.isfinite(s.V) for s in samples):
+        raise PartmorphError("a sample has a non-finite volume change")
+    ranked = sorted(samples, key=lambda s: (s.V, s.source, s.target, s.alpha))
+    return ranked[:count]
+
+
+def augmented_database(
+    db: Database,
+    admitted: Sequence[Sample],
+    sample_frames: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray]],
+) -> Database:
+    """The original shapes followed by the admitted samples.
+
+    Parameters
+    ----------
+    db : the (aligned) database the samples were interpolated in.
+    admitted : samples to add (`lowest_volume_change`).
+    sample_frames : (source, target) -> ((k,) alphas, (k, n, 3) samples).
+
+    Returns
+    -------
+    Database of `db.shape_count + len(admitted)` shapes; validated (same
+    faces, finite coordinates, unique names).
+    """
+    added = []
+    for sample in admitted:
+        alphas, frames = sample_frames[(sample.source, sample.target)]
+        hit = np.flatnonzero(np.isclose(alphas, sample.alpha, rtol=0, atol=1e-12))
+        if len(hit) != 1:
+            raise PartmorphError(
+                f"no sample at alpha {sample.alpha} "
+                f"for {sample.source} -> {sample.target}"
+            )
+        added.append(frames[hit[0]])
+    names = db.names + tuple(s.name for s in admitted)
+    if len(set(names)) != len(names):
+        raise PartmorphError("augmented shape names collide with the database's")
+    X = np.concatenate([db.X, np.asarray(added).reshape(-1, *db.X.shape[1:])])
+    return Database(X, db.F, names)

@@ -1,0 +1,99 @@
+import numpy as np
+import pytest
+from conftest import bent_tubes
+
+from partmorph.augment import (
+    Sample,
+    admission_count,
+    augmentation_pairs,
+    augmented_database,
+    lowest_volume_change,
+    sample_alphas,
+    sample_name,
+)
+from partmorph.database import Database, ingest, random_pairs, write_database
+from partmorph.errors import PartmorphError
+from partmorph.metrics import volume_change, volume_changes
+
+
+def test_augmentation_pairs_are_distinct_unordered_and_seeded():
+    pairs = augmentation_pairs(12, 66, seed=4)  # every unordered pair of 12
+    assert len(set(pairs)) == 66 and all(s < t for s, t in pairs)
+    assert augmentation_pairs(12, 10, seed=4) == augmentation_pairs(12, 10, seed=4)
+    assert augmentation_pairs(12, 10, seed=4) != augmentation_pairs(12, 10, seed=5)
+    with pytest.raises(PartmorphError, match="at most 66"):
+        augmentation_pairs(12, 67, seed=0)
+
+
+def test_sample_alphas_lie_strictly_inside():
+    np.testing.assert_allclose(sample_alphas(3), [0.25, 0.5, 0.75])
+    assert sample_alphas(10).min() > 0 and sample_alphas(10).max() < 1
+    with pytest.raises(PartmorphError, match="at least one sample"):
+        sample_alphas(0)
+
+
+def test_admission_defaults_to_the_papers_growth():
+    assert 71 + admission_count(71, 1000) == 200  # SCAPE -> SCAPE-A
+    assert admission_count(71, 1000, count=5) == 5
+    assert admission_count(71, 1000, fraction=0.1) == 100
+    with pytest.raises(PartmorphError, match="not both"):
+        admission_count(71, 1000, count=5, fraction=0.1)
+    with pytest.raises(PartmorphError, match="1000 were scored"):
+        admission_count(71, 1000, count=1001)
+    with pytest.raises(PartmorphError, match=r"\(0, 1\]"):
+        admission_count(71, 1000, fraction=1.5)
+
+
+def test_lowest_volume_change_ranks_by_V_then_pair_then_alpha():
+    samples = [
+        Sample("b", "c", 0.5, 3.0, 0.0),
+        Sample("a", "c", 0.75, 1.0, 0.0),
+        Sample("a", "c", 0.25, 1.0, 0.0),
+        Sample("a", "b", 0.5, 2.0, 0.0),
+    ]
+    best = lowest_volume_change(samples, 3)
+    assert [(s.source, s.target, s.alpha) for s in best] == [
+        ("a", "c", 0.25), ("a", "c", 0.75), ("a", "b", 0.5),
+    ]  # fmt: skip
+    with pytest.raises(PartmorphError, match="non-finite"):
+        lowest_volume_change([Sample("a", "b", 0.5, float("nan"), 0.0)], 1)
+
+
+def test_augmented_database_appends_the_admitted_samples(tmp_path):
+    X, F, _ = bent_tubes(m=4, seed=1)
+    db = Database(X, F, ("s0", "s1", "s2", "s3"))
+    alphas = sample_alphas(3)
+    frames = {("s0", "s2"): (alphas, 0.5 * (X[0] + X[2]) + alphas[:, None, None])}
+    admitted = [Sample("s0", "s2", alphas[2], 1.0, 0.0)]
+    out = augmented_database(db, admitted, frames)
+    assert out.names == (*db.names, sample_name("s0", "s2", alphas[2]))
+    assert out.names[-1] == "s0+s2+a7500"
+    assert np.array_equal(out.X[-1], frames[("s0", "s2")][1][2])
+    # Written out, it re-ingests (in natural name order) bit for bit.
+    back = ingest(write_database(out, tmp_path / "db"))
+    assert sorted(back.names) == sorted(out.names)
+    for name in out.names:
+        assert np.array_equal(back.X[back.index(name)], out.X[out.index(name)])
+    with pytest.raises(PartmorphError, match="no sample at alpha 0.3"):
+        augmented_database(db, [Sample("s0", "s2", 0.3, 1.0, 0.0)], frames)
+    broken = {("s0", "s2"): (alphas, np.full_like(frames[("s0", "s2")][1], np.nan))}
+    with pytest.raises(PartmorphError, match="non-finite"):
+        augmented_database(db, admitted, broken)
+
+
+def test_random_pairs_redraw_only_the_excluded():
+    plain = random_pairs(10, 20, seed=3)
+    excluded = plain[:4] + [(t, s) for s, t in plain[:4]]
+    pairs = random_pairs(10, 20, seed=3, exclude=excluded)
+    assert len(set(pairs)) == 20 and not set(pairs) & set(excluded)
+    assert pairs[:16] == [p for p in plain if p not in excluded]
+    assert random_pairs(10, 20, seed=3, exclude=[]) == plain
+    with pytest.raises(PartmorphError, match="at most 89"):
+        random_pairs(10, 90, seed=0, exclude=[(0, 1)])
+
+
+def test_volume_changes_are_the_terms_of_V():
+    volumes = np.array([0.9, 1.1, 1.4])
+    terms = volume_changes(volumes, 1.0, 1.2, 0.01)
+    np.testing.assert_allclose(terms, [20.0, 0.0, 30.0])
+    assert volume_change(volumes, 1.0, 1.2, 0.01) == pytest.approx(terms.mean())
