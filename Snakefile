@@ -1,6 +1,6 @@
 # partmorph: part-based data-driven shape interpolation, as a workflow.
 # Stages (rules/*.smk): synthesize -> ingest -> segment -> align -> graphs
-# -> interpolate -> export, evaluate -> tables; augment (target `augmentation`)
+# -> interpolate -> export -> render, evaluate -> tables; augment (target `augmentation`)
 # feeds a new database through the same chain. Config keys: config/schema.yaml.
 from pathlib import Path
 
@@ -18,6 +18,7 @@ include: "rules/align.smk"
 include: "rules/graphs.smk"
 include: "rules/interpolate.smk"
 include: "rules/evaluate.smk"
+include: "rules/render.smk"
 
 
 if AUGMENTS:
@@ -29,4 +30,5 @@ rule all:
     input:
         expand_sequences(),
         expand_tables(),
+        expand_pictures(),
     default_target: True

@@ -31,3 +31,7 @@ augment:
   pairs: 20
   seed: 0
   samples: 10
+render:
+  pairs: 1
+  up: y
+  view: z

@@ -255,3 +255,50 @@ properties:
         pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
         default: null
         description: Name of the augmented database (default <database.name>-A).
+  render:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Pictures of the main part count (rules/render.smk): the segmentation,
+      and for the first `pairs` interpolation pairs a filmstrip, the methods
+      side by side, a GIF, the parts' paths over the database (MDS) and a
+      viewer page. One camera per database, fitted to all its shapes.
+    properties:
+      pairs:
+        type: integer
+        minimum: 0
+        default: 1
+        description: How many of the interpolation pairs (in order) are rendered.
+      up:
+        description: Axis shown upwards ("x", "-y", ... or [x, y, z]); null = the template's longest axis.
+        default: null
+        oneOf:
+          - type: "null"
+          - type: string
+            enum: [x, y, z, -x, -y, -z]
+          - type: array
+            items: {type: number}
+            minItems: 3
+            maxItems: 3
+      view:
+        description: Axis from the shapes towards the camera; null = the template's thinnest axis.
+        default: null
+        oneOf:
+          - type: "null"
+          - type: string
+            enum: [x, y, z, -x, -y, -z]
+          - type: array
+            items: {type: number}
+            minItems: 3
+            maxItems: 3
+      height:
+        type: integer
+        minimum: 64
+        default: 360
+        description: Height in pixels of one rendered shape.
+      gif_steps:
+        type: integer
+        minimum: 1
+        default: 4
+        description: GIF pictures per step between consecutive frames (linear between them, as the .glb plays).

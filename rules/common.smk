@@ -62,6 +62,7 @@ QUERY = {
     for key in ("frames", "prune_factor", "seam_width", "blend_width", "taubin_passes")
 }
 EXPORT = config["export"]
+RENDER = config["render"]
 EVALUATE = config["evaluate"]
 TETWILD_CACHE = EVALUATE.get("cache") or str(
     Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "partmorph" / "tetwild"
@@ -79,6 +80,7 @@ def _chain(db, ingest, parts, segment, segment_inputs):
         "interpolate", QUERY, [v["align"], v["segment"], v["graphs"]]
     )
     v["export"] = stage_version("export", EXPORT, [v["interpolate"]])
+    v["render"] = stage_version("render", RENDER, [v["export"], v["graphs"]])
     scoring = {k: EVALUATE[k] for k in ("backend", "methods")}
     v["evaluate"] = stage_version("evaluate", scoring, [v["interpolate"]])
     return v
@@ -106,7 +108,9 @@ def _index_chains(chains):
     return {
         (stage, chain[stage]): chain
         for chain in chains
-        for stage in ("segment", "align", "graphs", "interpolate", "export", "evaluate")
+        for stage in (
+            "segment", "align", "graphs", "interpolate", "export", "render", "evaluate"
+        )
     }
 
 
@@ -246,7 +250,27 @@ def expand_sequences():
     return out
 
 
-TABLES = ("table1.csv", "table1.md", "table2.csv", "table2.md", "frames.png")
+def expand_pictures():
+    """The segmentation picture and the pictures of the first render.pairs pairs."""
+    out = [artifact("render", MAIN, "segmentation/segmentation.png")]
+    for source, target in PAIRS[: RENDER["pairs"]]:
+        out.append(artifact("render", MAIN, f"{source}/{target}/viewer"))
+    return out
+
+
+def render_inputs(wildcards):
+    """Input function of render_pair: every method's frames, summary and .glb."""
+    chain = chain_of("render", wildcards.version)
+    pair = f"{wildcards.source}/{wildcards.target}"
+    out = {}
+    for method in INTERPOLATE["methods"]:
+        out[f"{method}_frames"] = artifact("interpolate", chain, f"{method}/{pair}/frames.npz")
+        out[f"{method}_summary"] = artifact("interpolate", chain, f"{method}/{pair}/summary.json")
+        out[f"{method}_glb"] = artifact("export", chain, f"{method}/{pair}/sequence.glb")
+    return out
+
+
+TABLES = ("table1.csv", "table1.md", "table2.csv", "table2.md", "frames.png", "timings.png")
 
 
 def expand_tables(version=V_TABLES):

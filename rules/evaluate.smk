@@ -47,8 +47,21 @@ rule tables:
             category="Evaluation",
             subcategory="{db}",
         ),
+        timings_plot=report(
+            f"{ROOT}/{{db}}/tables/{{version}}/timings.png",
+            caption="../report/timings.rst",
+            category="Evaluation",
+            subcategory="{db}",
+        ),
+        provenance=report(
+            f"{ROOT}/{{db}}/tables/{{version}}/provenance.json",
+            caption="../report/provenance.rst",
+            category="Provenance",
+            subcategory="{db}",
+        ),
         manifest=f"{ROOT}/{{db}}/tables/{{version}}/manifest.json",
     params:
+        config=config,
         database=lambda wildcards: TABLE_SETS[wildcards.version][0],
         methods=EVALUATE["methods"],
         parts=lambda wildcards: [c["parts"] for c in TABLE_SETS[wildcards.version][1]],

@@ -30,6 +30,7 @@ rule export:
         frames=upstream("interpolate", "export", f"{SEQUENCE}/frames.npz"),
     output:
         frames=directory(f"{ROOT}/{{db}}/export/{{version}}/{SEQUENCE}/frames"),
+        glb=f"{ROOT}/{{db}}/export/{{version}}/{SEQUENCE}/sequence.glb",
         manifest=f"{ROOT}/{{db}}/export/{{version}}/{SEQUENCE}/manifest.json",
     params:
         format=EXPORT["format"],

@@ -23,6 +23,16 @@ def real_database(name: str) -> Path:
     return path
 
 
+def required_tool(path: Path, install: str) -> Path:
+    """A tool the tests need; fails under CI when it is missing, else skips."""
+    if not path.exists():
+        message = f"{path} is missing (install: {install})"
+        if os.environ.get("CI"):
+            pytest.fail(message + "; .ci/run installs it")
+        pytest.skip(message)
+    return path
+
+
 @pytest.fixture
 def hand_dir() -> Path:
     return real_database("hand")

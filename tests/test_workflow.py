@@ -15,6 +15,7 @@ import pytest
 import trimesh
 import yaml
 from conftest import ROOT, real_database
+from PIL import Image
 
 from partmorph.database import Database, ingest
 from partmorph.provenance import sha256_file
@@ -55,7 +56,11 @@ def data_artifacts(workdir: Path) -> dict[str, bytes]:
         str(p.relative_to(root)): p.read_bytes()
         for p in sorted(root.rglob("*"))
         if p.is_file()
-        and p.name not in ("manifest.json", "timings.json", "table1.csv", "table1.md")
+        and p.name
+        not in (
+            *("manifest.json", "timings.json", "timings.png", "provenance.json"),
+            *("table1.csv", "table1.md"),
+        )
         and "logs" not in p.relative_to(root).parts
         and "latest" not in p.relative_to(root).parts
     }
@@ -75,7 +80,7 @@ def default_run(tmp_path_factory) -> Path:
 
 STAGES = (
     *("synthesize", "ingest", "segment", "align", "graphs", "interpolate", "export"),
-    *("evaluate", "tables"),
+    *("render", "evaluate", "tables"),
 )
 
 
@@ -113,6 +118,28 @@ def test_default_run_produces_every_stage(default_run):
     assert (
         table1[0] == "database,parts,method,edge_weights_ms,paths_ms,bezier_ms,frame_ms"
     )
+
+
+def test_default_run_draws_its_default_pair(default_run):
+    results = default_run / "results" / "humanoid"
+    pair = results / "render" / "latest" / "pose_001" / "pose_007"
+    pictures = {}
+    for name in ("filmstrip.png", "methods.png", "paths.png", "sequence.gif"):
+        with Image.open(pair / name) as image:
+            pictures[name] = np.asarray(image.convert("RGB"))
+    # The methods' sheet: four rows of the filmstrip's height; frames differ.
+    strip, sheet = pictures["filmstrip.png"], pictures["methods.png"]
+    assert sheet.shape[0] > 3.5 * strip.shape[0]
+    with Image.open(pair / "sequence.gif") as gif:
+        assert gif.n_frames == 2 * (4 * 6 + 1) - 2  # forwards and back
+    with Image.open(
+        results / "render" / "latest" / "segmentation" / "segmentation.png"
+    ):
+        pass
+    assert (pair / "viewer" / "index.html").is_file()
+    for method in ("parts", "whole", "linear", "arap"):
+        glb = results / "export" / "latest" / method / "pose_001" / "pose_007"
+        assert (glb / "sequence.glb").stat().st_size > 0
 
 
 def test_generated_database_is_watertight_and_its_parts_are_recovered(default_run):
@@ -256,6 +283,11 @@ def test_report_gathers_the_tables_and_plot(default_run):
     html = (default_run / "report.html").read_text(errors="replace")
     assert "table1.csv" in html and "table2.csv" in html and "frames.png" in html
     assert "Table 2: mean V" in html  # the caption
+    for name in (
+        *("filmstrip.png", "methods.png", "paths.png", "sequence.gif"),
+        *("segmentation.png", "timings.png", "provenance.json", "viewer"),
+    ):
+        assert name in html, name
 
 
 def test_lint_is_clean():

@@ -1,5 +1,7 @@
 # METU hand gestures. Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/hand.yaml
+#   snakemake --cores 2 --configfile config/experiments/hand.yaml -- augmentation
+#     (the augmented database hand-A, evaluated beside hand)
 # Elsewhere, add a config file of your own after this one that sets
 #   database: {name: hand, path: /path/to/hand}
 database:

@@ -1,5 +1,7 @@
 # SCAPE: 71 poses of one actor. Run from the repository root:
 #   snakemake --cores 2 --configfile config/experiments/scape.yaml
+#   snakemake --cores 2 --configfile config/experiments/scape.yaml -- augmentation
+#     (the augmented database scape-A, evaluated beside scape)
 # Elsewhere, add a config file of your own after this one that sets
 #   database: {name: scape, path: /path/to/scape}
 database:

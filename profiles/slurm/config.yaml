@@ -2,7 +2,7 @@
 # `pip install -e '.[cluster]'`). Every pair of the augmentation and of the
 # evaluation is its own job, so they spread over the cluster:
 #   snakemake --workflow-profile profiles/slurm \
-#       --configfile config/experiments/scape.yaml augmentation
+#       --configfile config/experiments/scape.yaml -- augmentation
 # Add your site's account and partition below (or on the command line with
 # --default-resources slurm_account=... slurm_partition=...).
 executor: slurm

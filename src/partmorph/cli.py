@@ -108,6 +108,18 @@ def _parser() -> argparse.ArgumentParser:
         default=20,
         help="at most this many Taubin passes (default 20)",
     )
+    p.add_argument(
+        "--export",
+        default="",
+        help="comma-separated extras written into OUT_DIR: glb (sequence.glb, the "
+        "frames as glTF morph targets), png (filmstrip.png), gif (sequence.gif), "
+        "viewer (viewer/index.html, an offline three.js page; implies glb)",
+    )
+    p.add_argument(
+        "--up", help="axis shown upwards in pictures (x, y, z, -x, ...; default: auto)"
+    )
+    p.add_argument("--view", help="axis towards the camera in pictures (default: auto)")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     m = sub.add_parser(
         "metrics",
         help="score any mesh sequence: volume change V and self-intersection P",
@@ -144,7 +156,81 @@ def _same_faces(path: Path, F: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarr
     return V, G
 
 
+EXPORTS = ("glb", "png", "gif", "viewer")
+
+
+def _exports(text: str) -> list[str]:
+    kinds = [k.strip() for k in text.split(",") if k.strip()]
+    unknown = [k for k in kinds if k not in EXPORTS]
+    if unknown:
+        raise PartmorphError(
+            f"--export: unknown {', '.join(map(repr, unknown))}; "
+            f"choose from {', '.join(EXPORTS)}"
+        )
+    return kinds
+
+
+def _progress(label: str, quiet: bool):
+    """A one-line progress bar on stderr (when it is a terminal and not quiet)."""
+    if quiet or not sys.stderr.isatty():
+        return None
+
+    def show(done: int, total: int) -> None:
+        bar = "#" * (30 * done // total)
+        end = "\n" if done == total else ""
+        print(f"\r{label} [{bar:<30}] {done}/{total}", end=end, file=sys.stderr)
+
+    return show
+
+
+def _write_exports(
+    directory: Path, kinds: list[str], frames, F, alphas, names, args
+) -> None:
+    """The requested extras of `--export`, into the output's temporary directory."""
+    from .gltf import write_glb
+    from .render import (
+        fit_camera,
+        frame_labels,
+        grid,
+        in_between_steps,
+        render_frames,
+        save_gif,
+        save_png,
+    )
+
+    if "glb" in kinds or "viewer" in kinds:
+        write_glb(directory / "sequence.glb", frames, F)
+    if "viewer" in kinds:
+        from .viewer import write_viewer
+
+        camera = fit_camera(frames, args.up, args.view)
+        write_viewer(
+            directory / "viewer",
+            [(args.method, args.method, directory / "sequence.glb")],
+            f"{args.source} -> {args.target}",
+            camera.up,
+            camera.view,
+        )
+    if "png" in kinds or "gif" in kinds:
+        camera = fit_camera(frames, args.up, args.view)
+        if "png" in kinds:
+            pictures = render_frames(
+                frames, F, camera, progress=_progress("filmstrip", args.quiet)
+            )
+            save_png(
+                directory / "filmstrip.png",
+                grid([pictures], column_labels=frame_labels(alphas, *names)),
+            )
+        if "gif" in kinds:
+            steps = in_between_steps(frames, 4)
+            pictures = render_frames(
+                steps, F, camera, progress=_progress("animation", args.quiet)
+            )
+            save_gif(directory / "sequence.gif", pictures)
+
+
 def interpolate_command(args: argparse.Namespace) -> None:
+    kinds = _exports(args.export)
     if args.frames < 2:
         raise PartmorphError(f"--frames must be at least 2, got {args.frames}")
     if args.taubin_passes < 0:
@@ -186,8 +272,21 @@ def interpolate_command(args: argparse.Namespace) -> None:
         **sequence.summary(db.names, segmentation.part_names),
     }
     summary["timings_ms"] = {"edge_weights": weights_ms, **sequence.timings_ms}
-    write_sequence(args.out, sequence.frames, db.F, alphas, summary, args.format)
-    print(f"wrote {args.frames} frames to {args.out}")
+    write_sequence(
+        args.out,
+        sequence.frames,
+        db.F,
+        alphas,
+        summary,
+        args.format,
+        extras=lambda tmp: _write_exports(
+            tmp, kinds, sequence.frames, db.F, alphas, (args.source, args.target), args
+        ),
+        progress=_progress("writing frames", args.quiet) if args.frames >= 20 else None,
+    )
+    if not args.quiet:
+        extra = f" and {', '.join(kinds)}" if kinds else ""
+        print(f"wrote {args.frames} frames{extra} to {args.out}")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,17 @@ from .meshio import write_mesh
 MESH_FORMATS = ("ply", "obj", "off")
 
 
-def _write_meshes(directory: Path, frames: np.ndarray, F: np.ndarray, fmt: str) -> None:
+Progress = Callable[[int, int], None]
+"""Called with (frames done, frames in all) after each frame written."""
+
+
+def _write_meshes(
+    directory: Path,
+    frames: np.ndarray,
+    F: np.ndarray,
+    fmt: str,
+    progress: Progress | None = None,
+) -> None:
     if fmt not in MESH_FORMATS:
         raise PartmorphError(
             f"unknown mesh format {fmt!r}; choose one of {', '.join(MESH_FORMATS)}"
@@ -23,6 +34,8 @@ def _write_meshes(directory: Path, frames: np.ndarray, F: np.ndarray, fmt: str) 
     digits = max(3, len(str(len(frames) - 1)))
     for i, V in enumerate(frames):
         write_mesh(directory / f"frame_{i:0{digits}d}.{fmt}", V, F)
+        if progress is not None:
+            progress(i + 1, len(frames))
 
 
 def write_frames(
@@ -52,6 +65,8 @@ def write_sequence(
     alphas: np.ndarray,
     summary: dict[str, Any],
     mesh_format: str = "ply",
+    extras: Callable[[Path], None] | None = None,
+    progress: Progress | None = None,
 ) -> Path:
     """Write the frames, `frames.npz` and `summary.json` into a new directory.
 
@@ -64,9 +79,14 @@ def write_sequence(
     alphas : (T,) times of the frames.
     summary : JSON-serialisable description of the run.
     mesh_format : "ply" (binary float64), "obj" or "off".
+    extras : called with the (temporary) directory to add more files to it,
+        which then appear together with the frames or not at all.
+    progress : see `Progress`.
     """
     with atomic_directory(out_dir) as tmp:
-        _write_meshes(tmp, frames, F, mesh_format)
+        _write_meshes(tmp, frames, F, mesh_format, progress)
         save_npz(tmp / "frames.npz", {"frames": frames, "F": F, "alphas": alphas})
         write_json(tmp / "summary.json", summary)
+        if extras is not None:
+            extras(tmp)
     return Path(out_dir)

@@ -45,6 +45,19 @@ def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=-1)
 
 
+def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(n, 3) unit area-weighted vertex normals of V (n, 3), F (f, 3).
+
+    Isolated vertices get (0, 0, 1).
+    """
+    face = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    N = np.zeros_like(V)
+    for k in range(3):
+        np.add.at(N, F[:, k], face)
+    length = np.linalg.norm(N, axis=1, keepdims=True)
+    return np.where(length > 0, N / np.where(length > 0, length, 1), [0.0, 0.0, 1.0])
+
+
 def signed_volume(V: np.ndarray, F: np.ndarray) -> np.ndarray | float:
     """Enclosed volume by the divergence theorem, of V (n, 3) or (..., n, 3).
 

@@ -8,7 +8,23 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .artifacts import atomic_path
-from .paper import METHOD_NAMES
+from .metrics import volume_changes
+from .paper import METHOD_NAMES, TABLE1_STEPS
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: str | os.PathLike) -> None:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    _pyplot().close(fig)
 
 
 def frame_metrics_plot(
@@ -32,19 +48,17 @@ def frame_metrics_plot(
     A frame's V is its own term of Eq. 4, ``|vol* - vol_i| / a``; the mean of
     a sequence's frame values is its V.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     fig, (ax_v, ax_p) = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True)
     for method in methods:
         per_frame_v, per_frame_p = [], []
         for pair in scores:
             s = pair[method]
-            reference = 0.5 * (s["source_volume"] + s["target_volume"])
+            volumes = [f["volume"] for f in s["frames"]]
             per_frame_v.append(
-                [abs(reference - f["volume"]) / s["unit"] for f in s["frames"]]
+                volume_changes(
+                    volumes, s["source_volume"], s["target_volume"], s["unit"]
+                )
             )
             per_frame_p.append([f["P"] for f in s["frames"]])
         v, p = np.mean(per_frame_v, axis=0), np.mean(per_frame_p, axis=0)
@@ -56,6 +70,89 @@ def frame_metrics_plot(
     ax_p.set(xlabel="alpha", ylabel="% self-intersecting triangles", title="P")
     ax_v.legend()
     fig.suptitle(title)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
+    _save(fig, path)
+
+
+def classical_mds(D: np.ndarray, dims: int = 2) -> np.ndarray:
+    """(m, dims) points whose distances best match the (m, m) distances D.
+
+    Torgerson's classical scaling: the top eigenvectors of the double-centred
+    squared distances.
+    """
+    m = len(D)
+    J = np.eye(m) - 1.0 / m
+    B = -0.5 * J @ (D**2) @ J
+    values, vectors = np.linalg.eigh(B)
+    top = np.argsort(values)[::-1][:dims]
+    return vectors[:, top] * np.sqrt(np.maximum(values[top], 0.0))
+
+
+def path_map_plot(
+    path: str | os.PathLike,
+    W: np.ndarray,
+    names: Sequence[str],
+    part_paths: Mapping[str, Sequence[int]],
+    title: str,
+) -> None:
+    """The database in 2-D (classical MDS of the whole-shape Eq. 2 distances)
+    with each part's shortest path drawn over it (the paper's Fig. 2).
+
+    Parameters
+    ----------
+    path : output PNG.
+    W : (K, m, m) part weights (sums of squared distances).
+    names : the m shape names.
+    part_paths : part name -> shape indices from source to target.
+    title : figure title.
+    """
+    plt = _pyplot()
+    xy = classical_mds(np.sqrt(np.maximum(W.sum(axis=0), 0.0)))
+    fig, ax = plt.subplots(figsize=(7, 6), constrained_layout=True)
+    ax.scatter(xy[:, 0], xy[:, 1], s=14, color="0.6", zorder=1)
+    colours = plt.get_cmap("tab10" if len(part_paths) <= 10 else "tab20").colors
+    spread = 0.006 * np.ptp(xy, axis=0).max()
+    for i, (part, shapes) in enumerate(part_paths.items()):
+        offset = spread * (i - (len(part_paths) - 1) / 2)  # keep shared legs apart
+        pts = xy[list(shapes)] + offset
+        ax.plot(*pts.T, "-o", ms=3, lw=1.6, color=colours[i % len(colours)], label=part)
+    first = next(iter(part_paths.values()))
+    for index, role in ((first[0], "source"), (first[-1], "target")):
+        ax.scatter(*xy[index], s=90, facecolors="none", edgecolors="k", zorder=3)
+        ax.annotate(f"{role}: {names[index]}", xy[index], xytext=(6, 6),
+                    textcoords="offset points")  # fmt: skip
+    ax.set(title=title, xticks=[], yticks=[])
+    ax.legend(fontsize=7, ncol=2, loc="best", title="part paths")
+    _save(fig, path)
+
+
+def timings_plot(path: str | os.PathLike, rows: Sequence[Mapping], title: str) -> None:
+    """Table 1 as bars: our step timings beside the paper's, log scale.
+
+    Parameters
+    ----------
+    path : output PNG.
+    rows : `tables.table1_rows` output.
+    title : figure title.
+    """
+    plt = _pyplot()
+    steps = ("edge_weights_ms", "paths_ms", "bezier_ms")
+    bars = []
+    for row in rows:
+        code = {v: k for k, v in METHOD_NAMES.items()}.get(row["method"], row["method"])
+        if code not in ("parts", "whole"):
+            continue
+        paper = TABLE1_STEPS.get(
+            (row["database"], row["parts"] if code == "parts" else 1)
+        )
+        for i, step in enumerate(steps):
+            label = f"{row['method']} {row['parts']}p: {step[:-3].replace('_', ' ')}"
+            bars.append((label, row[step], paper[i] if paper else np.nan))
+    fig, ax = plt.subplots(figsize=(8, 0.35 * len(bars) + 1.2), constrained_layout=True)
+    y = np.arange(len(bars))
+    ax.barh(y + 0.2, [b[1] for b in bars], height=0.4, label="ours")
+    ax.barh(y - 0.2, [b[2] for b in bars], height=0.4, label="paper", color="0.7")
+    ax.set(yticks=y, yticklabels=[b[0] for b in bars], xscale="log", xlabel="ms",
+           title=title)  # fmt: skip
+    ax.invert_yaxis()
+    ax.legend()
+    _save(fig, path)

@@ -30,6 +30,12 @@ PACKAGES = (
     "pymeshlab",
     "libigl",
     "PyYAML",
+    "pytetwild",
+    "pyvista",
+    "vtk",
+    "matplotlib",
+    "pillow",
+    "pygltflib",
     "snakemake",
 )
 

@@ -1,0 +1,90 @@
+"""Rule render_pair: filmstrip, methods side by side, GIF, path map and viewer."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+import json  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from partmorph.artifacts import load_npz, write_json  # noqa: E402
+from partmorph.database import Database  # noqa: E402
+from partmorph.graphs import PartGraphs  # noqa: E402
+from partmorph.paper import METHOD_NAMES  # noqa: E402
+from partmorph.plots import path_map_plot  # noqa: E402
+from partmorph.render import (  # noqa: E402
+    fit_camera,
+    frame_labels,
+    grid,
+    in_between_steps,
+    render_frames,
+    save_gif,
+    save_png,
+)
+from partmorph.viewer import write_viewer  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+params, methods = smk.params.render, smk.params.methods
+source, target = smk.wildcards.source, smk.wildcards.target
+with stage(smk) as log:
+    db = Database.load(smk.input.aligned)
+    camera = fit_camera(db.X, params["up"], params["view"])
+    frames = {m: load_npz(smk.input[f"{m}_frames"], "frames") for m in methods}
+    alphas = frames[methods[0]]["alphas"]
+    start = time.perf_counter()
+    pictures = {
+        m: render_frames(frames[m]["frames"], db.F, camera, params["height"])
+        for m in methods
+    }
+    per_frame_ms = 1e3 * (time.perf_counter() - start) / (len(methods) * len(alphas))
+    columns = frame_labels(alphas, source, target)
+    main = "parts" if "parts" in methods else methods[0]
+    save_png(smk.output.filmstrip, grid([pictures[main]], column_labels=columns))
+    save_png(
+        smk.output.methods,
+        grid(
+            [pictures[m] for m in methods],
+            [METHOD_NAMES.get(m, m) for m in methods],
+            columns,
+        ),
+    )
+    steps = in_between_steps(frames[main]["frames"], params["gif_steps"])
+    save_gif(smk.output.gif, render_frames(steps, db.F, camera, params["height"]))
+    # The parts' paths (and M1's) over the database.
+    summaries = {
+        m: json.loads(Path(smk.input[f"{m}_summary"]).read_text())
+        for m in methods
+        if m in ("parts", "whole")
+    }
+    paths = {}
+    for m, summary in summaries.items():
+        for p in summary["paths"]:
+            name = "whole (M1)" if m == "whole" else p["part"]
+            paths[name] = [db.index(s) for s in p["shapes"]]
+    if paths:
+        path_map_plot(
+            smk.output.paths,
+            PartGraphs.load(smk.input.graphs).W,
+            db.names,
+            paths,
+            f"{source} -> {target}: each part's shortest path",
+        )
+    else:
+        save_png(
+            smk.output.paths, grid([[pictures[main][0]]], column_labels=["no paths"])
+        )
+    write_viewer(
+        smk.output.viewer,
+        [
+            (m, METHOD_NAMES.get(m, m), smk.input[f"{m}_glb"])
+            for m in [main, *[m for m in methods if m != main]]
+        ],
+        f"{source} -> {target}",
+        camera.up,
+        camera.view,
+    )
+    write_json(smk.output.timings, {"render_ms_per_frame": per_frame_ms})
+    log.info("rendered %d frames per method, %.0f ms each", len(alphas), per_frame_ms)

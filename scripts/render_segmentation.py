@@ -1,0 +1,30 @@
+"""Rule render_segmentation: the template with its parts in distinct colours."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+from partmorph.database import Database  # noqa: E402
+from partmorph.render import (  # noqa: E402
+    fit_camera,
+    grid,
+    part_colors,
+    render_frames,
+    save_png,
+)
+from partmorph.segmentation import Segmentation  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+params = smk.params.render
+with stage(smk) as log:
+    db = Database.load(smk.input.aligned)
+    seg = Segmentation.load(smk.input.segmentation)
+    camera = fit_camera(db.X, params["up"], params["view"])
+    picture = render_frames(
+        db.X[0], db.F, camera, params["height"], part_colors(seg.labels)
+    )
+    label = f"{seg.part_count} parts (dominant: {seg.part_names[seg.dominant]})"
+    save_png(smk.output.picture, grid([[picture[0]]], column_labels=[label]))
+    log.info("%s", label)

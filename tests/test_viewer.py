@@ -1,0 +1,73 @@
+"""The viewer page in headless Chromium (Debian's chromium, driven by Playwright)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import bent_tubes, required_tool
+
+from partmorph.errors import PartmorphError
+from partmorph.gltf import write_glb
+from partmorph.viewer import bundle_path, write_viewer
+
+CHROMIUM = Path("/usr/bin/chromium")
+# Headless, software WebGL, and none of Chromium's background connections.
+ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update",
+    "--disable-sync",
+]  # fmt: skip
+
+
+@pytest.fixture
+def page_dir(tmp_path) -> Path:
+    required_tool(CHROMIUM, "apt-get install chromium")
+    try:
+        bundle_path()
+    except PartmorphError as error:
+        required_tool(
+            Path("viewer/dist/viewer.js"), f"npm ci && npm run build: {error}"
+        )
+    X, F, _ = bent_tubes(m=4, seed=5)
+    bent = np.stack([X[0], 0.5 * (X[0] + X[3]), X[3]])
+    straight = np.stack([X[0], X[0], X[3]])
+    write_glb(tmp_path / "a.glb", bent, F)
+    write_glb(tmp_path / "b.glb", straight, F)
+    return write_viewer(
+        tmp_path / "viewer",
+        [("parts", "Ours", tmp_path / "a.glb"), ("linear", "M2", tmp_path / "b.glb")],
+        "test pair",
+        up=(0, 0, 1),
+        view=(1, 0, 0),
+    )
+
+
+def test_the_page_plays_offline_without_errors(page_dir):
+    from playwright.sync_api import sync_playwright
+
+    problems = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        page = browser.new_page(viewport={"width": 640, "height": 480})
+        page.on("console", lambda m: m.type == "error" and problems.append(m.text))
+        page.on("pageerror", lambda e: problems.append(str(e)))
+        page.on(
+            "request", lambda r: r.url.startswith("http") and problems.append(r.url)
+        )
+        page.goto((page_dir / "index.html").as_uri())
+        page.wait_for_selector("body[data-ready]", state="attached", timeout=30000)
+        assert page.evaluate("document.body.dataset.ready") == "true"
+        assert page.evaluate(
+            "[...document.querySelectorAll('#method option')].map(o => o.textContent)"
+        ) == ["Ours", "M2"]
+        page.evaluate("window.partmorph.setAlpha(0)")
+        start = page.locator("#view").screenshot()
+        page.fill("#alpha", "1")
+        page.dispatch_event("#alpha", "input")
+        end = page.locator("#view").screenshot()
+        assert page.text_content("#alpha-value") == "1.000"
+        page.select_option("#method", "linear")
+        browser.close()
+    assert start != end  # the shape moved
+    assert not problems, problems
