@@ -16,3 +16,6 @@ evaluate:
   parts: []
   pairs: 20
   seed: 0
+render:
+  up: "y"
+  view: "x"

@@ -16,3 +16,6 @@ evaluate:
   parts: [2, 5]
   pairs: 20
   seed: 0
+render:
+  up: "y"
+  view: "z"

@@ -22,3 +22,6 @@ augment:
   pairs: 100
   seed: 0
   samples: 10
+render:
+  up: "x"
+  view: "-y"

@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import logging
 import os
 import tempfile
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -26,6 +28,8 @@ import numpy as np
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
 from .geometry import close_boundaries, signed_volume
+
+log = logging.getLogger(__name__)
 
 BACKENDS = ("fast", "tetwild")
 TETWILD_SETTINGS = {"edge_length_fac": 0.05, "optimize": False, "epsilon": 1e-3}
@@ -78,7 +82,12 @@ def tetwild_volume(
     if path is not None and path.exists():
         data = load_npz(path, "tetwild cache")
         return float(data["total"]), float(data["mean"]), int(data["count"])
+    start = time.perf_counter()
     vertices, tets = _tetrahedra(V, F)
+    log.info(
+        "fTetWild: %d vertices -> %d tets in %.1f s (cached as %s)",
+        len(V), len(tets), time.perf_counter() - start, key[:12],
+    )  # fmt: skip
     if len(tets) == 0:
         raise PartmorphError("fTetWild produced no tetrahedra (is the mesh empty?)")
     volumes = tet_volumes(vertices, tets)
@@ -204,8 +213,11 @@ def score_sequence(
         volume = lambda V: enclosed_volume(V, F)  # noqa: E731
     source_volume = volume(source)
     target_volume = volume(target)
-    frame_volumes = [volume(V) for V in frames]
-    frame_P = [self_intersection_percent(V, F) for V in frames]
+    frame_volumes, frame_P = [], []
+    for i, V in enumerate(frames, start=1):
+        frame_volumes.append(volume(V))
+        frame_P.append(self_intersection_percent(V, F))
+        log.info("scored frame %d of %d", i, len(frames))
     return {
         "V": volume_change(np.array(frame_volumes), source_volume, target_volume, unit),
         "P": float(np.mean(frame_P)),
