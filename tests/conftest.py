@@ -14,21 +14,15 @@ SHARED_DATA = Path(os.environ.get("PARTMORPH_DATA", ROOT.parent / "shared" / "da
 
 def real_database(name: str) -> Path:
     """Path of a real database; fails under CI when it is missing, else skips."""
-    path = SHARED_DATA / name
-    if not path.is_dir():
-        message = f"real database {path} is missing"
-        if os.environ.get("CI"):
-            pytest.fail(message + " (CI must have ../shared/data)")
-        pytest.skip(message)
-    return path
+    return required_tool(SHARED_DATA / name, "../shared/data or PARTMORPH_DATA")
 
 
 def required_tool(path: Path, install: str) -> Path:
-    """A tool the tests need; fails under CI when it is missing, else skips."""
+    """A file the tests need; fails under CI when it is missing, else skips."""
     if not path.exists():
-        message = f"{path} is missing (install: {install})"
+        message = f"{path} is missing ({install})"
         if os.environ.get("CI"):
-            pytest.fail(message + "; .ci/run installs it")
+            pytest.fail(message + "; CI must have it")
         pytest.skip(message)
     return path
 

@@ -122,6 +122,8 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("parts", "cannot segment into 99999 parts"),
         ("frames", "--frames must be at least 2"),
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
+        ("export", "--export: unknown 'mp5'"),
+        ("axis", "unknown axis 'w'"),
     ],
 )
 def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, message):
@@ -146,6 +148,10 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     elif case == "labels":
         (tmp_path / "labels.txt").write_text("0 1 2")
         extra = ["--labels", tmp_path / "labels.txt"]
+    elif case == "export":
+        extra = ["--export", "glb,mp5"]
+    elif case == "axis":
+        extra = ["--export", "png", "--up", "w"]
     out = tmp_path / "out"
     result = interpolate(db, out, *extra, source=source, frames=frames)
     assert result.returncode != 0
@@ -190,3 +196,26 @@ def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
     write_mesh(other, V, F[::-1])
     bad = run_cli("metrics", "--source", frames[0], "--target", other, frames[1])
     assert bad.returncode != 0 and "faces differ" in bad.stderr
+
+
+def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
+    from PIL import Image
+
+    from partmorph.gltf import read_glb
+
+    db = _copy_hand(hand_dir, tmp_path)
+    out = tmp_path / "out"
+    result = interpolate(
+        db, out, "--parts", 4, "--export", "glb,gif,png,viewer", "--quiet",
+        source="0", target="20",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "" and result.stderr == ""  # --quiet
+    frames = np.load(out / "frames.npz")["frames"]
+    glb, _ = read_glb(out / "sequence.glb")
+    np.testing.assert_allclose(glb, frames, atol=1e-6)
+    with Image.open(out / "filmstrip.png") as strip:
+        assert strip.width % 5 == 0 and strip.width > strip.height  # five in a row
+    with Image.open(out / "sequence.gif") as gif:
+        assert gif.n_frames > 5
+    assert (out / "viewer" / "index.html").is_file()

@@ -8,7 +8,7 @@ from conftest import bent_tubes, required_tool
 
 from partmorph.errors import PartmorphError
 from partmorph.gltf import write_glb
-from partmorph.viewer import bundle_path, write_viewer
+from partmorph.viewer import BUNDLE, write_viewer
 
 CHROMIUM = Path("/usr/bin/chromium")
 # Headless, software WebGL, and none of Chromium's background connections.
@@ -23,12 +23,7 @@ ARGS = [
 @pytest.fixture
 def page_dir(tmp_path) -> Path:
     required_tool(CHROMIUM, "apt-get install chromium")
-    try:
-        bundle_path()
-    except PartmorphError as error:
-        required_tool(
-            Path("viewer/dist/viewer.js"), f"npm ci && npm run build: {error}"
-        )
+    required_tool(BUNDLE, "npm ci && npm run build")
     X, F, _ = bent_tubes(m=4, seed=5)
     bent = np.stack([X[0], 0.5 * (X[0] + X[3]), X[3]])
     straight = np.stack([X[0], X[0], X[3]])
@@ -71,3 +66,16 @@ def test_the_page_plays_offline_without_errors(page_dir):
         browser.close()
     assert start != end  # the shape moved
     assert not problems, problems
+
+
+def test_a_missing_viewer_script_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setenv("PARTMORPH_VIEWER_JS", str(tmp_path / "nowhere.js"))
+    with pytest.raises(PartmorphError, match="npm ci && npm run build"):
+        write_viewer(
+            tmp_path / "v",
+            [("parts", "Ours", tmp_path / "a.glb")],
+            "t",
+            (0, 0, 1),
+            (1, 0, 0),
+        )
+    assert not (tmp_path / "v").exists()

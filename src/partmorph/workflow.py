@@ -9,7 +9,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from .database import Database
+from .graphs import PartGraphs
+from .interpolate import Interpolator, Sequence
 from .provenance import now, point_latest, write_manifest
+from .segmentation import Segmentation
 
 
 def _files(paths: Any) -> list[Path]:
@@ -55,3 +61,30 @@ def stage(snakemake: Any) -> Iterator[logging.Logger]:
     )
     point_latest(version_dir)
     log.info("%s %s finished", snakemake.rule, snakemake.params.version)
+
+
+def run_query(
+    snakemake: Any, alphas: Any, method: str
+) -> tuple[Database, Segmentation, Sequence]:
+    """The pair of the rule's wildcards interpolated with the rule's query.
+
+    The rule has ``input.aligned``, ``input.segmentation``, ``input.graphs``
+    and ``params.query`` (seam_width, blend_width, prune_factor,
+    taubin_passes).
+    """
+    query = snakemake.params.query
+    db = Database.load(snakemake.input.aligned)
+    seg = Segmentation.load(snakemake.input.segmentation)
+    W = PartGraphs.load(snakemake.input.graphs).W
+    interpolator = Interpolator.prepare(
+        db.X, db.F, seg, W, query["seam_width"], query["blend_width"]
+    )
+    sequence = interpolator.interpolate(
+        db.index(snakemake.wildcards.source),
+        db.index(snakemake.wildcards.target),
+        np.asarray(alphas, dtype=np.float64),
+        method,
+        query["prune_factor"],
+        query["taubin_passes"],
+    )
+    return db, seg, sequence
