@@ -31,4 +31,5 @@ rule all:
         expand_sequences(),
         expand_tables(),
         expand_pictures(),
+        rules.provenance.output.provenance,
     default_target: True

@@ -42,12 +42,15 @@ def main() -> None:
         X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
         W = edge_weights(X, labels)
         variants = {
-            "paper_merge": (Interpolator.prepare(X, db.F, seg, W), "parts"),
+            "paper_merge": (
+                Interpolator.prepare(X, db.F, seg, W, blend_width=0),
+                "parts",
+            ),
             f"blend_{args.width}": (
                 Interpolator.prepare(X, db.F, seg, W, blend_width=args.width),
                 "parts",
             ),
-            "linear": (Interpolator.prepare(X, db.F, seg, W), "linear"),
+            "linear": (Interpolator.prepare(X, db.F, seg, W, blend_width=0), "linear"),
         }
         scores = {key: {"P": [], "V": []} for key in variants}
         alphas = np.linspace(0, 1, 7)

@@ -80,7 +80,9 @@ def _chain(db, ingest, parts, segment, segment_inputs):
         "interpolate", QUERY, [v["align"], v["segment"], v["graphs"]]
     )
     v["export"] = stage_version("export", EXPORT, [v["interpolate"]])
-    v["render"] = stage_version("render", RENDER, [v["export"], v["graphs"]])
+    # Which pairs are rendered is not the pictures' content: not in the version.
+    pictures = {**{k: RENDER[k] for k in RENDER if k != "pairs"}, "methods": INTERPOLATE["methods"]}
+    v["render"] = stage_version("render", pictures, [v["export"], v["graphs"]])
     scoring = {k: EVALUATE[k] for k in ("backend", "methods")}
     v["evaluate"] = stage_version("evaluate", scoring, [v["interpolate"]])
     return v
@@ -179,6 +181,8 @@ if AUGMENTS:
         )
     except PartmorphError as error:
         _fail(f"augment: {error}")
+    if "parts" not in EVALUATE["methods"]:
+        _fail("augment: evaluate.methods must include parts to compare the databases")
     AUGMENTED = AUGMENT["name"] or f"{DB}-A"
     if AUGMENTED == DB:
         _fail(f"augment.name: the augmented database cannot be called {DB!r} too")
@@ -220,14 +224,21 @@ EVALUATION_PAIRS = [
         _exclude,
     )
 ]
-V_TABLES = stage_version("tables", {}, [c["evaluate"] for c in CHAINS.values()])
+# The tables' version names their pairs: other pairs are other tables.
+V_TABLES = stage_version(
+    "tables", {"pairs": EVALUATION_PAIRS}, [c["evaluate"] for c in CHAINS.values()]
+)
 TABLE_SETS[V_TABLES] = (DB, list(CHAINS.values()))
 DATABASES = [DB]
 if AUGMENTS:
-    V_TABLES_AUGMENTED = stage_version("tables", {}, [AUGMENTED_CHAIN["evaluate"]])
+    V_TABLES_AUGMENTED = stage_version(
+        "tables", {"pairs": EVALUATION_PAIRS}, [AUGMENTED_CHAIN["evaluate"]]
+    )
     TABLE_SETS[V_TABLES_AUGMENTED] = (AUGMENTED, [AUGMENTED_CHAIN])
     V_COMPARISON = stage_version(
-        "comparison", {}, [MAIN["evaluate"], AUGMENTED_CHAIN["evaluate"]]
+        "comparison",
+        {"pairs": EVALUATION_PAIRS},
+        [MAIN["evaluate"], AUGMENTED_CHAIN["evaluate"]],
     )
     DATABASES.append(AUGMENTED)
 
@@ -248,6 +259,10 @@ def expand_sequences():
             out.append(artifact("export", MAIN, f"{method}/{source}/{target}/frames"))
             out.append(artifact("interpolate", MAIN, f"{method}/{source}/{target}/summary.json"))
     return out
+
+
+# The run's provenance, versioned by the whole config: another config, another file.
+V_PROVENANCE = stage_version("provenance", config)
 
 
 def expand_pictures():

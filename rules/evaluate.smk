@@ -53,15 +53,8 @@ rule tables:
             category="Evaluation",
             subcategory="{db}",
         ),
-        provenance=report(
-            f"{ROOT}/{{db}}/tables/{{version}}/provenance.json",
-            caption="../report/provenance.rst",
-            category="Provenance",
-            subcategory="{db}",
-        ),
         manifest=f"{ROOT}/{{db}}/tables/{{version}}/manifest.json",
     params:
-        config=config,
         database=lambda wildcards: TABLE_SETS[wildcards.version][0],
         methods=EVALUATE["methods"],
         parts=lambda wildcards: [c["parts"] for c in TABLE_SETS[wildcards.version][1]],
@@ -74,3 +67,23 @@ rule tables:
         ENV
     script:
         "../scripts/tables.py"
+
+
+rule provenance:
+    output:
+        provenance=report(
+            f"{RESULTS}/provenance/{V_PROVENANCE}/provenance.json",
+            caption="../report/provenance.rst",
+            category="Provenance",
+        ),
+        manifest=f"{RESULTS}/provenance/{V_PROVENANCE}/manifest.json",
+    params:
+        config=config,
+        version=V_PROVENANCE,
+    log:
+        f"{RESULTS}/logs/provenance/{V_PROVENANCE}.log",
+    threads: 1
+    conda:
+        ENV
+    script:
+        "../scripts/provenance.py"

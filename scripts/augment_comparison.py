@@ -38,7 +38,8 @@ with stage(smk) as log:
         table2_markdown(rows)
         + f"\n{original}: {len(shapes['original_shapes'])} shapes; {augmented}: "
         f"{len(shapes['original_shapes']) + len(shapes['added'])} shapes. "
-        f"V(Ours) {before:.3g} -> {after:.3g} ({100 * (after / before - 1):+.0f} %) "
+        f"V(Ours) {before:.3g} -> {after:.3g} "
+        f"({100 * (after / before - 1) if before else float('nan'):+.0f} %) "
         f"on the same {len(scores[original])} evaluation pairs.\n"
     )
     log.info("V(Ours) %s %.4g -> %s %.4g", original, before, augmented, after)

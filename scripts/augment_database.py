@@ -6,6 +6,7 @@ sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
 
 import json  # noqa: E402
+from dataclasses import asdict  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from partmorph.artifacts import load_npz, write_json  # noqa: E402
@@ -17,9 +18,7 @@ smk = snakemake  # noqa: F821
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     admitted = json.loads(Path(smk.input.admitted).read_text())["admitted"]
-    admitted = [
-        Sample(s["source"], s["target"], s["alpha"], s["V"], s["P"]) for s in admitted
-    ]
+    admitted = [Sample(**{k: v for k, v in s.items() if k != "name"}) for s in admitted]
     wanted = {(s.source, s.target) for s in admitted}
     frames = {}
     for path in smk.input.samples:
@@ -34,17 +33,7 @@ with stage(smk) as log:
         {
             "name": smk.params.name,
             "original_shapes": list(db.names),
-            "added": [
-                {
-                    "name": s.name,
-                    "source": s.source,
-                    "target": s.target,
-                    "alpha": s.alpha,
-                    "V": s.V,
-                    "P": s.P,
-                }
-                for s in admitted
-            ],
+            "added": [{"name": s.name, **asdict(s)} for s in admitted],
         },
     )
     log.info(

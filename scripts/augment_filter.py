@@ -19,9 +19,12 @@ with stage(smk) as log:
     for path in smk.input.scores:
         pair = json.loads(Path(path).read_text())
         samples += [
-            Sample(pair["source"], pair["target"], s["alpha"], s["V"], s["P"])
+            Sample(
+                pair["source"], pair["target"], s["alpha"], s["V"], s["P"],
+                change=s["V"] * pair["unit"],
+            )
             for s in pair["samples"]
-        ]
+        ]  # fmt: skip
     count = admission_count(
         smk.params.shapes,
         len(samples),
@@ -37,5 +40,8 @@ with stage(smk) as log:
         },
     )
     log.info(
-        "admitted %d of %d samples (V up to %.4g)", count, len(samples), admitted[-1].V
+        "admitted %d of %d samples (volume change up to %.4g)",
+        count,
+        len(samples),
+        admitted[-1].change,
     )

@@ -15,15 +15,15 @@ from partmorph.graphs import PartGraphs  # noqa: E402
 from partmorph.paper import METHOD_NAMES  # noqa: E402
 from partmorph.plots import path_map_plot  # noqa: E402
 from partmorph.render import (  # noqa: E402
+    filmstrip_and_animation,
     fit_camera,
     frame_labels,
     grid,
-    in_between_steps,
     render_frames,
     save_gif,
     save_png,
 )
-from partmorph.viewer import write_viewer  # noqa: E402
+from partmorph.viewer import bundle_path, write_viewer  # noqa: E402
 from partmorph.workflow import stage  # noqa: E402
 
 smk = snakemake  # noqa: F821
@@ -32,27 +32,32 @@ source, target = smk.wildcards.source, smk.wildcards.target
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     camera = fit_camera(db.X, params["up"], params["view"])
+    bundle_path()  # fail before rendering if the viewer cannot be made
     frames = {m: load_npz(smk.input[f"{m}_frames"], "frames") for m in methods}
     alphas = frames[methods[0]]["alphas"]
-    start = time.perf_counter()
-    pictures = {
-        m: render_frames(frames[m]["frames"], db.F, camera, params["height"])
-        for m in methods
-    }
-    per_frame_ms = 1e3 * (time.perf_counter() - start) / (len(methods) * len(alphas))
-    columns = frame_labels(alphas, source, target)
     main = "parts" if "parts" in methods else methods[0]
-    save_png(smk.output.filmstrip, grid([pictures[main]], column_labels=columns))
+    start = time.perf_counter()
+    strip, animation = filmstrip_and_animation(
+        frames[main]["frames"], db.F, camera, alphas, source, target,
+        params["height"], params["gif_steps"],
+    )  # fmt: skip
+    per_frame_ms = 1e3 * (time.perf_counter() - start) / len(animation)
+    pictures = {main: animation[:: params["gif_steps"]]}
+    for m in methods:
+        if m != main:
+            pictures[m] = render_frames(
+                frames[m]["frames"], db.F, camera, params["height"]
+            )
+    save_png(smk.output.filmstrip, strip)
     save_png(
         smk.output.methods,
         grid(
             [pictures[m] for m in methods],
             [METHOD_NAMES.get(m, m) for m in methods],
-            columns,
+            frame_labels(alphas, source, target),
         ),
     )
-    steps = in_between_steps(frames[main]["frames"], params["gif_steps"])
-    save_gif(smk.output.gif, render_frames(steps, db.F, camera, params["height"]))
+    save_gif(smk.output.gif, animation)
     # The parts' paths (and M1's) over the database.
     summaries = {
         m: json.loads(Path(smk.input[f"{m}_summary"]).read_text())
@@ -87,4 +92,4 @@ with stage(smk) as log:
         camera.view,
     )
     write_json(smk.output.timings, {"render_ms_per_frame": per_frame_ms})
-    log.info("rendered %d frames per method, %.0f ms each", len(alphas), per_frame_ms)
+    log.info("rendered %d pictures of Ours, %.0f ms each", len(animation), per_frame_ms)

@@ -8,9 +8,7 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout'
 import json  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from partmorph.artifacts import write_json  # noqa: E402
 from partmorph.plots import frame_metrics_plot, timings_plot  # noqa: E402
-from partmorph.provenance import git_commit, package_versions  # noqa: E402
 from partmorph.tables import (  # noqa: E402
     TABLE1_COLUMNS,
     TABLE2_COLUMNS,
@@ -53,12 +51,4 @@ with stage(smk):
     )
     timings_plot(
         smk.output.timings_plot, rows1, f"{smk.params.database}: Table 1 timings"
-    )
-    write_json(
-        smk.output.provenance,
-        {
-            "git_commit": git_commit(Path(smk.scriptdir)),
-            "packages": package_versions(),
-            "config": smk.params.config,
-        },
     )

@@ -44,19 +44,21 @@ def test_admission_defaults_to_the_papers_growth():
         admission_count(71, 1000, fraction=1.5)
 
 
-def test_lowest_volume_change_ranks_by_V_then_pair_then_alpha():
+def test_lowest_volume_change_ranks_by_the_change_then_pair_then_alpha():
+    # V in different units (as from two tetrahedralizations): the absolute
+    # change decides, not V.
     samples = [
-        Sample("b", "c", 0.5, 3.0, 0.0),
-        Sample("a", "c", 0.75, 1.0, 0.0),
-        Sample("a", "c", 0.25, 1.0, 0.0),
-        Sample("a", "b", 0.5, 2.0, 0.0),
+        Sample("b", "c", 0.5, V=3.0, P=0.0, change=3.0),
+        Sample("a", "c", 0.75, V=1.0, P=0.0, change=1.0),
+        Sample("a", "c", 0.25, V=1.0, P=0.0, change=1.0),
+        Sample("a", "b", 0.5, V=0.5, P=0.0, change=2.0),
     ]
     best = lowest_volume_change(samples, 3)
     assert [(s.source, s.target, s.alpha) for s in best] == [
         ("a", "c", 0.25), ("a", "c", 0.75), ("a", "b", 0.5),
     ]  # fmt: skip
     with pytest.raises(PartmorphError, match="non-finite"):
-        lowest_volume_change([Sample("a", "b", 0.5, float("nan"), 0.0)], 1)
+        lowest_volume_change([Sample("a", "b", 0.5, 1.0, 0.0, float("nan"))], 1)
 
 
 def test_augmented_database_appends_the_admitted_samples(tmp_path):
@@ -64,18 +66,19 @@ def test_augmented_database_appends_the_admitted_samples(tmp_path):
     db = Database(X, F, ("s0", "s1", "s2", "s3"))
     alphas = sample_alphas(3)
     frames = {("s0", "s2"): (alphas, 0.5 * (X[0] + X[2]) + alphas[:, None, None])}
-    admitted = [Sample("s0", "s2", alphas[2], 1.0, 0.0)]
+    admitted = [Sample("s0", "s2", alphas[2], 1.0, 0.0, 1.0)]
     out = augmented_database(db, admitted, frames)
     assert out.names == (*db.names, sample_name("s0", "s2", alphas[2]))
     assert out.names[-1] == "s0+s2+a7500"
     assert np.array_equal(out.X[-1], frames[("s0", "s2")][1][2])
-    # Written out, it re-ingests (in natural name order) bit for bit.
+    # Written out, it re-ingests bit for bit, in natural name order: the
+    # sample right after its source.
     back = ingest(write_database(out, tmp_path / "db"))
-    assert sorted(back.names) == sorted(out.names)
+    assert back.names == ("s0", "s0+s2+a7500", "s1", "s2", "s3")
     for name in out.names:
         assert np.array_equal(back.X[back.index(name)], out.X[out.index(name)])
     with pytest.raises(PartmorphError, match="no sample at alpha 0.3"):
-        augmented_database(db, [Sample("s0", "s2", 0.3, 1.0, 0.0)], frames)
+        augmented_database(db, [Sample("s0", "s2", 0.3, 1.0, 0.0, 1.0)], frames)
     broken = {("s0", "s2"): (alphas, np.full_like(frames[("s0", "s2")][1], np.nan))}
     with pytest.raises(PartmorphError, match="non-finite"):
         augmented_database(db, admitted, broken)

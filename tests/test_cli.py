@@ -1,5 +1,6 @@
 """End to end: the real CLI on the real databases, and its refusals."""
 
+import base64
 import json
 import shutil
 import subprocess
@@ -219,3 +220,5 @@ def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
     with Image.open(out / "sequence.gif") as gif:
         assert gif.n_frames > 5
     assert (out / "viewer" / "index.html").is_file()
+    embedded = base64.b64encode((out / "sequence.glb").read_bytes()).decode()
+    assert embedded in (out / "viewer" / "sequences.js").read_text()

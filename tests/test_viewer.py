@@ -21,7 +21,7 @@ ARGS = [
 
 
 @pytest.fixture
-def page_dir(tmp_path) -> Path:
+def page_dir(tmp_path) -> tuple[dict, Path]:
     required_tool(CHROMIUM, "apt-get install chromium")
     required_tool(BUNDLE, "npm ci && npm run build")
     X, F, _ = bent_tubes(m=4, seed=5)
@@ -29,7 +29,8 @@ def page_dir(tmp_path) -> Path:
     straight = np.stack([X[0], X[0], X[3]])
     write_glb(tmp_path / "a.glb", bent, F)
     write_glb(tmp_path / "b.glb", straight, F)
-    return write_viewer(
+    frames = {"parts": bent, "linear": straight}
+    return frames, write_viewer(
         tmp_path / "viewer",
         [("parts", "Ours", tmp_path / "a.glb"), ("linear", "M2", tmp_path / "b.glb")],
         "test pair",
@@ -41,6 +42,7 @@ def page_dir(tmp_path) -> Path:
 def test_the_page_plays_offline_without_errors(page_dir):
     from playwright.sync_api import sync_playwright
 
+    frames, page_dir = page_dir
     problems = []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
@@ -62,9 +64,19 @@ def test_the_page_plays_offline_without_errors(page_dir):
         page.dispatch_event("#alpha", "input")
         end = page.locator("#view").screenshot()
         assert page.text_content("#alpha-value") == "1.000"
+        # Between frames the page mixes them linearly, as the .glb plays.
+        page.evaluate("window.partmorph.setAlpha(0.75)")
+        for method in ("parts", "linear"):
+            got = page.evaluate(f"window.partmorph.vertex('{method}', 7)")
+            want = 0.5 * (frames[method][1][7] + frames[method][2][7])
+            np.testing.assert_allclose(got, want, atol=1e-5)
+        ours = page.locator("#view").screenshot()
         page.select_option("#method", "linear")
+        assert page.evaluate("document.querySelector('#method').value") == "linear"
+        linear = page.locator("#view").screenshot()
         browser.close()
     assert start != end  # the shape moved
+    assert ours != linear  # the toggle shows the other method
     assert not problems, problems
 
 

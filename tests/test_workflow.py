@@ -357,27 +357,29 @@ def test_augmentation_admits_samples_that_trace_back_to_their_pair(augmented_run
     aligned = Database.load(results / "humanoid" / "align" / "latest" / "aligned.npz")
     for name in shapes["original_shapes"]:
         assert np.array_equal(db.X[db.index(name)], aligned.X[aligned.index(name)])
-    scored = []
+    changes = []
     for added in shapes["added"]:
         pair = augment / "samples" / added["source"] / added["target"]
         samples = np.load(pair / "samples.npz")
         i = int(np.flatnonzero(samples["alphas"] == added["alpha"])[0])
         assert 0 < added["alpha"] < 1
         assert np.array_equal(db.X[db.index(added["name"])], samples["frames"][i])
-        score = json.loads(
+        scores = json.loads(
             (
                 augment / "scores" / added["source"] / added["target"] / "scores.json"
             ).read_text()
-        )["samples"][i]
-        assert score["V"] == added["V"]
-        scored.append(added["V"])
-    # The admitted are the lowest V of all 6 x 3 samples.
+        )
+        assert scores["samples"][i]["V"] == added["V"]
+        assert added["change"] == added["V"] * scores["unit"]
+        changes.append(added["change"])
+    # The admitted are the smallest volume changes of all 6 x 3 samples.
     every = [
-        s["V"]
+        s["V"] * scores["unit"]
         for path in (augment / "scores").glob("*/*/scores.json")
-        for s in json.loads(path.read_text())["samples"]
+        for scores in [json.loads(path.read_text())]
+        for s in scores["samples"]
     ]
-    assert len(every) == 18 and scored == sorted(every)[:8]
+    assert len(every) == 18 and changes == sorted(every)[:8]
 
 
 def test_the_augmented_database_runs_the_whole_chain(augmented_run):
@@ -420,7 +422,12 @@ def test_augmentation_repeats_exactly_and_a_new_seed_is_a_new_version(
     augment = augmented_run / "results" / "humanoid" / "augment"
     first = sorted(p.name for p in augment.iterdir() if p.name != "latest")
     meshes = f"results/humanoid/augment/{first[0]}/database/meshes"
-    snakemake(tmp_path, meshes, "--configfile", override(tmp_path, "augment", AUGMENT))
+    # A fresh directory and an empty fTetWild cache: as on another machine.
+    fresh = {
+        **AUGMENT,
+        "evaluate": {**AUGMENT["evaluate"], "cache": str(tmp_path / "c")},
+    }
+    snakemake(tmp_path, meshes, "--configfile", override(tmp_path, "augment", fresh))
     again, before = ingest(tmp_path / meshes), ingest(augmented_run / meshes)
     assert again.names == before.names and np.array_equal(again.X, before.X)
 

@@ -3,10 +3,11 @@ lowest-V interpolations as new shapes.
 
 Pairs are drawn, each pair's part-based sequence is sampled strictly inside
 (0, 1), every sample is scored (V, P), and the samples of smallest V join the
-original shapes. The samples are ranked by their volume change in one unit
-for the whole sweep (the template's mean tetrahedron volume), so the ranking
-does not depend on any tetrahedralization: a common unit does not change the
-order of |vol* - vol_i|.
+original shapes. V's unit `a` comes from an fTetWild tetrahedralization,
+which varies from run to run (and from job to job when several tetrahedralize
+the same mesh at once), so samples are ranked by V times its unit: the
+absolute volume change |vol* - vol_i|, which with the fast (exact) volume
+backend is the same on every run. A common unit would not change that order.
 """
 
 from __future__ import annotations
@@ -97,6 +98,8 @@ class Sample:
     alpha: float
     V: float
     P: float
+    change: float
+    """|vol* - vol_i|: V times its unit, what the samples are ranked by."""
 
     @property
     def name(self) -> str:
@@ -110,10 +113,10 @@ def sample_name(source: str, target: str, alpha: float) -> str:
 
 
 def lowest_volume_change(samples: Sequence[Sample], count: int) -> list[Sample]:
-    """The `count` samples of smallest V (ties: pair, then alpha), in that order."""
-    if any(not math.isfinite(s.V) for s in samples):
+    """The `count` samples of smallest volume change (ties: pair, then alpha)."""
+    if any(not math.isfinite(s.change) for s in samples):
         raise PartmorphError("a sample has a non-finite volume change")
-    ranked = sorted(samples, key=lambda s: (s.V, s.source, s.target, s.alpha))
+    ranked = sorted(samples, key=lambda s: (s.change, s.source, s.target, s.alpha))
     return ranked[:count]
 
 

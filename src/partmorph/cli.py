@@ -188,21 +188,15 @@ def _write_exports(
 ) -> None:
     """The requested extras of `--export`, into the output's temporary directory."""
     from .gltf import write_glb
-    from .render import (
-        fit_camera,
-        frame_labels,
-        grid,
-        in_between_steps,
-        render_frames,
-        save_gif,
-        save_png,
-    )
+    from .render import filmstrip_and_animation, fit_camera, save_gif, save_png
+    from .viewer import bundle_path, write_viewer
+
+    if "viewer" in kinds:
+        bundle_path()  # fail before any work if the page cannot be made
 
     if "glb" in kinds or "viewer" in kinds:
         write_glb(directory / "sequence.glb", frames, F)
     if "viewer" in kinds:
-        from .viewer import write_viewer
-
         camera = fit_camera(frames, args.up, args.view)
         write_viewer(
             directory / "viewer",
@@ -213,19 +207,13 @@ def _write_exports(
         )
     if "png" in kinds or "gif" in kinds:
         camera = fit_camera(frames, args.up, args.view)
+        strip, pictures = filmstrip_and_animation(
+            frames, F, camera, alphas, *names,
+            progress=_progress("rendering", args.quiet),
+        )  # fmt: skip
         if "png" in kinds:
-            pictures = render_frames(
-                frames, F, camera, progress=_progress("filmstrip", args.quiet)
-            )
-            save_png(
-                directory / "filmstrip.png",
-                grid([pictures], column_labels=frame_labels(alphas, *names)),
-            )
+            save_png(directory / "filmstrip.png", strip)
         if "gif" in kinds:
-            steps = in_between_steps(frames, 4)
-            pictures = render_frames(
-                steps, F, camera, progress=_progress("animation", args.quiet)
-            )
             save_gif(directory / "sequence.gif", pictures)
 
 

@@ -168,7 +168,8 @@ def write_database(db: Database, directory: str | os.PathLike) -> Path:
     """Write every shape as `<name>.ply` (binary float64) into a new directory.
 
     The directory reads back through `ingest` with the same names and
-    coordinates, provided no name sorts differently (natural order).
+    coordinates, the shapes in natural name order (which need not be the
+    order of `db`).
     """
     with atomic_directory(directory) as tmp:
         for name, V in zip(db.names, db.X, strict=True):

@@ -206,12 +206,16 @@ def score_sequence(
         )
     if len(frames) == 0:
         raise PartmorphError("no in-between frames to score")
-    _, unit, _ = tetwild_volume(source if unit_mesh is None else unit_mesh, F, cache)
+    total, unit, _ = tetwild_volume(
+        source if unit_mesh is None else unit_mesh, F, cache
+    )
     if backend == "tetwild":
         volume = lambda V: tetwild_volume(V, F, cache)[0]  # noqa: E731
     else:
         volume = lambda V: enclosed_volume(V, F)  # noqa: E731
-    source_volume = volume(source)
+    # The source's tetrahedralization is the one `a` came from (even uncached).
+    use_total = backend == "tetwild" and unit_mesh is None
+    source_volume = total if use_total else volume(source)
     target_volume = volume(target)
     frame_volumes, frame_P = [], []
     for i, V in enumerate(frames, start=1):

@@ -219,6 +219,42 @@ def in_between_steps(frames: np.ndarray, steps: int) -> np.ndarray:
     return np.concatenate([*dense, frames[-1:]])
 
 
+def filmstrip_and_animation(
+    frames: np.ndarray,
+    F: np.ndarray,
+    camera: Camera,
+    alphas: Sequence[float],
+    source: str,
+    target: str,
+    height: int = 360,
+    steps: int = 4,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[Image.Image, np.ndarray]:
+    """The filmstrip of a sequence and the pictures of its animation.
+
+    Parameters
+    ----------
+    frames : (T, n, 3) the sequence. F : (f, 3) triangles.
+    camera : from `fit_camera`.
+    alphas : (T,) the frames' times. source, target : names for the labels.
+    height : picture height in pixels.
+    steps : animation pictures per step between frames (`in_between_steps`).
+    progress : see `render_frames`.
+
+    Returns
+    -------
+    The filmstrip, and (steps (T - 1) + 1, h, w, 3) animation pictures, of
+    which every `steps`-th is a frame's (rendered once for both).
+    """
+    pictures = render_frames(
+        in_between_steps(frames, steps), F, camera, height, progress=progress
+    )
+    strip = grid(
+        [pictures[::steps]], column_labels=frame_labels(alphas, source, target)
+    )
+    return strip, pictures
+
+
 def save_png(path: str | os.PathLike, image: Image.Image) -> Path:
     """Write a PNG atomically."""
     with atomic_path(path) as tmp:
