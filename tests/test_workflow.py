@@ -383,8 +383,8 @@ def test_augmentation_admits_samples_that_trace_back_to_their_pair(augmented_run
     # The mesh directory is a database for the CLI like any other.
     out = augmented_run / "cli"
     result = subprocess.run(
-        [sys.executable, "-m", "partmorph.cli", "interpolate", str(augment / "database" / "meshes"),
-         "--source", "pose_000", "--target", shapes["added"][0]["name"],
+        [sys.executable, "-m", "partmorph.cli", "interpolate",
+         str(augment / "database" / "meshes"), "--source", "pose_000", "--target", shapes["added"][0]["name"],
          "--parts", "4", "--frames", "3", "--out", str(out)],
         capture_output=True, text=True,
     )  # fmt: skip
