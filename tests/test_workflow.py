@@ -382,12 +382,12 @@ def test_augmentation_admits_samples_that_trace_back_to_their_pair(augmented_run
     assert len(every) == 18 and changes == sorted(every)[:8]
     # The mesh directory is a database for the CLI like any other.
     out = augmented_run / "cli"
+    command = [sys.executable, "-m", "partmorph.cli", "interpolate"]
+    command += [str(augment / "database" / "meshes"), "--parts", "4", "--frames", "3"]
+    command += ["--source", "pose_000", "--target", shapes["added"][0]["name"]]
     result = subprocess.run(
-        [sys.executable, "-m", "partmorph.cli", "interpolate",
-         str(augment / "database" / "meshes"), "--source", "pose_000", "--target", shapes["added"][0]["name"],
-         "--parts", "4", "--frames", "3", "--out", str(out)],
-        capture_output=True, text=True,
-    )  # fmt: skip
+        [*command, "--out", str(out)], capture_output=True, text=True
+    )
     assert result.returncode == 0, result.stderr
     assert len(list(out.glob("frame_*.ply"))) == 3
 
