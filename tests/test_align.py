@@ -51,3 +51,13 @@ def test_back_to_front_flip_is_fixed_automatically():
     B[:40] = np.concatenate([half @ turn.T, half])  # same points, swapped labels
     Y, _, _ = rigid_alignment(np.stack([A, B]), np.arange(40), reference=0)
     assert np.abs(Y[1, 40:] - A[40:]).max() < 1e-9
+
+
+def test_aligning_an_aligned_database_changes_nothing():
+    rng = np.random.default_rng(7)
+    X = rng.normal(size=(5, 40, 3))
+    dominant = np.arange(20)
+    Y, _, _ = rigid_alignment(X, dominant)
+    Z, R, t = rigid_alignment(Y, dominant)
+    assert np.array_equal(Z, Y)  # bit for bit: caches keyed by content still hit
+    assert np.array_equal(R, np.broadcast_to(np.eye(3), R.shape))

@@ -51,7 +51,8 @@ def rigid_alignment(
     X : (m, n, 3) database vertices.
     dominant_vertices : (k,) indices of the dominant part's vertices.
     reference : index of the shape the others are aligned to; it is returned
-        unchanged (its transform is exactly the identity).
+        unchanged (its transform is exactly the identity), as is every shape
+        that is already aligned to within 1e-12.
 
     Returns
     -------
@@ -79,7 +80,14 @@ def rigid_alignment(
     residual = ((moved - target) ** 2).sum(axis=(2, 3))  # (m, 4)
     best = np.argmin(residual, axis=1)
     R, t = Rc[np.arange(m), best], tc[np.arange(m), best]
-    R[reference], t[reference] = np.eye(3), np.zeros(3)
+    # Shapes already aligned (the reference; every shape of a database that
+    # was aligned before, such as an augmented one) stay bit for bit.
+    scale = np.abs(target).max()
+    still = (np.abs(R - np.eye(3)).max(axis=(1, 2)) < 1e-12) & (
+        np.abs(t).max(axis=1) < 1e-12 * scale
+    )
+    still[reference] = True
+    R[still], t[still] = np.eye(3), np.zeros(3)
     Y = np.einsum("mij,mnj->mni", R, X) + t[:, None, :]
-    Y[reference] = X[reference]
+    Y[still] = X[still]
     return Y, R, t
