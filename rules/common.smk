@@ -252,11 +252,12 @@ wildcard_constraints:
 
 
 def expand_sequences():
-    """Every exported sequence and summary of the configured pairs and methods."""
+    """Every exported sequence (meshes, .glb) and summary of the configured pairs."""
     out = []
     for method in INTERPOLATE["methods"]:
         for source, target in PAIRS:
             out.append(artifact("export", MAIN, f"{method}/{source}/{target}/frames"))
+            out.append(artifact("export", MAIN, f"{method}/{source}/{target}/sequence.glb"))
             out.append(artifact("interpolate", MAIN, f"{method}/{source}/{target}/summary.json"))
     return out
 
