@@ -19,3 +19,5 @@ evaluate:
 render:
   up: "y"
   view: "x"
+augment:
+  pairs: 0  # no augmentation experiment for this database
