@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -167,7 +168,8 @@ def test_manifests_hash_their_inputs_and_outputs(default_run):
     assert len(manifests) >= len(STAGES)
     for path in manifests:
         manifest = json.loads(path.read_text())
-        assert manifest["inputs"] or manifest["stage"] == "synthesize", path
+        # Only generated data and the run's provenance (the config) read no file.
+        assert manifest["inputs"] or manifest["stage"] in ("synthesize", "provenance")
         for name, digest in {**manifest["inputs"], **manifest["outputs"]}.items():
             file = Path(name) if Path(name).is_absolute() else default_run / name
             assert sha256_file(file) == digest, (path, name)
@@ -279,8 +281,17 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
 
 
 def test_report_gathers_the_tables_and_plot(default_run):
-    snakemake(default_run, "--report", "report.html")
-    html = (default_run / "report.html").read_text(errors="replace")
+    # A zip: the viewer is a folder, which a single-file report cannot hold.
+    snakemake(default_run, "--report", "report.zip")
+    with zipfile.ZipFile(default_run / "report.zip") as report:
+        names = report.namelist()
+        html = report.read(next(n for n in names if n.endswith("report.html")))
+        html = html.decode(errors="replace")
+    # The viewer's folder, whole: its page beside its scripts.
+    pages = [n for n in names if n.endswith("/index.html")]
+    assert len(pages) == 1
+    folder = pages[0].rsplit("/", 1)[0]
+    assert {f"{folder}/viewer.js", f"{folder}/sequences.js"} <= set(names)
     assert "table1.csv" in html and "table2.csv" in html and "frames.png" in html
     assert "Table 2: mean V" in html  # the caption
     for name in (

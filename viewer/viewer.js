@@ -83,10 +83,12 @@ async function main() {
   // Fit the camera on the first frame, looking along the database's view axis.
   const box = new THREE.Box3().setFromObject(scene);
   const center = box.getCenter(new THREE.Vector3());
-  const radius = box.getSize(new THREE.Vector3()).length() / 2;
+  const size = box.getSize(new THREE.Vector3());
+  const radius = size.length() / 2;
+  const extent = Math.max(size.x, size.y, size.z);  // frames the longest side
   const view = new THREE.Vector3(...data.view).normalize();
   camera.up.set(...data.up);
-  camera.position.copy(center).addScaledVector(view, radius / Math.tan(Math.PI / 12));
+  camera.position.copy(center).addScaledVector(view, (0.55 * extent) / Math.tan(Math.PI / 12));
   sun.position.copy(camera.position).add(new THREE.Vector3(...data.up).multiplyScalar(radius));
   controls.target.copy(center);
   controls.update();
