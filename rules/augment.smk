@@ -66,10 +66,12 @@ rule augment_score:
 
 rule augment_filter:
     input:
-        scores=[
-            f"{AUGMENT_DIR}/scores/{source}/{target}/scores.json"
-            for source, target in AUGMENT_PAIRS
-        ],
+        scores=expand(
+            rules.augment_score.output.scores,
+            zip,
+            source=[s for s, _ in AUGMENT_PAIRS],
+            target=[t for _, t in AUGMENT_PAIRS],
+        ),
     output:
         admitted=f"{AUGMENT_DIR}/admitted/admitted.json",
         manifest=f"{AUGMENT_DIR}/admitted/manifest.json",
@@ -91,10 +93,12 @@ rule augment_database:
     input:
         admitted=rules.augment_filter.output.admitted,
         aligned=artifact("align", MAIN, "aligned.npz"),
-        samples=[
-            f"{AUGMENT_DIR}/samples/{source}/{target}/samples.npz"
-            for source, target in AUGMENT_PAIRS
-        ],
+        samples=expand(
+            rules.augment_sample.output.samples,
+            zip,
+            source=[s for s, _ in AUGMENT_PAIRS],
+            target=[t for _, t in AUGMENT_PAIRS],
+        ),
     output:
         meshes=directory(f"{AUGMENT_DIR}/database/meshes"),
         shapes=f"{AUGMENT_DIR}/database/shapes.json",

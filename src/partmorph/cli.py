@@ -183,21 +183,20 @@ def _progress(label: str, quiet: bool):
     return show
 
 
-def _write_exports(
-    directory: Path, kinds: list[str], frames, F, alphas, names, args
-) -> None:
+def _write_exports(directory: Path, kinds: list[str], frames, F, alphas, args) -> None:
     """The requested extras of `--export`, into the output's temporary directory."""
     from .gltf import write_glb
     from .render import filmstrip_and_animation, fit_camera, save_gif, save_png
     from .viewer import bundle_path, write_viewer
 
+    if not kinds:
+        return
     if "viewer" in kinds:
         bundle_path()  # fail before any work if the page cannot be made
-
+    camera = fit_camera(frames, args.up, args.view)
     if "glb" in kinds or "viewer" in kinds:
         write_glb(directory / "sequence.glb", frames, F)
     if "viewer" in kinds:
-        camera = fit_camera(frames, args.up, args.view)
         write_viewer(
             directory / "viewer",
             [(args.method, args.method, directory / "sequence.glb")],
@@ -206,9 +205,8 @@ def _write_exports(
             camera.view,
         )
     if "png" in kinds or "gif" in kinds:
-        camera = fit_camera(frames, args.up, args.view)
         strip, pictures = filmstrip_and_animation(
-            frames, F, camera, alphas, *names,
+            frames, F, camera, alphas, args.source, args.target,
             progress=_progress("rendering", args.quiet),
         )  # fmt: skip
         if "png" in kinds:
@@ -268,7 +266,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
         summary,
         args.format,
         extras=lambda tmp: _write_exports(
-            tmp, kinds, sequence.frames, db.F, alphas, (args.source, args.target), args
+            tmp, kinds, sequence.frames, db.F, alphas, args
         ),
         progress=_progress("writing frames", args.quiet) if args.frames >= 20 else None,
     )

@@ -156,7 +156,6 @@ def render_frames(
     pictures = np.empty((len(frames), height, width, 3), dtype=np.uint8)
     for i, V in enumerate(frames):
         shown.points[:] = V
-        shown.GetPoints().Modified()
         shown.point_data["Normals"][:] = vertex_normals(V, F)
         shown.Modified()
         plotter.render()
