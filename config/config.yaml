@@ -21,6 +21,8 @@ interpolate:
   prune_factor: 1.5
   seam_width: 2
   taubin_passes: 20
+  avoid: []
+  avoid_self_intersecting: false
 evaluate:
   parts: []
   pairs: 3

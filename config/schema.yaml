@@ -155,6 +155,21 @@ properties:
         minimum: 0
         default: 20
         description: At most this many Taubin smoothing passes on the seams.
+      avoid:
+        type: array
+        default: []
+        uniqueItems: true
+        items:
+          type: string
+        description: >
+          Shape names that no path may pass through (the source and target of
+          a query are always allowed).
+      avoid_self_intersecting:
+        type: boolean
+        default: false
+        description: >
+          Every part avoids the shapes in which that part self-intersects
+          (costs one self-intersection test of every shape per query).
   evaluate:
     type: object
     additionalProperties: false

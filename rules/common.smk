@@ -61,6 +61,14 @@ QUERY = {
     key: INTERPOLATE[key]
     for key in ("frames", "prune_factor", "seam_width", "blend_width", "taubin_passes")
 }
+# Avoiding shapes is optional: it enters the query (and its version) only when
+# asked for, so that runs without it keep their versions.
+_unknown = [name for name in INTERPOLATE["avoid"] if name not in NAMES]
+if _unknown:
+    _fail(f"interpolate.avoid: unknown shape names {', '.join(map(repr, _unknown))}")
+for key in ("avoid", "avoid_self_intersecting"):
+    if INTERPOLATE[key]:
+        QUERY[key] = INTERPOLATE[key]
 EXPORT = config["export"]
 RENDER = config["render"]
 EVALUATE = config["evaluate"]

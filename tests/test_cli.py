@@ -72,6 +72,22 @@ def test_hand_baselines(hand_dir, tmp_path, method):
     assert (tmp_path / "o" / "frame_004.obj").exists()
 
 
+def test_avoided_shapes_are_not_walked_through(hand_dir, tmp_path):
+    def paths(out, *extra):
+        result = interpolate(hand_dir, out, "--parts", 6, *extra)
+        assert result.returncode == 0, result.stderr
+        summary = json.loads((out / "summary.json").read_text())
+        return summary, {s for p in summary["paths"] for s in p["shapes"][1:-1]}
+
+    _, used = paths(tmp_path / "free")
+    avoided = sorted(used)[:2]
+    summary, used = paths(tmp_path / "avoid", "--avoid", ",".join(avoided))
+    assert not used & set(avoided)
+    assert summary["avoid"] == {"shapes": avoided, "self_intersecting": False}
+    summary, _ = paths(tmp_path / "clean", "--avoid-self-intersecting")
+    assert summary["avoid"]["self_intersecting"]
+
+
 def test_scape_end_to_end(scape_dir, tmp_path):
     out = tmp_path / "scape"
     result = interpolate(
@@ -125,6 +141,7 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
+        ("avoid", "unknown shape name 'nope'"),
     ],
 )
 def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, message):
@@ -153,6 +170,8 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
         extra = ["--export", "glb,mp5"]
     elif case == "axis":
         extra = ["--export", "png", "--up", "w"]
+    elif case == "avoid":
+        extra = ["--avoid", "1,nope"]
     out = tmp_path / "out"
     result = interpolate(db, out, *extra, source=source, frames=frames)
     assert result.returncode != 0

@@ -1,8 +1,14 @@
 import numpy as np
 import pytest
+import trimesh
 
 from partmorph.errors import PartmorphError
-from partmorph.graphs import PartGraphs, edge_weights, shortest_part_paths
+from partmorph.graphs import (
+    PartGraphs,
+    edge_weights,
+    self_intersecting_parts,
+    shortest_part_paths,
+)
 
 
 def test_gram_weights_equal_the_brute_force_sum():
@@ -50,6 +56,41 @@ def test_disconnecting_prune_falls_back_to_the_smallest_connecting_factor():
     assert path.shapes == tuple(chain_a)
 
 
+def test_an_avoided_shape_is_never_passed_through():
+    W, chain_a, chain_b = _paper_example()
+    # Shape 3 on chain a is avoided and chain b's outlier edge (19) is pruned:
+    # only the fallback factor 19 / mean connects, through chain b.
+    avoid = np.zeros(11, dtype=bool)
+    avoid[3] = True
+    (path,) = shortest_part_paths(W, 0, 10, factor=1.5, avoid=avoid)
+    assert path.shapes == tuple(chain_b)
+    assert path.fallback and path.prune_factor == pytest.approx(19 / (57 / 10))
+    # The pruning threshold is the whole graph's: avoiding a shape off the
+    # path changes nothing.
+    avoid[:] = False
+    avoid[7] = True
+    (path,) = shortest_part_paths(W, 0, 10, factor=1.5, avoid=avoid)
+    assert path.shapes == tuple(chain_a) and not path.fallback
+
+
+def test_avoiding_is_per_part_and_never_drops_the_ends():
+    rng = np.random.default_rng(9)
+    # Shapes along a line: the squared weights make every path step through
+    # all the shapes in between.
+    X = rng.normal(size=(90, 3)) + np.arange(12.0)[:, None, None] * rng.normal(size=3)
+    W = edge_weights(X, np.repeat(np.arange(3), 30))
+    free = shortest_part_paths(W, 2, 9, factor=10.0)
+    assert len(free[1].shapes) > 2
+    avoid = np.zeros((3, 12), dtype=bool)
+    avoid[1] = True  # part 1 may use no intermediate at all
+    avoid[:, [2, 9]] = True  # the ends stay allowed
+    paths = shortest_part_paths(W, 2, 9, factor=10.0, avoid=avoid)
+    assert paths[1].shapes == (2, 9)
+    assert [p.shapes for p in paths[::2]] == [p.shapes for p in free[::2]]
+    with pytest.raises(PartmorphError, match="avoid mask of shape"):
+        shortest_part_paths(W, 2, 9, avoid=np.zeros(11, dtype=bool))
+
+
 def test_paths_run_from_source_to_target_in_every_part():
     rng = np.random.default_rng(8)
     X = rng.normal(size=(15, 60, 3))
@@ -71,3 +112,15 @@ def test_graphs_artifact_round_trips(tmp_path):
     W = np.random.default_rng(9).uniform(size=(2, 4, 4))
     PartGraphs(W).save(tmp_path / "g.npz")
     assert np.array_equal(PartGraphs.load(tmp_path / "g.npz").W, W)
+
+
+def test_self_intersecting_parts_marks_both_parts_of_a_collision():
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    V, F = np.asarray(sphere.vertices), np.asarray(sphere.faces, dtype=np.int64)
+    n = len(V)
+    faces = np.concatenate([F, F + n, F + 2 * n])
+    labels = np.repeat(np.arange(3), n)
+    apart = np.concatenate([V, V + (3.0, 0, 0), V + (6.0, 0, 0)])
+    touching = np.concatenate([V, V + (1.0, 0, 0), V + (6.0, 0, 0)])
+    hit = self_intersecting_parts(np.stack([apart, touching]), faces, labels)
+    assert hit.tolist() == [[False, True], [False, True], [False, False]]

@@ -40,6 +40,22 @@ def test_whole_uses_the_shortest_path_of_the_summed_weights(interpolator):
     assert seq.paths[0].shapes == expected.shapes
 
 
+def test_avoided_shapes_stay_off_every_path(interpolator):
+    free = interpolator.interpolate(0, 11, np.array([0.5]), "parts")
+    K, m = interpolator.W.shape[:2]
+    k = int(np.argmax([len(p.shapes) for p in free.paths]))
+    avoid = np.zeros((K, m), dtype=bool)
+    avoid[k, list(free.paths[k].shapes[1:-1])] = True  # part k's intermediates
+    assert avoid.any()
+    seq = interpolator.interpolate(0, 11, np.array([0.5]), "parts", avoid=avoid)
+    assert not set(seq.paths[k].shapes[1:-1]) & set(np.flatnonzero(avoid[k]))
+    others = [j for j in range(K) if j != k]
+    assert [seq.paths[j] for j in others] == [free.paths[j] for j in others]
+    # The whole shape (M1) avoids a shape when any part does.
+    whole = interpolator.interpolate(0, 11, np.array([0.5]), "whole", avoid=avoid)
+    assert not set(whole.paths[0].shapes[1:-1]) & set(np.flatnonzero(avoid[k]))
+
+
 def test_every_part_shares_one_alpha_whatever_its_path_length(interpolator):
     alphas = np.array([0.3, 0.6])
     seq = interpolator.interpolate(0, 11, alphas, "parts", taubin_passes=0)

@@ -228,6 +228,22 @@ def test_a_changed_parameter_versions_its_stage_and_downstream(default_run, tmp_
     assert len(versions(workdir, "interpolate")) == 3
 
 
+def test_avoided_shapes_version_the_query_and_stay_off_the_paths(default_run, tmp_path):
+    pair = default_run / "results/humanoid/interpolate/latest/parts/pose_001/pose_007"
+    summary = json.loads((pair / "summary.json").read_text())
+    used = {s for p in summary["paths"] for s in p["shapes"][1:-1]}
+    assert used
+    workdir = tmp_path / "w"
+    subprocess.run(["cp", "-a", str(default_run), str(workdir)], check=True)
+    avoid = override(workdir, "avoid", {"interpolate": {"avoid": sorted(used)}})
+    snakemake(workdir, "--configfile", avoid, "--until", "interpolate")
+    assert len(versions(workdir, "graphs")) == 1
+    assert len(versions(workdir, "interpolate")) == 2
+    pair = workdir / "results/humanoid/interpolate/latest/parts/pose_001/pose_007"
+    summary = json.loads((pair / "summary.json").read_text())
+    assert not {s for p in summary["paths"] for s in p["shapes"][1:-1]} & used
+
+
 def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
     workdir = tmp_path / "k"
     workdir.mkdir()
@@ -277,6 +293,10 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
         tmp_path, "--config", "interpolate={pairs: [[pose_001, nobody]]}", check=False
     )
     assert result.returncode != 0 and "unknown shape name 'nobody'" in result.stderr
+    result = snakemake(
+        tmp_path, "--config", "interpolate={avoid: [nobody]}", check=False
+    )
+    assert result.returncode != 0 and "unknown shape names 'nobody'" in result.stderr
     assert not (tmp_path / "results").exists()
 
 

@@ -15,7 +15,7 @@ from .align import rigid_alignment
 from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
-from .graphs import edge_weights
+from .graphs import edge_weights, self_intersecting_parts
 from .interpolate import METHODS, Interpolator
 from .meshio import read_mesh
 from .metrics import BACKENDS, score_sequence
@@ -88,6 +88,17 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         default=1.5,
         help="prune edges heavier than this x the mean (default 1.5)",
+    )
+    p.add_argument(
+        "--avoid",
+        default="",
+        help="comma-separated shape names that no path may pass through (the "
+        "source and target excepted)",
+    )
+    p.add_argument(
+        "--avoid-self-intersecting",
+        action="store_true",
+        help="every part avoids the shapes in which that part self-intersects",
     )
     p.add_argument(
         "--seam-width",
@@ -242,14 +253,29 @@ def interpolate_command(args: argparse.Namespace) -> None:
     interpolator = Interpolator.prepare(
         X, db.F, segmentation, W, args.seam_width, args.blend_width
     )
+    avoid = np.zeros((segmentation.part_count, db.shape_count), dtype=bool)
+    avoided = [name for name in args.avoid.split(",") if name]
+    avoid[:, [db.index(name) for name in avoided]] = True
+    if args.avoid_self_intersecting:
+        avoid |= self_intersecting_parts(X, db.F, segmentation.labels, len(avoid))
     alphas = np.linspace(0.0, 1.0, args.frames)
     sequence = interpolator.interpolate(
-        source, target, alphas, args.method, args.prune_factor, args.taubin_passes
+        source,
+        target,
+        alphas,
+        args.method,
+        args.prune_factor,
+        args.taubin_passes,
+        avoid,
     )
     summary = {
         "partmorph": __version__,
         "database": str(args.db_dir),
         "frames": args.frames,
+        "avoid": {
+            "shapes": avoided,
+            "self_intersecting": args.avoid_self_intersecting,
+        },
         "segmentation": {
             "from": parts_from,
             "parts": list(segmentation.part_names),

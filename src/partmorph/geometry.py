@@ -145,3 +145,26 @@ def close_boundaries(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarr
     centroids = sums / counts[:, None]
     fan = np.stack([boundary[:, 1], boundary[:, 0], n + loop_of_edge], axis=1)
     return np.concatenate([V, centroids]), np.concatenate([F, fan])
+
+
+def self_intersecting_faces(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Triangles that intersect a non-adjacent triangle of the same mesh.
+
+    Uses libigl's exact-predicate self-intersection search (an AABB tree);
+    triangles that only share a vertex or an edge do not count.
+
+    Parameters
+    ----------
+    V : (n, 3) vertices. F : (f, 3) triangles.
+
+    Returns
+    -------
+    (k,) sorted indices of the intersecting triangles.
+    """
+    import igl.predicates
+
+    _, pairs, _ = igl.predicates.find_self_intersections(
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(F, dtype=np.int64),
+    )
+    return np.unique(pairs)

@@ -11,6 +11,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
+from .geometry import self_intersecting_faces
 
 
 def edge_weights(X: np.ndarray, labels: np.ndarray, K: int | None = None) -> np.ndarray:
@@ -126,7 +127,11 @@ def _trace(pred: np.ndarray, source: int, target: int) -> tuple[int, ...] | None
 
 
 def shortest_part_paths(
-    W: np.ndarray, source: int, target: int, factor: float = 1.5
+    W: np.ndarray,
+    source: int,
+    target: int,
+    factor: float = 1.5,
+    avoid: np.ndarray | None = None,
 ) -> list[PartPath]:
     """Dijkstra from source to target in every part's pruned graph.
 
@@ -135,6 +140,10 @@ def shortest_part_paths(
     W : (K, m, m) part weights from `edge_weights`.
     source, target : shape indices.
     factor : prune edges heavier than factor x the mean edge weight.
+    avoid : (m,) or (K, m) bool, shapes a part's path must not pass through
+        (for example `self_intersecting_parts`); the source and target are
+        always allowed. The pruning threshold is still that of the whole
+        graph, so avoiding shapes changes no other edge.
 
     Returns
     -------
@@ -148,8 +157,20 @@ def shortest_part_paths(
             raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
     if not factor > 0:
         raise PartmorphError(f"the prune factor must be positive, got {factor}")
+    blocked = np.zeros((K, m), dtype=bool)
+    if avoid is not None:
+        avoid = np.asarray(avoid, dtype=bool)
+        if avoid.shape not in ((m,), (K, m)):
+            raise PartmorphError(
+                f"avoid mask of shape {avoid.shape} does not match "
+                f"{K} parts and {m} shapes"
+            )
+        blocked[:] = avoid
+        blocked[:, [source, target]] = False
+    # Avoided shapes lose their edges (rows and columns) after pruning.
+    cut = blocked[:, :, None] | blocked[:, None, :]
+    pruned = np.where(cut, np.inf, pruned_graph(W, factor))
     # One Dijkstra call over the block-diagonal union of all part graphs.
-    pruned = pruned_graph(W, factor)
     k, i, j = np.nonzero(np.isfinite(pruned) & ~np.eye(m, dtype=bool))
     union = sp.csr_matrix((pruned[k, i, j], (k * m + i, k * m + j)), shape=(K * m,) * 2)
     starts = np.arange(K) * m + source
@@ -159,16 +180,47 @@ def shortest_part_paths(
         path = _trace(pred[k, k * m : (k + 1) * m] - k * m, source, target)
         used, fallback = factor, False
         if path is None:
-            bottleneck = _bottleneck(W[k], source, target)
+            allowed = np.where(cut[k], np.inf, W[k])
+            bottleneck = _bottleneck(allowed, source, target)
             if not np.isfinite(bottleneck):
                 raise PartmorphError(
                     f"part {k}: no path from shape {source} to shape {target} "
                     "even without pruning"
                 )
             used, fallback = bottleneck / mean_edge_weight(W[k]), True
-            path = _dijkstra(np.where(W[k] <= bottleneck, W[k], np.inf), source, target)
+            path = _dijkstra(
+                np.where(allowed <= bottleneck, allowed, np.inf), source, target
+            )
         paths.append(PartPath(path, float(used), fallback))
     return paths
+
+
+def self_intersecting_parts(
+    X: np.ndarray, F: np.ndarray, labels: np.ndarray, K: int | None = None
+) -> np.ndarray:
+    """Which parts of which shapes self-intersect: the shapes to `avoid`.
+
+    Parameters
+    ----------
+    X : (m, n, 3) database vertices.
+    F : (f, 3) triangles.
+    labels : (n,) part index per vertex, 0..K-1.
+    K : number of parts (default ``labels.max() + 1``).
+
+    Returns
+    -------
+    (K, m) bool, True where a triangle of part k (the part of two or more of
+    its vertices, else of its first) of shape i intersects a non-adjacent
+    triangle (`geometry.self_intersecting_faces`): an arm through the torso
+    marks both parts.
+    """
+    K = int(labels.max()) + 1 if K is None else K
+    L = labels[F]
+    face_part = np.where(L[:, 1] == L[:, 2], L[:, 1], L[:, 0])
+    hit = np.zeros((K, len(X)), dtype=bool)
+    for i, V in enumerate(X):
+        hit[face_part[self_intersecting_faces(V, F)], i] = True
+    return hit
 
 
 def _bottleneck(W: np.ndarray, source: int, target: int) -> float:

@@ -166,6 +166,7 @@ class Interpolator:
         method: str = "parts",
         prune_factor: float = 1.5,
         taubin_passes: int = 20,
+        avoid: np.ndarray | None = None,
     ) -> Sequence:
         """Interpolate from shape `source` to shape `target`.
 
@@ -176,6 +177,9 @@ class Interpolator:
         method : "parts", "whole" (M1), "linear" (M2) or "arap" (M5).
         prune_factor : graph pruning factor (the paper: 1.5).
         taubin_passes : at most this many seam smoothing passes.
+        avoid : (m,) or (K, m) bool, shapes the paths must not pass through
+            (`graphs.shortest_part_paths`); for "whole" a shape is avoided
+            when any of its parts is.
 
         Returns
         -------
@@ -189,12 +193,16 @@ class Interpolator:
         if alphas.size == 0 or not np.all((alphas >= 0) & (alphas <= 1)):
             raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
         if method != "parts":
+            if avoid is not None and np.ndim(avoid) == 2:
+                avoid = np.any(avoid, axis=0)
             return self.whole._run(
-                source, target, alphas, method, prune_factor, taubin_passes
+                source, target, alphas, method, prune_factor, taubin_passes, avoid
             )
-        return self._run(source, target, alphas, method, prune_factor, taubin_passes)
+        return self._run(
+            source, target, alphas, method, prune_factor, taubin_passes, avoid
+        )
 
-    def _run(self, source, target, alphas, method, prune_factor, taubin_passes):
+    def _run(self, source, target, alphas, method, prune_factor, taubin_passes, avoid):
         m = len(self.X)
         for name, index in (("source", source), ("target", target)):
             if not 0 <= index < m:
@@ -212,7 +220,7 @@ class Interpolator:
         if method == "linear":
             paths = [PartPath((source, target), prune_factor, False)]
         else:
-            paths = shortest_part_paths(self.W, source, target, prune_factor)
+            paths = shortest_part_paths(self.W, source, target, prune_factor, avoid)
         timings["paths"] = 1e3 * (time.perf_counter() - start)
 
         start = time.perf_counter()

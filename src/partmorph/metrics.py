@@ -27,7 +27,7 @@ import numpy as np
 
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
-from .geometry import close_boundaries, signed_volume
+from .geometry import close_boundaries, self_intersecting_faces, signed_volume
 
 log = logging.getLogger(__name__)
 
@@ -126,18 +126,9 @@ def enclosed_volume(V: np.ndarray, F: np.ndarray) -> float:
 
 
 def self_intersection_percent(V: np.ndarray, F: np.ndarray) -> float:
-    """P: percentage of triangles that intersect a non-adjacent triangle.
-
-    Uses libigl's exact-predicate self-intersection search (an AABB tree);
-    triangles that only share a vertex or an edge do not count.
-    """
-    import igl.predicates
-
-    _, pairs, _ = igl.predicates.find_self_intersections(
-        np.ascontiguousarray(V, dtype=np.float64),
-        np.ascontiguousarray(F, dtype=np.int64),
-    )
-    return 100.0 * len(np.unique(pairs)) / len(F)
+    """P: percentage of triangles that intersect a non-adjacent triangle
+    (`geometry.self_intersecting_faces`)."""
+    return 100.0 * len(self_intersecting_faces(V, F)) / len(F)
 
 
 def volume_changes(

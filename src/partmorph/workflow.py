@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .database import Database
-from .graphs import PartGraphs
+from .graphs import PartGraphs, self_intersecting_parts
 from .interpolate import Interpolator, Sequence
 from .provenance import now, point_latest, write_manifest
 from .segmentation import Segmentation
@@ -70,7 +70,7 @@ def run_query(
 
     The rule has ``input.aligned``, ``input.segmentation``, ``input.graphs``
     and ``params.query`` (seam_width, blend_width, prune_factor,
-    taubin_passes).
+    taubin_passes, optionally avoid and avoid_self_intersecting).
     """
     query = snakemake.params.query
     db = Database.load(snakemake.input.aligned)
@@ -79,6 +79,10 @@ def run_query(
     interpolator = Interpolator.prepare(
         db.X, db.F, seg, W, query["seam_width"], query["blend_width"]
     )
+    avoid = np.zeros(W.shape[:2], dtype=bool)
+    avoid[:, [db.index(name) for name in query.get("avoid", [])]] = True
+    if query.get("avoid_self_intersecting"):
+        avoid |= self_intersecting_parts(db.X, db.F, seg.labels, seg.part_count)
     sequence = interpolator.interpolate(
         db.index(snakemake.wildcards.source),
         db.index(snakemake.wildcards.target),
@@ -86,5 +90,6 @@ def run_query(
         method,
         query["prune_factor"],
         query["taubin_passes"],
+        avoid,
     )
     return db, seg, sequence
