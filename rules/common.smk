@@ -1,6 +1,5 @@
 # Parse-time set-up shared by all rules: config validation, the stage
 # versions and the list of pairs. Every output path carries its stage version.
-import os
 import re
 import sys
 from pathlib import Path
@@ -14,6 +13,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 from partmorph.augment import admission_count, augmentation_pairs, sample_alphas
 from partmorph.database import mesh_files, random_pairs, shape_name
 from partmorph.errors import PartmorphError
+from partmorph.metrics import default_cache
 from partmorph.provenance import files_digest, stage_version
 from partmorph.synthetic import shape_names
 
@@ -72,9 +72,7 @@ for key in ("avoid", "avoid_self_intersecting"):
 EXPORT = config["export"]
 RENDER = config["render"]
 EVALUATE = config["evaluate"]
-TETWILD_CACHE = EVALUATE.get("cache") or str(
-    Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "partmorph" / "tetwild"
-)
+TETWILD_CACHE = EVALUATE.get("cache") or str(default_cache())
 
 
 def _chain(db, ingest, parts, segment, segment_inputs):

@@ -15,9 +15,13 @@ def test_endpoints_are_the_source_and_target():
     V, F = _sphere()
     rng = np.random.default_rng(11)
     W = V * [1.0, 1.5, 0.7] + 0.05 * rng.normal(size=V.shape)
-    frames = ArapMorph.prepare(V, W, F).frames(np.array([0.0, 1.0]))
-    np.testing.assert_allclose(frames[0], V, atol=1e-9)
-    np.testing.assert_allclose(frames[1], W, atol=1e-9)
+    morph = ArapMorph.prepare(V, W, F)
+    frames = morph.frames(np.array([0.0, 1.0]))
+    assert np.array_equal(frames[0], V) and np.array_equal(frames[1], W)
+    # The solve itself reproduces the ends (the exact ends are not a patch).
+    near = morph.frames(np.array([1e-12, 1.0 - 1e-12]))
+    np.testing.assert_allclose(near[0], V, atol=1e-9)
+    np.testing.assert_allclose(near[1], W, atol=1e-9)
 
 
 def test_a_rigid_rotation_stays_rigid_and_keeps_its_volume():

@@ -137,7 +137,7 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("unreadable", "2.off"),
         ("unknown", "unknown shape name 'nope'"),
         ("parts", "cannot segment into 99999 parts"),
-        ("frames", "--frames must be at least 2"),
+        ("frames", "--frames must be between 2 and"),
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
@@ -216,6 +216,16 @@ def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
     write_mesh(other, V, F[::-1])
     bad = run_cli("metrics", "--source", frames[0], "--target", other, frames[1])
     assert bad.returncode != 0 and "faces differ" in bad.stderr
+    (other).write_text(_with_nan(hand_dir / "0.off"))
+    bad = run_cli("metrics", "--source", frames[0], "--target", frames[-1], other)
+    assert bad.returncode == 1 and "other.off: has non-finite coordinates" in bad.stderr
+    (tmp_path / "a_file").write_text("")
+    bad = run_cli(
+        "metrics", "--source", frames[0], "--target", frames[-1], frames[1],
+        "--cache", tmp_path / "a_file",
+    )  # fmt: skip
+    assert bad.returncode == 1 and "a_file" in bad.stderr
+    assert "Traceback" not in bad.stderr
 
 
 def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):

@@ -36,9 +36,8 @@ class ArapMorph:
     rotvec : (f, 3) rotation vector of each face's source-to-target rotation.
     stretch : (f, 3, 3) symmetric stretch of each face.
     tangent : (f, 3, 3) projector onto each source face's plane.
-    gradient : (3f, n) sparse gradient operator of the source, area-weighted
-        transpose in `divergence`.
-    divergence : (n, 3f) ``G.T @ diag(area)``.
+    divergence : (n, 3f) ``G.T @ diag(area)``, G the source's (3f, n)
+        gradient operator.
     solver : factorised Poisson matrix with vertex 0 eliminated.
     """
 
@@ -49,7 +48,6 @@ class ArapMorph:
     stretch: np.ndarray
     tangent: np.ndarray
     divergence: sp.csr_matrix
-    laplacian_col0: np.ndarray
     solver: object
 
     @classmethod
@@ -74,10 +72,7 @@ class ArapMorph:
         divergence = (G.T @ sp.diags(area)).tocsr()
         L = (divergence @ G).tocsc()
         solver = splu(L[1:, 1:].tocsc())
-        return cls(
-            source, target, F, rotvec, S, tangent, divergence,
-            L[1:, 0].toarray().ravel(), solver,
-        )  # fmt: skip
+        return cls(source, target, F, rotvec, S, tangent, divergence, solver)
 
     def frames(self, alphas: np.ndarray) -> np.ndarray:
         """In-betweens at the times `alphas`.
@@ -89,7 +84,9 @@ class ArapMorph:
         Returns
         -------
         (T, n, 3) vertex positions; the centroid moves linearly from the
-        source's to the target's.
+        source's to the target's. At alpha = 0 and 1 the solve reproduces the
+        source and target up to rounding; those frames are the source and
+        target exactly.
         """
         alphas = np.asarray(alphas, dtype=np.float64)
         f = len(self.F)
@@ -108,4 +105,7 @@ class ArapMorph:
         frames = X.reshape(-1, len(alphas), 3).transpose(1, 0, 2)
         a = alphas[:, None]
         centroid = (1.0 - a) * self.source.mean(axis=0) + a * self.target.mean(axis=0)
-        return frames - frames.mean(axis=1, keepdims=True) + centroid[:, None, :]
+        frames = frames - frames.mean(axis=1, keepdims=True) + centroid[:, None, :]
+        frames[alphas == 0.0] = self.source
+        frames[alphas == 1.0] = self.target
+        return frames

@@ -26,6 +26,28 @@ _EPOCH = (1980, 1, 1, 0, 0, 0)
 
 
 @contextlib.contextmanager
+def _staging(parent: Path, name: str) -> Iterator[Path]:
+    """A temporary directory in `parent`, which is created if missing.
+
+    The temporary directory is always removed; on an exception, so are the
+    folders created for it, if they are still empty.
+    """
+    created = [p for p in (parent, *parent.parents) if not p.exists()]
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=parent))
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        for folder in created:  # deepest first
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside `path`; rename it onto `path` on success.
 
@@ -33,14 +55,20 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     left untouched.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    target = tmp / path.name
-    try:
+    with _staging(path.parent, path.name) as tmp:
+        target = tmp / path.name
         yield target
         os.replace(target, path)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def ensure_new_directory(path: str | os.PathLike) -> None:
+    """Refuse an output directory that exists and is not empty."""
+    path = Path(path)
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise PartmorphError(
+            f"{path} already exists and is not empty; choose a new output "
+            "directory (nothing is overwritten)"
+        )
 
 
 @contextlib.contextmanager
@@ -51,20 +79,12 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
     On an exception the temporary directory is removed.
     """
     path = Path(path)
-    if path.exists() and (not path.is_dir() or any(path.iterdir())):
-        raise PartmorphError(
-            f"{path} already exists and is not empty; choose a new output "
-            "directory (nothing is overwritten)"
-        )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    try:
+    ensure_new_directory(path)
+    with _staging(path.parent, path.name) as tmp:
         yield tmp
         if path.exists():
             path.rmdir()
         os.rename(tmp, path)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def save_npz(path: str | os.PathLike, arrays: Mapping[str, Any]) -> None:

@@ -12,13 +12,14 @@ import numpy as np
 
 from . import __version__
 from .align import rigid_alignment
+from .artifacts import ensure_new_directory
 from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
 from .graphs import edge_weights, self_intersecting_parts
 from .interpolate import METHODS, Interpolator
 from .meshio import read_mesh
-from .metrics import BACKENDS, score_sequence
+from .metrics import BACKENDS, default_cache, score_sequence
 from .segmentation import read_label_file, rigid_segmentation, segmentation_from_labels
 
 DEFAULT_PARTS = 6
@@ -145,7 +146,12 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("frames", metavar="FRAME_FILE", nargs="+", type=Path)
     m.add_argument("--backend", choices=BACKENDS, default="fast", help="volume backend")
     m.add_argument(
-        "--cache", type=Path, help="directory to cache tetrahedralizations in"
+        "--cache",
+        type=Path,
+        default=default_cache(),
+        help="directory to cache tetrahedralizations in, so that V repeats "
+        "exactly (fTetWild is not deterministic; default %(default)s, the "
+        "workflow's)",
     )
     return parser
 
@@ -162,12 +168,15 @@ def metrics_command(args: argparse.Namespace) -> None:
 
 def _same_faces(path: Path, F: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     V, G = read_mesh(path)
-    if len(V) != n or not np.array_equal(G, F):
-        raise PartmorphError(f"{path}: its vertices or faces differ from the source's")
+    if len(V) != n:
+        raise PartmorphError(f"{path}: has {len(V)} vertices but the source has {n}")
+    if not np.array_equal(G, F):
+        raise PartmorphError(f"{path}: its faces differ from the source's")
     return V, G
 
 
 EXPORTS = ("glb", "png", "gif", "viewer")
+MAX_FRAMES = 10_000
 
 
 def _exports(text: str) -> list[str]:
@@ -198,12 +207,10 @@ def _write_exports(directory: Path, kinds: list[str], frames, F, alphas, args) -
     """The requested extras of `--export`, into the output's temporary directory."""
     from .gltf import write_glb
     from .render import filmstrip_and_animation, fit_camera, save_gif, save_png
-    from .viewer import bundle_path, write_viewer
+    from .viewer import write_viewer
 
     if not kinds:
         return
-    if "viewer" in kinds:
-        bundle_path()  # fail before any work if the page cannot be made
     camera = fit_camera(frames, args.up, args.view)
     if "glb" in kinds or "viewer" in kinds:
         write_glb(directory / "sequence.glb", frames, F)
@@ -227,9 +234,21 @@ def _write_exports(directory: Path, kinds: list[str], frames, F, alphas, args) -
 
 
 def interpolate_command(args: argparse.Namespace) -> None:
+    from .render import axis_vector
+    from .viewer import bundle_path
+
+    # Everything that can be checked before any work is.
+    ensure_new_directory(args.out)
     kinds = _exports(args.export)
-    if args.frames < 2:
-        raise PartmorphError(f"--frames must be at least 2, got {args.frames}")
+    for axis in (args.up, args.view):
+        if axis is not None:
+            axis_vector(axis)
+    if "viewer" in kinds:
+        bundle_path()
+    if not 2 <= args.frames <= MAX_FRAMES:
+        raise PartmorphError(
+            f"--frames must be between 2 and {MAX_FRAMES}, got {args.frames}"
+        )
     if args.taubin_passes < 0:
         raise PartmorphError(f"--taubin-passes must be >= 0, got {args.taubin_passes}")
     db = ingest(args.db_dir)
@@ -241,6 +260,11 @@ def interpolate_command(args: argparse.Namespace) -> None:
         K = DEFAULT_PARTS if args.parts is None else args.parts
         labels, names = rigid_segmentation(db.X, db.F, K), None
         parts_from = f"automatic, K={K}"
+        found = int(labels.max()) + 1
+        if found < K and not args.quiet:
+            # Pieces too small to stay connected join a neighbour.
+            print(f"partmorph: found {found} connected parts of the {K} asked for",
+                  file=sys.stderr)  # fmt: skip
     segmentation = segmentation_from_labels(
         labels, db.X[source], db.F, names, args.dominant
     )
@@ -306,9 +330,15 @@ def main(argv: list[str] | None = None) -> int:
     command = {"interpolate": interpolate_command, "metrics": metrics_command}
     try:
         command[args.command](args)
-    except PartmorphError as error:
+    except (PartmorphError, OSError) as error:
         print(f"partmorph: error: {error}", file=sys.stderr)
         return 1
+    except MemoryError:
+        print("partmorph: error: not enough memory for this query", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("partmorph: interrupted; nothing was written", file=sys.stderr)
+        return 130
     return 0
 
 

@@ -156,11 +156,6 @@ def ingest(directory: str | os.PathLike) -> Database:
                 "all shapes must share the same face array"
             )
         X[i] = V
-    for path, V in zip(files, X, strict=True):
-        if not np.isfinite(V).all():
-            raise PartmorphError(f"{path}: has non-finite coordinates (NaN or inf)")
-    if F0.min() < 0 or F0.max() >= len(V0):
-        raise PartmorphError(f"{files[0]}: face indices out of range")
     return Database(X, F0, tuple(names))
 
 

@@ -66,12 +66,13 @@ class Sequence:
             "target": names[self.paths[0].shapes[-1]],
             "alphas": self.alphas.tolist(),
             "paths": [
-                {
-                    "part": part,
-                    "shapes": [names[i] for i in path.shapes],
-                    "prune_factor": path.prune_factor,
-                    "fallback": path.fallback,
-                }
+                {"part": part, "shapes": [names[i] for i in path.shapes]}
+                # Linear and ARAP go straight: no graph, no pruning.
+                | (
+                    {}
+                    if self.method in ("linear", "arap")
+                    else {"prune_factor": path.prune_factor, "fallback": path.fallback}
+                )
                 for part, path in zip(parts, self.paths, strict=True)
             ],
         }

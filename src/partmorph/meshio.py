@@ -23,8 +23,8 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
 
     Returns
     -------
-    V : (n, 3) float64 vertex positions.
-    F : (f, 3) int64 triangle indices.
+    V : (n, 3) float64 vertex positions, all finite.
+    F : (f, 3) int64 triangle indices, all within 0..n-1.
     """
     path = Path(path)
     if path.suffix.lower() not in MESH_SUFFIXES:
@@ -41,6 +41,10 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         raise PartmorphError(f"{path}: no vertices could be read")
     if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
         raise PartmorphError(f"{path}: no triangle faces could be read")
+    if not np.isfinite(V).all():
+        raise PartmorphError(f"{path}: has non-finite coordinates (NaN or inf)")
+    if F.min() < 0 or F.max() >= len(V):
+        raise PartmorphError(f"{path}: face indices out of range")
     return V, F
 
 

@@ -50,6 +50,13 @@ def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         )
 
 
+def default_cache() -> Path:
+    """Where tetrahedralizations are cached unless told otherwise:
+    ``$XDG_CACHE_HOME/partmorph/tetwild`` (``~/.cache`` by default)."""
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "partmorph" / "tetwild"
+
+
 def tet_volumes(V: np.ndarray, T: np.ndarray) -> np.ndarray:
     """(t,) absolute volumes of the tetrahedra T (t, 4) over vertices V (n, 3)."""
     a, b, c, d = (V[T[:, i]] for i in range(4))

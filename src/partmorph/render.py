@@ -45,7 +45,8 @@ class Camera:
     aspect: float
 
 
-def _axis(name: str | Sequence[float]) -> np.ndarray:
+def axis_vector(name: str | Sequence[float]) -> np.ndarray:
+    """(3,) unit vector of an axis name ("x", "-y", ...) or of a 3-vector."""
     if isinstance(name, str):
         if name not in AXES:
             raise PartmorphError(
@@ -82,8 +83,8 @@ def fit_camera(
     shapes = shapes[None] if shapes.ndim == 2 else shapes
     first, X = shapes[0], shapes.reshape(-1, 3)
     axes = np.linalg.svd(first - first.mean(0), full_matrices=False)[2]
-    u = _axis(up) if up is not None else axes[0]
-    w = _axis(view) if view is not None else axes[2]
+    u = axis_vector(up) if up is not None else axes[0]
+    w = axis_vector(view) if view is not None else axes[2]
     w = w - (w @ u) * u
     if not np.linalg.norm(w) > 1e-9:
         raise PartmorphError("the view direction must not be parallel to up")

@@ -63,14 +63,6 @@ class Segmentation:
         lo, hi = self.interface_offsets[p], self.interface_offsets[p + 1]
         return self.interface_vertices[lo:hi]
 
-    def part_index(self, name: str) -> int:
-        try:
-            return self.part_names.index(name)
-        except ValueError:
-            raise PartmorphError(
-                f"unknown part name {name!r}; parts are {', '.join(self.part_names)}"
-            ) from None
-
     def save(self, path: str | os.PathLike) -> None:
         save_npz(
             path,
@@ -359,7 +351,9 @@ def rigid_segmentation(
 
     Returns
     -------
-    labels : (n,) int64 vertex labels 0..K-1, part 0 having the largest area.
+    labels : (n,) int64 vertex labels 0..K'-1, part 0 having the largest area;
+        K' < K when some of the K regions cannot stay connected (their stray
+        pieces join a neighbour), which happens for K near the face count.
 
     Notes
     -----
@@ -377,7 +371,7 @@ def rigid_segmentation(
     if not 1 <= K <= min(f, n):
         raise PartmorphError(
             f"cannot segment into {K} parts: K must be between 1 and the number of "
-            f"faces ({f})"
+            f"vertices or faces, whichever is smaller ({min(f, n)})"
         )
     if K < components:
         raise PartmorphError(

@@ -1,0 +1,49 @@
+import pytest
+
+from partmorph.artifacts import atomic_directory, atomic_path, ensure_new_directory
+from partmorph.errors import PartmorphError
+
+
+def test_a_failed_write_leaves_no_trace_not_even_its_new_folders(tmp_path):
+    out = tmp_path / "new" / "deeper" / "out"
+    with pytest.raises(RuntimeError), atomic_directory(out) as tmp:
+        (tmp / "half.txt").write_text("half")
+        raise RuntimeError("stop")
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(RuntimeError), atomic_path(out / "file.txt") as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("stop")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_write_keeps_folders_that_were_there(tmp_path):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    with pytest.raises(RuntimeError), atomic_directory(mine / "a" / "out"):
+        raise RuntimeError("stop")
+    assert [p.name for p in tmp_path.iterdir()] == ["mine"]
+    assert list(mine.iterdir()) == []
+
+
+def test_a_finished_write_appears_whole(tmp_path):
+    out = tmp_path / "a" / "out"
+    with atomic_directory(out) as tmp:
+        (tmp / "x.txt").write_text("x")
+    assert (out / "x.txt").read_text() == "x"
+    assert [p.name for p in (tmp_path / "a").iterdir()] == ["out"]
+    with atomic_path(tmp_path / "a" / "y.txt") as tmp:
+        tmp.write_text("y")
+    assert (tmp_path / "a" / "y.txt").read_text() == "y"
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["out", "y.txt"]
+
+
+def test_nothing_is_overwritten(tmp_path):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "mine.txt").write_text("precious")
+    with pytest.raises(PartmorphError, match="already exists and is not empty"):
+        ensure_new_directory(tmp_path / "out")
+    with pytest.raises(PartmorphError, match="already exists"):
+        with atomic_directory(tmp_path / "out"):
+            pass
+    assert (tmp_path / "out" / "mine.txt").read_text() == "precious"
+    ensure_new_directory(tmp_path / "empty")  # missing or empty is fine
