@@ -20,7 +20,7 @@ from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
 from partmorph.graphs import edge_weights
 from partmorph.interpolate import Interpolator
-from partmorph.metrics import score_sequence
+from partmorph.metrics import default_cache, score_sequence
 from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,7 +58,7 @@ def main() -> None:
             for key, (interp, method) in variants.items():
                 frames = interp.interpolate(s, t, alphas, method).frames[1:-1]
                 result = score_sequence(
-                    X[s], X[t], frames, db.F, "fast", ROOT / "results" / "cache"
+                    X[s], X[t], frames, db.F, "fast", default_cache()
                 )
                 scores[key]["P"].append(result["P"])
                 scores[key]["V"].append(result["V"])

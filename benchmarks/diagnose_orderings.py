@@ -1,0 +1,162 @@
+"""Why three rows of Table 2 miss the paper's orderings: the measurements.
+
+Usage: python benchmarks/diagnose_orderings.py [--data DIR] [--pairs 20]
+
+Each database is segmented, aligned and queried as its experiment config does
+(the experiments' part counts, evaluation pairs ``random_pairs(m, pairs,
+seed=0)``, alpha = 1/6 .. 5/6, fast volume backend, the workflow's
+tetrahedralization cache, so that V is in the tables' units). Prints JSON:
+
+- ``census``: for all six databases, the share of shapes with a
+  self-intersecting triangle, their mean P (%), and the spread of their
+  enclosed volumes, (max - min) / mean in % (one person's poses, except
+  FAUST's ten people): a floor for the V of any walk through the database.
+- ``P``: Dancer and Horse. Mean P and V of Ours, M1 and M2 over the pairs,
+  then of Ours and M1 when every part avoids the shapes in which it
+  self-intersects (`graphs.self_intersecting_parts`); and the paired
+  difference P(Ours) - P(M2) with a 95 % bootstrap interval over the pairs.
+- ``faust``: V of M1 and M2; the share of M1's intermediate shapes that
+  belong to neither the source's nor the target's person (subject = index //
+  10); V of M1 when the database holds only those two people's shapes; and V
+  of M1 and M2 with every shape aligned on the whole body instead of the
+  dominant part.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from partmorph.align import rigid_alignment
+from partmorph.database import ingest, random_pairs
+from partmorph.graphs import edge_weights, self_intersecting_parts
+from partmorph.interpolate import Interpolator
+from partmorph.metrics import (
+    default_cache,
+    enclosed_volume,
+    score_sequence,
+    self_intersection_percent,
+)
+from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+
+ROOT = Path(__file__).resolve().parents[1]
+PARTS = {"scape": 9, "hand": 11, "faust": 9, "cat": 5, "horse": 7, "dancer": 7}
+ALPHAS = np.linspace(0.0, 1.0, 7)
+
+
+def prepared(X, F, labels):
+    """The interpolator of a database aligned on its dominant part."""
+    seg = segmentation_from_labels(labels, X[0], F)
+    Y, _, _ = rigid_alignment(X, np.flatnonzero(labels == seg.dominant))
+    return Interpolator.prepare(Y, F, seg, edge_weights(Y, labels))
+
+
+def scores(interpolator, pairs, method, cache, avoid=None):
+    """(pairs, 2): V and P of each pair's in-betweens."""
+    X, F = interpolator.X, interpolator.F
+    out = []
+    for s, t in pairs:
+        sequence = interpolator.interpolate(s, t, ALPHAS, method, avoid=avoid)
+        result = score_sequence(X[s], X[t], sequence.frames[1:-1], F, "fast", cache)
+        out.append((result["V"], result["P"]))
+    return np.array(out)
+
+
+def paired_interval(a, b, seed=0, draws=10000):
+    """Mean of a - b and its 95 % bootstrap interval over the pairs."""
+    d = np.asarray(a) - np.asarray(b)
+    rng = np.random.default_rng(seed)
+    means = d[rng.integers(0, len(d), size=(draws, len(d)))].mean(axis=1)
+    return [float(d.mean()), *map(float, np.percentile(means, [2.5, 97.5]))]
+
+
+def census(data):
+    out = {}
+    for name in PARTS:
+        db = ingest(data / name)
+        P = np.array([self_intersection_percent(V, db.F) for V in db.X])
+        volume = np.array([enclosed_volume(V, db.F) for V in db.X])
+        out[name] = {
+            "shapes": len(P),
+            "self_intersecting_share": float(np.mean(P > 0)),
+            "mean_P": float(P.mean()),
+            "volume_spread_percent": float(100 * np.ptp(volume) / volume.mean()),
+        }
+    return out
+
+
+def p_rows(data, name, count):
+    db = ingest(data / name)
+    labels = rigid_segmentation(db.X, db.F, PARTS[name])
+    interp = prepared(db.X, db.F, labels)
+    pairs = random_pairs(len(db.X), count, seed=0)
+    cache = default_cache()
+    avoid = self_intersecting_parts(interp.X, db.F, interp.segmentation.labels)
+    runs = {
+        "Ours": scores(interp, pairs, "parts", cache),
+        "M1": scores(interp, pairs, "whole", cache),
+        "M2": scores(interp, pairs, "linear", cache),
+        "Ours avoiding": scores(interp, pairs, "parts", cache, avoid),
+        "M1 avoiding": scores(interp, pairs, "whole", cache, avoid),
+    }
+    out = {
+        k: {"V": float(r[:, 0].mean()), "P": float(r[:, 1].mean())}
+        for k, r in runs.items()
+    }
+    out["P(Ours) - P(M2)"] = paired_interval(runs["Ours"][:, 1], runs["M2"][:, 1])
+    out["avoided shapes per part"] = avoid.sum(axis=1).tolist()
+    return out
+
+
+def faust_rows(data, count):
+    db = ingest(data / "faust")
+    labels = rigid_segmentation(db.X, db.F, PARTS["faust"])
+    interp = prepared(db.X, db.F, labels)
+    pairs = random_pairs(len(db.X), count, seed=0)
+    cache = default_cache()
+    out = {
+        "M1": float(scores(interp, pairs, "whole", cache)[:, 0].mean()),
+        "M2": float(scores(interp, pairs, "linear", cache)[:, 0].mean()),
+    }
+    foreign, inner, own = 0, 0, []
+    for s, t in pairs:
+        path = interp.interpolate(s, t, ALPHAS[:1], "whole").paths[0].shapes[1:-1]
+        people = {s // 10, t // 10}
+        foreign += sum(i // 10 not in people for i in path)
+        inner += len(path)
+        # The same query in a database of the two people's shapes only.
+        keep = np.flatnonzero(np.isin(np.arange(len(db.X)) // 10, list(people)))
+        small = prepared(db.X[keep], db.F, labels)
+        where = {int(i): j for j, i in enumerate(keep)}
+        own.append(scores(small, [(where[s], where[t])], "whole", cache)[0, 0])
+    out["M1 intermediates of other people"] = foreign / max(inner, 1)
+    out["M1, two people's shapes only"] = float(np.mean(own))
+    whole = np.zeros(len(labels), dtype=np.int64)
+    body = prepared(db.X, db.F, whole)
+    out["M1, aligned on the whole body"] = float(
+        scores(body, pairs, "whole", cache)[:, 0].mean()
+    )
+    out["M2, aligned on the whole body"] = float(
+        scores(body, pairs, "linear", cache)[:, 0].mean()
+    )
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data")
+    parser.add_argument("--pairs", type=int, default=20)
+    args = parser.parse_args()
+    out = {"census": census(args.data)}
+    out["P"] = {
+        name: p_rows(args.data, name, args.pairs) for name in ("dancer", "horse")
+    }
+    out["faust"] = faust_rows(args.data, args.pairs)
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
