@@ -1,6 +1,7 @@
 """Where a workflow run's time went, from the manifests its jobs wrote.
 
 Usage: python benchmarks/stage_times.py RESULTS_DIR [RESULTS_DIR ...]
+       python benchmarks/stage_times.py --read-by MANIFEST [MANIFEST ...]
 
 Every job's manifest.json records when its stage started and finished. For
 each stage (rule) found below the given directories (for example
@@ -8,6 +9,11 @@ each stage (rule) found below the given directories (for example
 jobs, their summed run time and the wall-clock span from the first start to
 the last finish, as JSON; `all` spans every job. Job run time excludes
 Snakemake's own scheduling and the interpreter start-up of each job.
+
+With `--read-by`, only the jobs whose outputs the given manifests read are
+counted: `--read-by results/*/tables/latest/manifest.json` times exactly the
+evaluation behind the newest tables (a directory can also hold versions made
+for other pairs).
 """
 
 from __future__ import annotations
@@ -20,21 +26,27 @@ from pathlib import Path
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("dirs", nargs="+", type=Path)
+    parser.add_argument("dirs", nargs="*", type=Path)
+    parser.add_argument("--read-by", nargs="+", type=Path, default=[])
     args = parser.parse_args()
+    paths = {p for d in args.dirs for p in d.resolve().rglob("manifest.json")}
+    for reader in args.read_by:
+        for name in json.loads(reader.read_text())["inputs"]:
+            beside = Path(name).resolve().parent / "manifest.json"
+            if beside.exists():
+                paths.add(beside)
     jobs = []
-    for directory in args.dirs:
-        for path in sorted(directory.resolve().rglob("manifest.json")):
-            manifest = json.loads(path.read_text())
-            jobs.append(
-                (
-                    manifest["stage"],
-                    datetime.fromisoformat(manifest["started"]),
-                    datetime.fromisoformat(manifest["finished"]),
-                )
+    for path in sorted(paths):
+        manifest = json.loads(path.read_text())
+        jobs.append(
+            (
+                manifest["stage"],
+                datetime.fromisoformat(manifest["started"]),
+                datetime.fromisoformat(manifest["finished"]),
             )
+        )
     if not jobs:
-        raise SystemExit(f"no manifest.json below {', '.join(map(str, args.dirs))}")
+        raise SystemExit("no manifest.json found")
     out = {}
     for stage in sorted({j[0] for j in jobs}) + ["all"]:
         mine = [j for j in jobs if stage in ("all", j[0])]
