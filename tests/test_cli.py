@@ -219,6 +219,10 @@ def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
     (other).write_text(_with_nan(hand_dir / "0.off"))
     bad = run_cli("metrics", "--source", frames[0], "--target", frames[-1], other)
     assert bad.returncode == 1 and "other.off: has non-finite coordinates" in bad.stderr
+    bad = run_cli(
+        "metrics", "--source", frames[0], "--target", tmp_path / "gone.ply", other
+    )
+    assert bad.returncode == 1 and "gone.ply: no such file" in bad.stderr
     (tmp_path / "a_file").write_text("")
     bad = run_cli(
         "metrics", "--source", frames[0], "--target", frames[-1], frames[1],

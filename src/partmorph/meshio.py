@@ -31,6 +31,8 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         raise PartmorphError(
             f"{path}: not a mesh file (expected one of {', '.join(MESH_SUFFIXES)})"
         )
+    if not path.is_file():
+        raise PartmorphError(f"{path}: no such file")
     try:
         mesh = trimesh.load(path, process=False, force="mesh", maintain_order=True)
         V = np.asarray(mesh.vertices, dtype=np.float64)
