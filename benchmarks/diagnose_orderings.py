@@ -8,18 +8,22 @@ seed=0)``, alpha = 1/6 .. 5/6, fast volume backend, the workflow's
 tetrahedralization cache, so that V is in the tables' units). Prints JSON:
 
 - ``census``: for all six databases, the share of shapes with a
-  self-intersecting triangle, their mean P (%), and the spread of their
-  enclosed volumes, (max - min) / mean in % (one person's poses, except
-  FAUST's ten people): a floor for the V of any walk through the database.
+  self-intersecting triangle, their mean P (%), how many shapes each part
+  (the experiment's segmentation) would avoid with
+  `graphs.self_intersecting_parts`, and the spread of the shapes' enclosed
+  volumes, (max - min) / mean in % (one person's poses, except FAUST's ten
+  people): the scale of what a walk through the database can inherit.
 - ``P``: Dancer and Horse. Mean P and V of Ours, M1 and M2 over the pairs,
   then of Ours and M1 when every part avoids the shapes in which it
   self-intersects (`graphs.self_intersecting_parts`); and the paired
-  difference P(Ours) - P(M2) with a 95 % bootstrap interval over the pairs.
+  difference P(Ours) - P(M2) with a 95 % bootstrap interval over the pairs
+  (taken as independent, although a pair and its reverse can both be drawn).
 - ``faust``: V of M1 and M2; the share of M1's intermediate shapes that
   belong to neither the source's nor the target's person (subject = index //
-  10); V of M1 when the database holds only those two people's shapes; and V
-  of M1 and M2 with every shape aligned on the whole body instead of the
-  dominant part.
+  10); V of M1 and M2 when the database holds only those two people's shapes
+  (re-aligned, so in a unit of their own, the same for both); and V of M1 and
+  M2 with every shape aligned on the whole body instead of the dominant
+  part.
 """
 
 from __future__ import annotations
@@ -77,12 +81,16 @@ def census(data):
     out = {}
     for name in PARTS:
         db = ingest(data / name)
+        labels = rigid_segmentation(db.X, db.F, PARTS[name])
         P = np.array([self_intersection_percent(V, db.F) for V in db.X])
         volume = np.array([enclosed_volume(V, db.F) for V in db.X])
         out[name] = {
             "shapes": len(P),
             "self_intersecting_share": float(np.mean(P > 0)),
             "mean_P": float(P.mean()),
+            "avoided shapes per part": self_intersecting_parts(db.X, db.F, labels)
+            .sum(axis=1)
+            .tolist(),
             "volume_spread_percent": float(100 * np.ptp(volume) / volume.mean()),
         }
     return out
@@ -107,7 +115,6 @@ def p_rows(data, name, count):
         for k, r in runs.items()
     }
     out["P(Ours) - P(M2)"] = paired_interval(runs["Ours"][:, 1], runs["M2"][:, 1])
-    out["avoided shapes per part"] = avoid.sum(axis=1).tolist()
     return out
 
 
@@ -121,7 +128,7 @@ def faust_rows(data, count):
         "M1": float(scores(interp, pairs, "whole", cache)[:, 0].mean()),
         "M2": float(scores(interp, pairs, "linear", cache)[:, 0].mean()),
     }
-    foreign, inner, own = 0, 0, []
+    foreign, inner, own = 0, 0, {"whole": [], "linear": []}
     for s, t in pairs:
         path = interp.interpolate(s, t, ALPHAS[:1], "whole").paths[0].shapes[1:-1]
         people = {s // 10, t // 10}
@@ -131,9 +138,12 @@ def faust_rows(data, count):
         keep = np.flatnonzero(np.isin(np.arange(len(db.X)) // 10, list(people)))
         small = prepared(db.X[keep], db.F, labels)
         where = {int(i): j for j, i in enumerate(keep)}
-        own.append(scores(small, [(where[s], where[t])], "whole", cache)[0, 0])
+        for method, values in own.items():
+            pair = [(where[s], where[t])]
+            values.append(scores(small, pair, method, cache)[0, 0])
     out["M1 intermediates of other people"] = foreign / max(inner, 1)
-    out["M1, two people's shapes only"] = float(np.mean(own))
+    out["M1, two people's shapes only"] = float(np.mean(own["whole"]))
+    out["M2, two people's shapes only"] = float(np.mean(own["linear"]))
     whole = np.zeros(len(labels), dtype=np.int64)
     body = prepared(db.X, db.F, whole)
     out["M1, aligned on the whole body"] = float(

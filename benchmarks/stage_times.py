@@ -13,7 +13,8 @@ Snakemake's own scheduling and the interpreter start-up of each job.
 With `--read-by`, only the jobs whose outputs the given manifests read are
 counted: `--read-by results/*/tables/latest/manifest.json` times exactly the
 evaluation behind the newest tables (a directory can also hold versions made
-for other pairs).
+for other pairs). Manifests name their inputs relative to the directory the
+workflow ran in: run it from there.
 """
 
 from __future__ import annotations

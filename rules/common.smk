@@ -66,9 +66,10 @@ QUERY = {
 _unknown = [name for name in INTERPOLATE["avoid"] if name not in NAMES]
 if _unknown:
     _fail(f"interpolate.avoid: unknown shape names {', '.join(map(repr, _unknown))}")
-for key in ("avoid", "avoid_self_intersecting"):
-    if INTERPOLATE[key]:
-        QUERY[key] = INTERPOLATE[key]
+if INTERPOLATE["avoid"]:
+    QUERY["avoid"] = sorted(INTERPOLATE["avoid"])  # the order does not matter
+if INTERPOLATE["avoid_self_intersecting"]:
+    QUERY["avoid_self_intersecting"] = True
 EXPORT = config["export"]
 RENDER = config["render"]
 EVALUATE = config["evaluate"]

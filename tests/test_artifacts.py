@@ -16,6 +16,12 @@ def test_a_failed_write_leaves_no_trace_not_even_its_new_folders(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_name_too_long_for_the_file_system_leaves_no_folders(tmp_path):
+    with pytest.raises(OSError), atomic_directory(tmp_path / "new" / ("x" * 250)):
+        pass
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_failed_write_keeps_folders_that_were_there(tmp_path):
     mine = tmp_path / "mine"
     mine.mkdir()

@@ -9,7 +9,10 @@ import sys
 import numpy as np
 import pytest
 
+from partmorph.database import ingest
+from partmorph.graphs import self_intersecting_parts
 from partmorph.meshio import read_mesh, write_mesh
+from partmorph.segmentation import rigid_segmentation
 
 
 def run_cli(*args):
@@ -80,12 +83,22 @@ def test_avoided_shapes_are_not_walked_through(hand_dir, tmp_path):
         return summary, {s for p in summary["paths"] for s in p["shapes"][1:-1]}
 
     _, used = paths(tmp_path / "free")
+    assert used
     avoided = sorted(used)[:2]
-    summary, used = paths(tmp_path / "avoid", "--avoid", ",".join(avoided))
+    summary, used = paths(tmp_path / "avoid", "--avoid", " , ".join(avoided))
     assert not used & set(avoided)
     assert summary["avoid"] == {"shapes": avoided, "self_intersecting": False}
+    # Every part keeps off the shapes in which that part self-intersects.
     summary, _ = paths(tmp_path / "clean", "--avoid-self-intersecting")
     assert summary["avoid"]["self_intersecting"]
+    db = ingest(hand_dir)
+    labels = rigid_segmentation(db.X, db.F, 6)
+    hit = self_intersecting_parts(db.X, db.F, labels)
+    assert hit.any()
+    for k, path in enumerate(summary["paths"]):
+        assert path["part"] == f"part{k}"
+        inner = [db.index(name) for name in path["shapes"][1:-1]]
+        assert not hit[k, inner].any()
 
 
 def test_scape_end_to_end(scape_dir, tmp_path):
@@ -142,6 +155,8 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
         ("avoid", "unknown shape name 'nope'"),
+        ("prune", "--prune-factor must be positive"),
+        ("parallel", "the view direction must not be parallel to up"),
     ],
 )
 def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, message):
@@ -171,7 +186,11 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     elif case == "axis":
         extra = ["--export", "png", "--up", "w"]
     elif case == "avoid":
-        extra = ["--avoid", "1,nope"]
+        extra = ["--avoid", "1, nope"]
+    elif case == "prune":
+        extra = ["--prune-factor", "0"]
+    elif case == "parallel":
+        extra = ["--export", "png", "--up", "y", "--view=-y"]
     out = tmp_path / "out"
     result = interpolate(db, out, *extra, source=source, frames=frames)
     assert result.returncode != 0

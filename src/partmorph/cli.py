@@ -234,25 +234,34 @@ def _write_exports(directory: Path, kinds: list[str], frames, F, alphas, args) -
 
 
 def interpolate_command(args: argparse.Namespace) -> None:
-    from .render import axis_vector
+    from .render import axis_vector, view_direction
     from .viewer import bundle_path
 
     # Everything that can be checked before any work is.
     ensure_new_directory(args.out)
     kinds = _exports(args.export)
-    for axis in (args.up, args.view):
-        if axis is not None:
-            axis_vector(axis)
+    up, view = (None if a is None else axis_vector(a) for a in (args.up, args.view))
+    if up is not None and view is not None:
+        view_direction(up, view)
     if "viewer" in kinds:
         bundle_path()
     if not 2 <= args.frames <= MAX_FRAMES:
         raise PartmorphError(
             f"--frames must be between 2 and {MAX_FRAMES}, got {args.frames}"
         )
-    if args.taubin_passes < 0:
-        raise PartmorphError(f"--taubin-passes must be >= 0, got {args.taubin_passes}")
+    if not args.prune_factor > 0:
+        raise PartmorphError(
+            f"--prune-factor must be positive, got {args.prune_factor}"
+        )
+    for option, value in (("--seam-width", args.seam_width),
+                          ("--blend-width", args.blend_width),
+                          ("--taubin-passes", args.taubin_passes)):  # fmt: skip
+        if value < 0:
+            raise PartmorphError(f"{option} must be >= 0, got {value}")
     db = ingest(args.db_dir)
     source, target = db.index(args.source), db.index(args.target)
+    avoided = [name.strip() for name in args.avoid.split(",") if name.strip()]
+    avoided_index = [db.index(name) for name in avoided]
     if args.labels is not None:
         labels, names = read_label_file(args.labels, db.vertex_count)
         parts_from = str(args.labels)
@@ -278,8 +287,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
         X, db.F, segmentation, W, args.seam_width, args.blend_width
     )
     avoid = np.zeros((segmentation.part_count, db.shape_count), dtype=bool)
-    avoided = [name for name in args.avoid.split(",") if name]
-    avoid[:, [db.index(name) for name in avoided]] = True
+    avoid[:, avoided_index] = True
     if args.avoid_self_intersecting:
         avoid |= self_intersecting_parts(X, db.F, segmentation.labels, len(avoid))
     alphas = np.linspace(0.0, 1.0, args.frames)
@@ -334,7 +342,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"partmorph: error: {error}", file=sys.stderr)
         return 1
     except MemoryError:
-        print("partmorph: error: not enough memory for this query", file=sys.stderr)
+        print("partmorph: error: not enough memory", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("partmorph: interrupted; nothing was written", file=sys.stderr)

@@ -59,6 +59,14 @@ def axis_vector(name: str | Sequence[float]) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def view_direction(up: np.ndarray, view: np.ndarray) -> np.ndarray:
+    """(3,) unit `view` made perpendicular to the unit vector `up`."""
+    w = view - (view @ up) * up
+    if not np.linalg.norm(w) > 1e-9:
+        raise PartmorphError("the view direction must not be parallel to up")
+    return w / np.linalg.norm(w)
+
+
 def fit_camera(
     X: np.ndarray,
     up: str | Sequence[float] | None = None,
@@ -84,11 +92,7 @@ def fit_camera(
     first, X = shapes[0], shapes.reshape(-1, 3)
     axes = np.linalg.svd(first - first.mean(0), full_matrices=False)[2]
     u = axis_vector(up) if up is not None else axes[0]
-    w = axis_vector(view) if view is not None else axes[2]
-    w = w - (w @ u) * u
-    if not np.linalg.norm(w) > 1e-9:
-        raise PartmorphError("the view direction must not be parallel to up")
-    w /= np.linalg.norm(w)
+    w = view_direction(u, axis_vector(view) if view is not None else axes[2])
     r = np.cross(u, w)
     lo_r, hi_r = (X @ r).min(), (X @ r).max()
     lo_u, hi_u = (X @ u).min(), (X @ u).max()

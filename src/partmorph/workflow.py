@@ -81,7 +81,7 @@ def run_query(
     )
     avoid = np.zeros(W.shape[:2], dtype=bool)
     avoid[:, [db.index(name) for name in query.get("avoid", [])]] = True
-    if query.get("avoid_self_intersecting"):
+    if query.get("avoid_self_intersecting") and method in ("parts", "whole"):
         avoid |= self_intersecting_parts(db.X, db.F, seg.labels, seg.part_count)
     sequence = interpolator.interpolate(
         db.index(snakemake.wildcards.source),
