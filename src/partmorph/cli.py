@@ -16,7 +16,7 @@ from .artifacts import ensure_new_directory
 from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
-from .graphs import edge_weights, self_intersecting_parts
+from .graphs import avoided_shapes, edge_weights
 from .interpolate import METHODS, Interpolator
 from .meshio import read_mesh
 from .metrics import BACKENDS, default_cache, score_sequence
@@ -286,10 +286,10 @@ def interpolate_command(args: argparse.Namespace) -> None:
     interpolator = Interpolator.prepare(
         X, db.F, segmentation, W, args.seam_width, args.blend_width
     )
-    avoid = np.zeros((segmentation.part_count, db.shape_count), dtype=bool)
-    avoid[:, avoided_index] = True
-    if args.avoid_self_intersecting:
-        avoid |= self_intersecting_parts(X, db.F, segmentation.labels, len(avoid))
+    avoid = avoided_shapes(
+        X, db.F, segmentation.labels, segmentation.part_count, avoided_index,
+        args.avoid_self_intersecting and args.method in ("parts", "whole"),
+    )  # fmt: skip
     alphas = np.linspace(0.0, 1.0, args.frames)
     sequence = interpolator.interpolate(
         source,

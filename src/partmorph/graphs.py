@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -240,6 +241,35 @@ def _bottleneck(W: np.ndarray, source: int, target: int) -> float:
         mid = (lo + hi) // 2
         lo, hi = (lo, mid) if connects(candidates[mid]) else (mid + 1, hi)
     return float(candidates[lo])
+
+
+def avoided_shapes(
+    X: np.ndarray,
+    F: np.ndarray,
+    labels: np.ndarray,
+    K: int,
+    shapes: Sequence[int] = (),
+    self_intersecting: bool = False,
+) -> np.ndarray:
+    """The `avoid` mask of `shortest_part_paths` for a query's options.
+
+    Parameters
+    ----------
+    X : (m, n, 3) database vertices. F : (f, 3) triangles.
+    labels : (n,) part index per vertex. K : number of parts.
+    shapes : indices of shapes that every part avoids.
+    self_intersecting : also avoid, per part, the shapes in which that part
+        self-intersects (`self_intersecting_parts`).
+
+    Returns
+    -------
+    (K, m) bool.
+    """
+    avoid = np.zeros((K, len(X)), dtype=bool)
+    avoid[:, list(shapes)] = True
+    if self_intersecting:
+        avoid |= self_intersecting_parts(X, F, labels, K)
+    return avoid
 
 
 @dataclass(frozen=True, eq=False)

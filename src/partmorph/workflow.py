@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .database import Database
-from .graphs import PartGraphs, self_intersecting_parts
+from .graphs import PartGraphs, avoided_shapes
 from .interpolate import Interpolator, Sequence
 from .provenance import now, point_latest, write_manifest
 from .segmentation import Segmentation
@@ -79,10 +79,11 @@ def run_query(
     interpolator = Interpolator.prepare(
         db.X, db.F, seg, W, query["seam_width"], query["blend_width"]
     )
-    avoid = np.zeros(W.shape[:2], dtype=bool)
-    avoid[:, [db.index(name) for name in query.get("avoid", [])]] = True
-    if query.get("avoid_self_intersecting") and method in ("parts", "whole"):
-        avoid |= self_intersecting_parts(db.X, db.F, seg.labels, seg.part_count)
+    avoid = avoided_shapes(
+        db.X, db.F, seg.labels, seg.part_count,
+        [db.index(name) for name in query.get("avoid", [])],
+        query.get("avoid_self_intersecting", False) and method in ("parts", "whole"),
+    )  # fmt: skip
     sequence = interpolator.interpolate(
         db.index(snakemake.wildcards.source),
         db.index(snakemake.wildcards.target),
