@@ -2,10 +2,10 @@
 
 The page (index.html) plays one `.glb` per method (`gltf.write_glb`) with an
 alpha slider and a method toggle. three.js and the page's code come bundled
-in one classic script (`npm run build` makes `viewer/dist/viewer.js` from
-`viewer/viewer.js` and the npm package three), copied beside the page; the
-sequences are embedded in `sequences.js`, so the folder works offline and
-opened straight from disk.
+in one classic script, copied beside the page: `npm run build` makes
+`src/partmorph/static/viewer.js` from `viewer/viewer.js` and the npm package
+three, and the Python package ships it. The sequences are embedded in
+`sequences.js`, so the folder works offline and opened straight from disk.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from pathlib import Path
 from .artifacts import atomic_directory
 from .errors import PartmorphError
 
-BUNDLE = Path(__file__).resolve().parents[2] / "viewer" / "dist" / "viewer.js"
+# Inside the package, so that a regular (non-editable) install carries it.
+BUNDLE = Path(__file__).resolve().parent / "static" / "viewer.js"
 
 PAGE = """<!doctype html>
 <html lang="en">
@@ -59,7 +60,8 @@ def bundle_path() -> Path:
     if not path.is_file():
         raise PartmorphError(
             f"the viewer script {path} is missing: run `npm ci && npm run build` "
-            "in the repository (or set PARTMORPH_VIEWER_JS)"
+            "in the source checkout, before `pip install .` for a regular install "
+            "(or set PARTMORPH_VIEWER_JS)"
         )
     return path
 
