@@ -17,7 +17,11 @@ tetrahedralization cache, so that V is in the tables' units). Prints JSON:
   then of Ours and M1 when every part avoids the shapes in which it
   self-intersects (`graphs.self_intersecting_parts`); and the paired
   difference P(Ours) - P(M2) with a 95 % bootstrap interval over the pairs
-  (taken as independent, although a pair and its reverse can both be drawn).
+  (taken as independent, although a pair and its reverse can both be drawn);
+  and, for Ours, M1 and M2, the mean number of intersecting triangles per
+  in-between split by origin: inherited from a path shape (of the
+  triangle's own part), new where the merge moves vertices (seams), new
+  elsewhere.
 - ``faust``: V of M1 and M2; the share of M1's intermediate shapes that
   belong to neither the source's nor the target's person (subject = index //
   10); V of M1 and M2 when the database holds only those two people's shapes
@@ -36,6 +40,7 @@ import numpy as np
 
 from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
+from partmorph.geometry import self_intersecting_faces
 from partmorph.graphs import edge_weights, self_intersecting_parts
 from partmorph.interpolate import Interpolator
 from partmorph.metrics import (
@@ -67,6 +72,47 @@ def scores(interpolator, pairs, method, cache, avoid=None):
         result = score_sequence(X[s], X[t], sequence.frames[1:-1], F, "fast", cache)
         out.append((result["V"], result["P"]))
     return np.array(out)
+
+
+def intersection_sources(interpolator, pairs, method):
+    """Mean intersecting triangles per in-between, by where they come from.
+
+    inherited: the triangle also intersects in one of the path shapes of its
+    own part (for M1 and M2, of the whole path); at seams: not inherited, and
+    a corner lies where the merge moves vertices (the seam smoothing region or
+    the blended rings); elsewhere: the rest.
+    """
+    X, F = interpolator.X, interpolator.F
+    face_part = interpolator.segmentation.labels[F[:, 0]]
+    merged = np.zeros(len(X[0]), dtype=bool)
+    merged[interpolator.smoother.region] = True
+    if interpolator.blend is not None:
+        merged[interpolator.blend.vertices] = True
+    at_seam = merged[F].any(axis=1)
+
+    def intersecting(V):
+        mask = np.zeros(len(F), dtype=bool)
+        mask[self_intersecting_faces(V, F)] = True
+        return mask
+
+    shape_faces = {}
+    counts = []
+    for s, t in pairs:
+        sequence = interpolator.interpolate(s, t, ALPHAS, method)
+        inherited = np.zeros(len(F), dtype=bool)
+        for k, path in enumerate(sequence.paths):
+            own = face_part == k if len(sequence.paths) > 1 else np.ones(len(F), bool)
+            for i in path.shapes:
+                if i not in shape_faces:
+                    shape_faces[i] = intersecting(X[i])
+                inherited |= shape_faces[i] & own
+        for V in sequence.frames[1:-1]:
+            found = intersecting(V)
+            new = found & ~inherited
+            counts.append([found.sum(), (found & inherited).sum(),
+                           (new & at_seam).sum(), (new & ~at_seam).sum()])  # fmt: skip
+    names = ("total", "inherited", "new at seams", "new elsewhere")
+    return dict(zip(names, map(float, np.mean(counts, axis=0)), strict=True))
 
 
 def paired_interval(a, b, seed=0, draws=10000):
@@ -115,6 +161,10 @@ def p_rows(data, name, count):
         for k, r in runs.items()
     }
     out["P(Ours) - P(M2)"] = paired_interval(runs["Ours"][:, 1], runs["M2"][:, 1])
+    out["intersecting triangles per in-between"] = {
+        label: intersection_sources(interp, pairs, method)
+        for label, method in (("Ours", "parts"), ("M1", "whole"), ("M2", "linear"))
+    }
     return out
 
 
