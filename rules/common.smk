@@ -1,5 +1,6 @@
 # Parse-time set-up shared by all rules: config validation, the stage
 # versions and the list of pairs. Every output path carries its stage version.
+import math
 import re
 import sys
 from pathlib import Path
@@ -57,6 +58,8 @@ ALIGN = config["align"]
 if ALIGN.get("reference") is not None and ALIGN["reference"] not in NAMES:
     _fail(f"align.reference: unknown shape name {ALIGN['reference']!r}")
 INTERPOLATE = config["interpolate"]
+if not math.isfinite(INTERPOLATE["prune_factor"]):  # the schema lets .inf pass
+    _fail(f"interpolate.prune_factor: must be finite, got {INTERPOLATE['prune_factor']}")
 QUERY = {
     key: INTERPOLATE[key]
     for key in ("frames", "prune_factor", "seam_width", "blend_width", "taubin_passes")

@@ -1,3 +1,6 @@
+import os
+import stat
+
 import pytest
 
 from partmorph.artifacts import atomic_directory, atomic_path, ensure_new_directory
@@ -17,8 +20,10 @@ def test_a_failed_write_leaves_no_trace_not_even_its_new_folders(tmp_path):
 
 
 def test_a_name_too_long_for_the_file_system_leaves_no_folders(tmp_path):
-    with pytest.raises(OSError), atomic_directory(tmp_path / "new" / ("x" * 250)):
-        pass
+    too_long = tmp_path / "new" / ("x" * 250)
+    with pytest.raises(PartmorphError, match="cannot write"):
+        with atomic_directory(too_long):
+            pass
     assert list(tmp_path.iterdir()) == []
 
 
@@ -53,3 +58,36 @@ def test_nothing_is_overwritten(tmp_path):
             pass
     assert (tmp_path / "out" / "mine.txt").read_text() == "precious"
     ensure_new_directory(tmp_path / "empty")  # missing or empty is fine
+
+
+def test_an_output_under_a_file_is_refused_before_any_work(tmp_path):
+    (tmp_path / "afile").write_text("mine")
+    with pytest.raises(PartmorphError, match="afile is not a directory"):
+        ensure_new_directory(tmp_path / "afile" / "sub" / "out")
+    assert (tmp_path / "afile").read_text() == "mine"
+
+
+def test_the_current_directory_is_refused_as_the_output(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(PartmorphError, match="is the current directory"):
+        with atomic_directory("."):
+            pass
+    assert tmp_path.is_dir() and list(tmp_path.iterdir()) == []
+    with atomic_directory("out/../new") as tmp:  # a path with no plain name
+        (tmp / "x.txt").write_text("x")
+    assert (tmp_path / "new" / "x.txt").read_text() == "x"
+
+
+def test_output_folders_get_the_umask_or_the_replaced_folder_s_mode(tmp_path):
+    mask = os.umask(0o027)
+    try:
+        with atomic_directory(tmp_path / "new"):
+            pass
+    finally:
+        os.umask(mask)
+    assert stat.S_IMODE((tmp_path / "new").stat().st_mode) == 0o750
+    (tmp_path / "empty").mkdir()
+    os.chmod(tmp_path / "empty", 0o711)
+    with atomic_directory(tmp_path / "empty"):
+        pass
+    assert stat.S_IMODE((tmp_path / "empty").stat().st_mode) == 0o711

@@ -85,7 +85,8 @@ def test_avoided_shapes_are_not_walked_through(hand_dir, tmp_path):
     _, used = paths(tmp_path / "free")
     assert used
     avoided = sorted(used)[:2]
-    summary, used = paths(tmp_path / "avoid", "--avoid", " , ".join(avoided))
+    # The ends are always allowed, so they are not recorded as avoided.
+    summary, used = paths(tmp_path / "avoid", "--avoid", " , ".join([*avoided, "0"]))
     assert not used & set(avoided)
     assert summary["avoid"] == {"shapes": avoided, "self_intersecting": False}
     # Every part keeps off the shapes in which that part self-intersects.
@@ -155,13 +156,16 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
         ("avoid", "unknown shape name 'nope'"),
-        ("prune", "--prune-factor must be positive"),
+        ("prune", "--prune-factor must be a positive number, got 0"),
+        ("infinite prune", "--prune-factor must be a positive number, got inf"),
+        ("same ends", "--source and --target are both '0'"),
+        ("under a file", "a_file is not a directory"),
         ("parallel", "the view direction must not be parallel to up"),
     ],
 )
 def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, message):
     db = _copy_hand(hand_dir, tmp_path)
-    extra, source, frames = [], "0", 5
+    extra, source, target, frames = [], "0", "20", 5
     V, F = read_mesh(db / "1.off")
     if case == "vertices":
         keep = (F < len(V) - 1).all(axis=1)
@@ -189,10 +193,17 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
         extra = ["--avoid", "1, nope"]
     elif case == "prune":
         extra = ["--prune-factor", "0"]
+    elif case == "infinite prune":
+        extra = ["--prune-factor", "inf"]
+    elif case == "same ends":
+        target = "0"
     elif case == "parallel":
         extra = ["--export", "png", "--up", "y", "--view=-y"]
     out = tmp_path / "out"
-    result = interpolate(db, out, *extra, source=source, frames=frames)
+    if case == "under a file":
+        (tmp_path / "a_file").write_text("")
+        out = tmp_path / "a_file" / "out"
+    result = interpolate(db, out, *extra, source=source, target=target, frames=frames)
     assert result.returncode != 0
     assert message in result.stderr
     assert "Traceback" not in result.stderr
@@ -274,3 +285,27 @@ def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
     assert (out / "viewer" / "index.html").is_file()
     embedded = base64.b64encode((out / "sequence.glb").read_bytes()).decode()
     assert embedded in (out / "viewer" / "sequences.js").read_text()
+
+
+def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):
+    import os
+    import signal
+
+    from partmorph import cli
+
+    write_sequence = cli.write_sequence
+
+    def killed_while_writing(*args, **kwargs):
+        def extras(tmp):
+            (tmp / "half.txt").write_text("half")
+            os.kill(os.getpid(), signal.SIGTERM)
+
+        return write_sequence(*args, **{**kwargs, "extras": extras})
+
+    monkeypatch.setattr(cli, "write_sequence", killed_while_writing)
+    out = tmp_path / "new" / "out"
+    argv = ["interpolate", str(hand_dir), "--source", "0", "--target", "20"]
+    handler = signal.getsignal(signal.SIGTERM)
+    assert cli.main([*argv, "--frames", "3", "--out", str(out), "--quiet"]) == 143
+    assert list(tmp_path.iterdir()) == []
+    assert signal.getsignal(signal.SIGTERM) is handler  # put back

@@ -297,6 +297,9 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
         tmp_path, "--config", "interpolate={avoid: [nobody]}", check=False
     )
     assert result.returncode != 0 and "unknown shape names 'nobody'" in result.stderr
+    bad = override(tmp_path, "inf", {"interpolate": {"prune_factor": float("inf")}})
+    result = snakemake(tmp_path, "--configfile", bad, check=False)
+    assert result.returncode != 0 and "prune_factor: must be finite" in result.stderr
     assert not (tmp_path / "results").exists()
 
 

@@ -12,6 +12,7 @@ import io
 import json
 import os
 import shutil
+import stat
 import tempfile
 import zipfile
 from collections.abc import Iterator, Mapping
@@ -25,6 +26,25 @@ from .errors import PartmorphError
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def writable_location(path: Path) -> None:
+    """Refuse to stage `path` when its parent cannot be made or written to.
+
+    Checked before any work, so that a bad output location fails at once.
+    """
+    parent = path.parent
+    ancestor = next(p for p in (parent, *parent.parents) if p.exists())
+    if not ancestor.is_dir():
+        raise PartmorphError(f"cannot create {path}: {ancestor} is not a directory")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise PartmorphError(f"cannot create {path}: {ancestor} is not writable")
+
+
 @contextlib.contextmanager
 def _staging(parent: Path, name: str) -> Iterator[Path]:
     """A temporary directory in `parent`, which is created if missing.
@@ -35,8 +55,13 @@ def _staging(parent: Path, name: str) -> Iterator[Path]:
     created = [p for p in (parent, *parent.parents) if not p.exists()]
     tmp = None
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=parent))
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=parent))
+        except OSError as error:
+            raise PartmorphError(
+                f"cannot write {parent / name}: {error.strerror}"
+            ) from None
         yield tmp
     except BaseException:
         if tmp is not None:
@@ -57,7 +82,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     On an exception the temporary file or directory is removed and `path` is
     left untouched.
     """
-    path = Path(path)
+    path = Path(os.path.abspath(path))  # a name to stage under, even for "x/.."
     with _staging(path.parent, path.name) as tmp:
         target = tmp / path.name
         yield target
@@ -65,13 +90,20 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def ensure_new_directory(path: str | os.PathLike) -> None:
-    """Refuse an output directory that exists and is not empty."""
+    """Refuse an output directory that exists and is not empty, or cannot be made."""
     path = Path(path)
     if path.exists() and (not path.is_dir() or any(path.iterdir())):
         raise PartmorphError(
             f"{path} already exists and is not empty; choose a new output "
             "directory (nothing is overwritten)"
         )
+    if path.exists() and path.samefile(os.getcwd()):
+        # The output replaces the empty folder, which would leave the shell
+        # in a deleted directory.
+        raise PartmorphError(
+            f"{path} is the current directory; name a new folder for the output"
+        )
+    writable_location(Path(os.path.abspath(path)))
 
 
 @contextlib.contextmanager
@@ -79,14 +111,19 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary directory that is renamed onto `path` on success.
 
     `path` must not exist, or be an empty directory: nothing is overwritten.
-    On an exception the temporary directory is removed.
+    On an exception the temporary directory is removed. The directory gets
+    the permissions of the empty one it replaces, else those the umask gives
+    (not the temporary directory's private 0700).
     """
-    path = Path(path)
+    path = Path(os.path.abspath(path))
     ensure_new_directory(path)
     with _staging(path.parent, path.name) as tmp:
         yield tmp
         if path.exists():
+            os.chmod(tmp, stat.S_IMODE(path.stat().st_mode))
             path.rmdir()
+        else:
+            os.chmod(tmp, 0o777 & ~_umask())
         os.rename(tmp, path)
 
 

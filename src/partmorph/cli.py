@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -12,7 +16,7 @@ import numpy as np
 
 from . import __version__
 from .align import rigid_alignment
-from .artifacts import ensure_new_directory
+from .artifacts import ensure_new_directory, writable_location
 from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
@@ -157,6 +161,9 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def metrics_command(args: argparse.Namespace) -> None:
+    if args.cache.exists() and not args.cache.is_dir():
+        raise PartmorphError(f"--cache {args.cache} is not a directory")
+    writable_location(Path(os.path.abspath(args.cache)))
     source, F = read_mesh(args.source)
     target, _ = _same_faces(args.target, F, len(source))
     frames = [_same_faces(path, F, len(source))[0] for path in args.frames]
@@ -249,9 +256,9 @@ def interpolate_command(args: argparse.Namespace) -> None:
         raise PartmorphError(
             f"--frames must be between 2 and {MAX_FRAMES}, got {args.frames}"
         )
-    if not args.prune_factor > 0:
+    if not (math.isfinite(args.prune_factor) and args.prune_factor > 0):
         raise PartmorphError(
-            f"--prune-factor must be positive, got {args.prune_factor}"
+            f"--prune-factor must be a positive number, got {args.prune_factor}"
         )
     for option, value in (("--seam-width", args.seam_width),
                           ("--blend-width", args.blend_width),
@@ -260,6 +267,10 @@ def interpolate_command(args: argparse.Namespace) -> None:
             raise PartmorphError(f"{option} must be >= 0, got {value}")
     db = ingest(args.db_dir)
     source, target = db.index(args.source), db.index(args.target)
+    if source == target:
+        raise PartmorphError(
+            f"--source and --target are both {args.source!r}: nothing to interpolate"
+        )
     avoided = [name.strip() for name in args.avoid.split(",") if name.strip()]
     avoided_index = [db.index(name) for name in avoided]
     if args.labels is not None:
@@ -286,9 +297,15 @@ def interpolate_command(args: argparse.Namespace) -> None:
     interpolator = Interpolator.prepare(
         X, db.F, segmentation, W, args.seam_width, args.blend_width
     )
+    # Linear and ARAP take no path, so they avoid nothing; the ends never are.
+    takes_path = args.method in ("parts", "whole")
+    avoided = [name for name, i in zip(avoided, avoided_index, strict=True)
+               if takes_path and i not in (source, target)]  # fmt: skip
+    avoided_index = [db.index(name) for name in avoided]
+    avoid_self = args.avoid_self_intersecting and takes_path
     avoid = avoided_shapes(
         X, db.F, segmentation.labels, segmentation.part_count, avoided_index,
-        args.avoid_self_intersecting and args.method in ("parts", "whole"),
+        avoid_self,
     )  # fmt: skip
     alphas = np.linspace(0.0, 1.0, args.frames)
     sequence = interpolator.interpolate(
@@ -304,10 +321,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
         "partmorph": __version__,
         "database": str(args.db_dir),
         "frames": args.frames,
-        "avoid": {
-            "shapes": avoided,
-            "self_intersecting": args.avoid_self_intersecting,
-        },
+        "avoid": {"shapes": avoided, "self_intersecting": avoid_self},
         "segmentation": {
             "from": parts_from,
             "parts": list(segmentation.part_names),
@@ -333,9 +347,21 @@ def interpolate_command(args: argparse.Namespace) -> None:
         print(f"wrote {args.frames} frames{extra} to {args.out}")
 
 
+class Terminated(BaseException):
+    """SIGTERM (kill, timeout, a batch scheduler), raised like Ctrl-C so that
+    half-written output is removed on the way out."""
+
+
+def _terminate(signum, frame):
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     command = {"interpolate": interpolate_command, "metrics": metrics_command}
+    # Signal handlers belong to the main thread (the library may run elsewhere).
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         command[args.command](args)
     except (PartmorphError, OSError) as error:
@@ -347,6 +373,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("partmorph: interrupted; nothing was written", file=sys.stderr)
         return 130
+    except Terminated:
+        print("partmorph: terminated; nothing was written", file=sys.stderr)
+        return 143
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
     return 0
 
 

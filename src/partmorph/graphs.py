@@ -156,8 +156,10 @@ def shortest_part_paths(
     for name, index in (("source", source), ("target", target)):
         if not 0 <= index < m:
             raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
-    if not factor > 0:
-        raise PartmorphError(f"the prune factor must be positive, got {factor}")
+    if not (np.isfinite(factor) and factor > 0):
+        raise PartmorphError(
+            f"the prune factor must be a positive number, got {factor}"
+        )
     blocked = np.zeros((K, m), dtype=bool)
     if avoid is not None:
         avoid = np.asarray(avoid, dtype=bool)
