@@ -1,9 +1,16 @@
 import os
+import signal
 import stat
 
 import pytest
 
-from partmorph.artifacts import atomic_directory, atomic_path, ensure_new_directory
+from partmorph.artifacts import (
+    Terminated,
+    atomic_directory,
+    atomic_path,
+    ensure_new_directory,
+    sigterm_raises,
+)
 from partmorph.errors import PartmorphError
 
 
@@ -91,3 +98,13 @@ def test_output_folders_get_the_umask_or_the_replaced_folder_s_mode(tmp_path):
     with atomic_directory(tmp_path / "empty"):
         pass
     assert stat.S_IMODE((tmp_path / "empty").stat().st_mode) == 0o711
+
+
+def test_sigterm_while_writing_leaves_nothing(tmp_path):
+    handler = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(Terminated), sigterm_raises():
+        with atomic_directory(tmp_path / "new" / "out") as tmp:
+            (tmp / "half.txt").write_text("half")
+            os.kill(os.getpid(), signal.SIGTERM)
+    assert list(tmp_path.iterdir()) == []
+    assert signal.getsignal(signal.SIGTERM) is handler

@@ -12,8 +12,10 @@ import io
 import json
 import os
 import shutil
+import signal
 import stat
 import tempfile
+import threading
 import zipfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -24,6 +26,29 @@ import numpy as np
 from .errors import PartmorphError
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
+
+
+class Terminated(BaseException):
+    """SIGTERM (kill, timeout, a batch scheduler) raised like Ctrl-C, so that
+    what is being written is removed on the way out."""
+
+
+def _terminate(signum, frame):
+    raise Terminated
+
+
+@contextlib.contextmanager
+def sigterm_raises() -> Iterator[None]:
+    """Within the block, SIGTERM raises `Terminated` (main thread only, where
+    signal handlers live); the previous handler is put back afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _umask() -> int:

@@ -6,9 +6,7 @@ import argparse
 import json
 import math
 import os
-import signal
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -16,7 +14,12 @@ import numpy as np
 
 from . import __version__
 from .align import rigid_alignment
-from .artifacts import ensure_new_directory, writable_location
+from .artifacts import (
+    Terminated,
+    ensure_new_directory,
+    sigterm_raises,
+    writable_location,
+)
 from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
@@ -347,23 +350,12 @@ def interpolate_command(args: argparse.Namespace) -> None:
         print(f"wrote {args.frames} frames{extra} to {args.out}")
 
 
-class Terminated(BaseException):
-    """SIGTERM (kill, timeout, a batch scheduler), raised like Ctrl-C so that
-    half-written output is removed on the way out."""
-
-
-def _terminate(signum, frame):
-    raise Terminated
-
-
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     command = {"interpolate": interpolate_command, "metrics": metrics_command}
-    # Signal handlers belong to the main thread (the library may run elsewhere).
-    main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
-        command[args.command](args)
+        with sigterm_raises():
+            command[args.command](args)
     except (PartmorphError, OSError) as error:
         print(f"partmorph: error: {error}", file=sys.stderr)
         return 1
@@ -376,9 +368,6 @@ def main(argv: list[str] | None = None) -> int:
     except Terminated:
         print("partmorph: terminated; nothing was written", file=sys.stderr)
         return 143
-    finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, previous)
     return 0
 
 

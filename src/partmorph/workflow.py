@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from .artifacts import sigterm_raises
 from .database import Database
 from .graphs import PartGraphs, avoided_shapes
 from .interpolate import Interpolator, Sequence
@@ -42,7 +43,9 @@ def stage(snakemake: Any) -> Iterator[logging.Logger]:
     log = logging.getLogger(snakemake.rule)
     started = now()
     log.info("%s %s started", snakemake.rule, snakemake.params.version)
-    yield log
+    # A cancelled job (SIGTERM) removes what it was writing, as a failed one does.
+    with sigterm_raises():
+        yield log
     manifest = Path(snakemake.output.manifest)
     outputs = [p for p in snakemake.output if Path(p) != manifest]
     params = {k: v for k, v in snakemake.params.items() if k != "version"}
