@@ -49,7 +49,11 @@ from partmorph.metrics import (
     score_sequence,
     self_intersection_percent,
 )
-from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+from partmorph.segmentation import (
+    face_parts,
+    rigid_segmentation,
+    segmentation_from_labels,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = {"scape": 9, "hand": 11, "faust": 9, "cat": 5, "horse": 7, "dancer": 7}
@@ -78,12 +82,13 @@ def intersection_sources(interpolator, pairs, method):
     """Mean intersecting triangles per in-between, by where they come from.
 
     inherited: the triangle also intersects in one of the path shapes of its
-    own part (for M1 and M2, of the whole path); at seams: not inherited, and
+    own part (`segmentation.face_parts`; for M1 and M2, of the whole path,
+    which for M2 is the two ends); at seams: not inherited, and
     a corner lies where the merge moves vertices (the seam smoothing region or
     the blended rings); elsewhere: the rest.
     """
     X, F = interpolator.X, interpolator.F
-    face_part = interpolator.segmentation.labels[F[:, 0]]
+    face_part = face_parts(F, interpolator.segmentation.labels)
     merged = np.zeros(len(X[0]), dtype=bool)
     merged[interpolator.smoother.region] = True
     if interpolator.blend is not None:

@@ -28,7 +28,7 @@ def test_a_failed_write_leaves_no_trace_not_even_its_new_folders(tmp_path):
 
 def test_a_name_too_long_for_the_file_system_leaves_no_folders(tmp_path):
     too_long = tmp_path / "new" / ("x" * 250)
-    with pytest.raises(PartmorphError, match="cannot write"):
+    with pytest.raises(OSError, match=too_long.name):  # the output's name, not .x.*
         with atomic_directory(too_long):
             pass
     assert list(tmp_path.iterdir()) == []
@@ -100,11 +100,42 @@ def test_output_folders_get_the_umask_or_the_replaced_folder_s_mode(tmp_path):
     assert stat.S_IMODE((tmp_path / "empty").stat().st_mode) == 0o711
 
 
-def test_sigterm_while_writing_leaves_nothing(tmp_path):
-    handler = signal.getsignal(signal.SIGTERM)
+@pytest.fixture
+def sigterm_placeholder():
+    """A Python SIGTERM handler for the test, so that a handler that was not
+    installed fails the test instead of killing pytest."""
+
+    def placeholder(signum, frame):
+        raise AssertionError("SIGTERM reached the placeholder")
+
+    previous = signal.signal(signal.SIGTERM, placeholder)
+    yield placeholder
+    signal.signal(signal.SIGTERM, previous)
+
+
+def test_sigterm_while_writing_leaves_nothing(tmp_path, sigterm_placeholder):
     with pytest.raises(Terminated), sigterm_raises():
         with atomic_directory(tmp_path / "new" / "out") as tmp:
             (tmp / "half.txt").write_text("half")
-            os.kill(os.getpid(), signal.SIGTERM)
+            signal.raise_signal(signal.SIGTERM)
     assert list(tmp_path.iterdir()) == []
-    assert signal.getsignal(signal.SIGTERM) is handler
+    assert signal.getsignal(signal.SIGTERM) is sigterm_placeholder  # put back
+
+
+def test_symbolic_links_and_unwritable_folders_are_refused(tmp_path, monkeypatch):
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "empty")
+    (tmp_path / "dangling").symlink_to(tmp_path / "gone")
+    for name in ("link", "dangling"):
+        with pytest.raises(PartmorphError, match="is a symbolic link"):
+            ensure_new_directory(tmp_path / name)
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "to_file").symlink_to(tmp_path / "afile")
+    with pytest.raises(PartmorphError, match="afile is not a directory"):
+        ensure_new_directory(tmp_path / "to_file" / "out")
+    # Tests may run as root, for whom every folder is writable.
+    monkeypatch.setattr(os, "access", lambda path, mode: False)
+    with pytest.raises(PartmorphError, match="is not writable"):
+        ensure_new_directory(tmp_path / "new" / "out")
+    names = ["afile", "dangling", "empty", "link", "to_file"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == names

@@ -65,11 +65,16 @@ def test_hand_end_to_end_and_byte_identical(hand_dir, tmp_path):
 @pytest.mark.parametrize("method", ["whole", "linear"])
 def test_hand_baselines(hand_dir, tmp_path, method):
     result = interpolate(
-        hand_dir, tmp_path / "o", "--method", method, "--format", "obj"
-    )
+        hand_dir, tmp_path / "o", "--method", method, "--format", "obj",
+        "--avoid", "1", "--avoid-self-intersecting",
+    )  # fmt: skip
     assert result.returncode == 0, result.stderr
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert [p["part"] for p in summary["paths"]] == ["whole"]
+    if method in ("linear", "arap"):  # no path, so nothing is avoided
+        assert summary["avoid"] == {"shapes": [], "self_intersecting": False}
+    else:
+        assert summary["avoid"] == {"shapes": ["1"], "self_intersecting": True}
     if method == "linear":
         assert summary["paths"][0]["shapes"] == ["0", "20"]
     assert (tmp_path / "o" / "frame_004.obj").exists()
@@ -156,8 +161,8 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
         ("avoid", "unknown shape name 'nope'"),
-        ("prune", "--prune-factor must be a positive number, got 0"),
-        ("infinite prune", "--prune-factor must be a positive number, got inf"),
+        ("prune", "--prune-factor must be a positive finite number, got 0"),
+        ("infinite prune", "--prune-factor must be a positive finite number, got inf"),
         ("same ends", "--source and --target are both '0'"),
         ("under a file", "a_file is not a directory"),
         ("parallel", "the view direction must not be parallel to up"),
@@ -258,7 +263,7 @@ def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
         "metrics", "--source", frames[0], "--target", frames[-1], frames[1],
         "--cache", tmp_path / "a_file",
     )  # fmt: skip
-    assert bad.returncode == 1 and "a_file" in bad.stderr
+    assert bad.returncode == 1 and "a_file is not a directory" in bad.stderr
     assert "Traceback" not in bad.stderr
 
 
@@ -288,24 +293,30 @@ def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
 
 
 def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):
-    import os
     import signal
 
     from partmorph import cli
+
+    def placeholder(signum, frame):  # not pytest's death if cli installs none
+        raise AssertionError("SIGTERM reached the placeholder")
+
+    previous = signal.signal(signal.SIGTERM, placeholder)
 
     write_sequence = cli.write_sequence
 
     def killed_while_writing(*args, **kwargs):
         def extras(tmp):
             (tmp / "half.txt").write_text("half")
-            os.kill(os.getpid(), signal.SIGTERM)
+            signal.raise_signal(signal.SIGTERM)
 
         return write_sequence(*args, **{**kwargs, "extras": extras})
 
     monkeypatch.setattr(cli, "write_sequence", killed_while_writing)
     out = tmp_path / "new" / "out"
     argv = ["interpolate", str(hand_dir), "--source", "0", "--target", "20"]
-    handler = signal.getsignal(signal.SIGTERM)
-    assert cli.main([*argv, "--frames", "3", "--out", str(out), "--quiet"]) == 143
-    assert list(tmp_path.iterdir()) == []
-    assert signal.getsignal(signal.SIGTERM) is handler  # put back
+    try:
+        assert cli.main([*argv, "--frames", "3", "--out", str(out), "--quiet"]) == 143
+        assert list(tmp_path.iterdir()) == []
+        assert signal.getsignal(signal.SIGTERM) is placeholder  # put back
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -8,6 +8,7 @@ from conftest import bent_tubes
 from partmorph.errors import PartmorphError
 from partmorph.segmentation import (
     Segmentation,
+    face_parts,
     read_label_file,
     rigid_segmentation,
     segmentation_from_labels,
@@ -125,3 +126,9 @@ def test_stray_pieces_join_a_neighbouring_part_and_parts_stay_whole():
     labels[rings[20]] = 0  # a ring of part 2 wrongly in part 0, far from it
     fixed = _connected_parts(labels, mesh_edges(F), X.shape[1])
     assert np.array_equal(fixed, truth)  # the stray ring goes back to part 2
+
+
+def test_a_face_belongs_to_the_part_of_most_of_its_vertices():
+    labels = np.array([0, 0, 1, 1, 2])
+    F = np.array([[0, 1, 2], [2, 0, 3], [4, 2, 3], [0, 2, 4]])
+    assert face_parts(F, labels).tolist() == [0, 1, 1, 0]  # all differ: the first

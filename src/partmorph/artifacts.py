@@ -11,10 +11,10 @@ import contextlib
 import io
 import json
 import os
+import secrets
 import shutil
 import signal
 import stat
-import tempfile
 import threading
 import zipfile
 from collections.abc import Iterator, Mapping
@@ -39,35 +39,74 @@ def _terminate(signum, frame):
 
 @contextlib.contextmanager
 def sigterm_raises() -> Iterator[None]:
-    """Within the block, SIGTERM raises `Terminated` (main thread only, where
-    signal handlers live); the previous handler is put back afterwards."""
+    """Within the block, SIGTERM raises `Terminated`.
+
+    Only in the main thread (where signal handlers live) and unless SIGTERM is
+    ignored on purpose; the previous handler is put back afterwards. A signal
+    that arrives during a long native computation is handled when it returns.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = signal.getsignal(signal.SIGTERM)
+    if previous is signal.SIG_IGN:
+        yield
+        return
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        # None: a handler installed outside Python, which cannot be restored.
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """SIGTERM and SIGINT wait until the block is done (the commit of a write)."""
+    held = {signal.SIGTERM, signal.SIGINT}
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
-def writable_location(path: Path) -> None:
-    """Refuse to stage `path` when its parent cannot be made or written to.
+def absolute_path(path: str | os.PathLike) -> Path:
+    """`path` made absolute with its folder resolved (symbolic links, ".."),
+    its own name kept; "." and ".." are resolved whole."""
+    path = Path(path)
+    if path.name in ("", ".", ".."):
+        return path.resolve()
+    return path.parent.resolve() / path.name
+
+
+def ensure_writable_location(path: str | os.PathLike) -> None:
+    """Refuse to write `path` when its folder cannot be made or written to.
 
     Checked before any work, so that a bad output location fails at once.
     """
-    parent = path.parent
-    ancestor = next(p for p in (parent, *parent.parents) if p.exists())
+    path = absolute_path(path)
+    ancestor = next(p for p in path.parents if os.path.lexists(p))
     if not ancestor.is_dir():
         raise PartmorphError(f"cannot create {path}: {ancestor} is not a directory")
     if not os.access(ancestor, os.W_OK | os.X_OK):
         raise PartmorphError(f"cannot create {path}: {ancestor} is not writable")
+
+
+def _make_staging_directory(parent: Path, name: str) -> Path:
+    """A new hidden directory in `parent`, with the permissions the umask gives
+    (the output itself, unlike `tempfile.mkdtemp`'s private 0700)."""
+    for _ in range(100):
+        tmp = parent / f".{name}.{secrets.token_hex(4)}"
+        try:
+            tmp.mkdir(0o777)
+            return tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name for {parent / name}")
 
 
 @contextlib.contextmanager
@@ -77,16 +116,15 @@ def _staging(parent: Path, name: str) -> Iterator[Path]:
     The temporary directory is always removed; on an exception, so are the
     folders created for it, if they are still empty.
     """
-    created = [p for p in (parent, *parent.parents) if not p.exists()]
+    created = [p for p in (parent, *parent.parents) if not os.path.lexists(p)]
     tmp = None
     try:
         try:
             parent.mkdir(parents=True, exist_ok=True)
-            tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=parent))
+            tmp = _make_staging_directory(parent, name)
         except OSError as error:
-            raise PartmorphError(
-                f"cannot write {parent / name}: {error.strerror}"
-            ) from None
+            # Name the output, not the hidden temporary folder.
+            raise OSError(error.errno, error.strerror, str(parent / name)) from None
         yield tmp
     except BaseException:
         if tmp is not None:
@@ -107,7 +145,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     On an exception the temporary file or directory is removed and `path` is
     left untouched.
     """
-    path = Path(os.path.abspath(path))  # a name to stage under, even for "x/.."
+    path = absolute_path(path)
     with _staging(path.parent, path.name) as tmp:
         target = tmp / path.name
         yield target
@@ -115,20 +153,26 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def ensure_new_directory(path: str | os.PathLike) -> None:
-    """Refuse an output directory that exists and is not empty, or cannot be made."""
+    """Refuse an output directory that exists and is not empty, or cannot be made.
+
+    Also refused: a symbolic link (its target would be replaced by a folder)
+    and the current directory (the shell would be left in a deleted folder).
+    """
     path = Path(path)
+    if os.path.islink(path):
+        raise PartmorphError(
+            f"{path} is a symbolic link; name a folder (new or empty) instead"
+        )
     if path.exists() and (not path.is_dir() or any(path.iterdir())):
         raise PartmorphError(
             f"{path} already exists and is not empty; choose a new output "
             "directory (nothing is overwritten)"
         )
-    if path.exists() and path.samefile(os.getcwd()):
-        # The output replaces the empty folder, which would leave the shell
-        # in a deleted directory.
+    if path.exists() and os.path.samestat(path.stat(), os.stat(".")):
         raise PartmorphError(
             f"{path} is the current directory; name a new folder for the output"
         )
-    writable_location(Path(os.path.abspath(path)))
+    ensure_writable_location(path)
 
 
 @contextlib.contextmanager
@@ -136,20 +180,21 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary directory that is renamed onto `path` on success.
 
     `path` must not exist, or be an empty directory: nothing is overwritten.
-    On an exception the temporary directory is removed. The directory gets
-    the permissions of the empty one it replaces, else those the umask gives
-    (not the temporary directory's private 0700).
+    On an exception the temporary directory is removed. A replaced empty
+    directory's permission bits are kept; a new one gets the umask's.
     """
-    path = Path(os.path.abspath(path))
+    path = absolute_path(path)
     ensure_new_directory(path)
     with _staging(path.parent, path.name) as tmp:
         yield tmp
-        if path.exists():
-            os.chmod(tmp, stat.S_IMODE(path.stat().st_mode))
-            path.rmdir()
-        else:
-            os.chmod(tmp, 0o777 & ~_umask())
-        os.rename(tmp, path)
+        mode = stat.S_IMODE(path.stat().st_mode) if path.exists() else None
+        with _signals_held():  # never the empty folder gone and the output not there
+            if mode is not None:
+                path.rmdir()
+            os.rename(tmp, path)
+        if mode is not None:
+            with contextlib.suppress(OSError):  # the output is complete anyway
+                os.chmod(path, mode)
 
 
 def save_npz(path: str | os.PathLike, arrays: Mapping[str, Any]) -> None:

@@ -17,14 +17,14 @@ from .align import rigid_alignment
 from .artifacts import (
     Terminated,
     ensure_new_directory,
+    ensure_writable_location,
     sigterm_raises,
-    writable_location,
 )
 from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
 from .graphs import avoided_shapes, edge_weights
-from .interpolate import METHODS, Interpolator
+from .interpolate import METHODS, PATH_METHODS, Interpolator
 from .meshio import read_mesh
 from .metrics import BACKENDS, default_cache, score_sequence
 from .segmentation import read_label_file, rigid_segmentation, segmentation_from_labels
@@ -86,7 +86,8 @@ def _parser() -> argparse.ArgumentParser:
         "--out",
         type=Path,
         required=True,
-        help="output directory (must not exist or be empty)",
+        help="output directory (must not exist, or be an empty folder other than "
+        "the current directory)",
     )
     p.add_argument(
         "--format", choices=MESH_FORMATS, default="ply", help="frame mesh format"
@@ -164,9 +165,10 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def metrics_command(args: argparse.Namespace) -> None:
-    if args.cache.exists() and not args.cache.is_dir():
+    if os.path.lexists(args.cache) and not args.cache.is_dir():
         raise PartmorphError(f"--cache {args.cache} is not a directory")
-    writable_location(Path(os.path.abspath(args.cache)))
+    if not args.cache.is_dir():
+        ensure_writable_location(args.cache / "entry")  # the cache can be made
     source, F = read_mesh(args.source)
     target, _ = _same_faces(args.target, F, len(source))
     frames = [_same_faces(path, F, len(source))[0] for path in args.frames]
@@ -261,7 +263,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
         )
     if not (math.isfinite(args.prune_factor) and args.prune_factor > 0):
         raise PartmorphError(
-            f"--prune-factor must be a positive number, got {args.prune_factor}"
+            f"--prune-factor must be a positive finite number, got {args.prune_factor}"
         )
     for option, value in (("--seam-width", args.seam_width),
                           ("--blend-width", args.blend_width),
@@ -301,10 +303,10 @@ def interpolate_command(args: argparse.Namespace) -> None:
         X, db.F, segmentation, W, args.seam_width, args.blend_width
     )
     # Linear and ARAP take no path, so they avoid nothing; the ends never are.
-    takes_path = args.method in ("parts", "whole")
-    avoided = [name for name, i in zip(avoided, avoided_index, strict=True)
-               if takes_path and i not in (source, target)]  # fmt: skip
-    avoided_index = [db.index(name) for name in avoided]
+    takes_path = args.method in PATH_METHODS
+    kept = {name: i for name, i in zip(avoided, avoided_index, strict=True)
+            if takes_path and i not in (source, target)}  # fmt: skip
+    avoided, avoided_index = list(kept), list(kept.values())
     avoid_self = args.avoid_self_intersecting and takes_path
     avoid = avoided_shapes(
         X, db.F, segmentation.labels, segmentation.part_count, avoided_index,
@@ -363,10 +365,10 @@ def main(argv: list[str] | None = None) -> int:
         print("partmorph: error: not enough memory", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("partmorph: interrupted; nothing was written", file=sys.stderr)
+        print("partmorph: interrupted; no partial output is left", file=sys.stderr)
         return 130
     except Terminated:
-        print("partmorph: terminated; nothing was written", file=sys.stderr)
+        print("partmorph: terminated; no partial output is left", file=sys.stderr)
         return 143
     return 0
 

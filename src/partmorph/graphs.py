@@ -13,6 +13,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
 from .geometry import self_intersecting_faces
+from .segmentation import face_parts
 
 
 def edge_weights(X: np.ndarray, labels: np.ndarray, K: int | None = None) -> np.ndarray:
@@ -158,7 +159,7 @@ def shortest_part_paths(
             raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
     if not (np.isfinite(factor) and factor > 0):
         raise PartmorphError(
-            f"the prune factor must be a positive number, got {factor}"
+            f"the prune factor must be a positive finite number, got {factor}"
         )
     blocked = np.zeros((K, m), dtype=bool)
     if avoid is not None:
@@ -212,14 +213,13 @@ def self_intersecting_parts(
 
     Returns
     -------
-    (K, m) bool, True where a triangle of part k (the part of two or more of
-    its vertices, else of its first) of shape i intersects a non-adjacent
+    (K, m) bool, True where a triangle of part k (`segmentation.face_parts`)
+    of shape i intersects a non-adjacent
     triangle (`geometry.self_intersecting_faces`): an arm through the torso
     marks both parts.
     """
     K = int(labels.max()) + 1 if K is None else K
-    L = labels[F]
-    face_part = np.where(L[:, 1] == L[:, 2], L[:, 1], L[:, 0])
+    face_part = face_parts(F, labels)
     hit = np.zeros((K, len(X)), dtype=bool)
     for i, V in enumerate(X):
         hit[face_part[self_intersecting_faces(V, F)], i] = True

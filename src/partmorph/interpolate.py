@@ -25,6 +25,9 @@ from .segmentation import Segmentation, segmentation_from_labels
 METHODS = ("parts", "whole", "linear", "arap")
 """parts: the paper's method; whole: M1 (one part); linear: M2 (Eq. 1);
 arap: M5 (as-rigid-as-possible morphing)."""
+PATH_METHODS = ("parts", "whole")
+"""The methods that walk a shortest path through the database (the others
+go straight from source to target)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,7 +73,7 @@ class Sequence:
                 # Linear and ARAP go straight: no graph, no pruning.
                 | (
                     {}
-                    if self.method in ("linear", "arap")
+                    if self.method not in PATH_METHODS
                     else {"prune_factor": path.prune_factor, "fallback": path.fallback}
                 )
                 for part, path in zip(parts, self.paths, strict=True)

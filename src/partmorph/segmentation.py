@@ -404,6 +404,19 @@ def rigid_segmentation(
     return remap[labels]
 
 
+def face_parts(F: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """(f,) the part of every triangle: that of two or more of its vertices,
+    else that of its first.
+
+    Parameters
+    ----------
+    F : (f, 3) triangles.
+    labels : (n,) part index per vertex.
+    """
+    L = labels[F]
+    return np.where(L[:, 1] == L[:, 2], L[:, 1], L[:, 0])
+
+
 def label_agreement(found: np.ndarray, truth: np.ndarray) -> float:
     """Fraction of vertices in the majority true part of their found part.
 

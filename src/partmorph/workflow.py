@@ -14,7 +14,7 @@ import numpy as np
 from .artifacts import sigterm_raises
 from .database import Database
 from .graphs import PartGraphs, avoided_shapes
-from .interpolate import Interpolator, Sequence
+from .interpolate import PATH_METHODS, Interpolator, Sequence
 from .provenance import now, point_latest, write_manifest
 from .segmentation import Segmentation
 
@@ -46,23 +46,23 @@ def stage(snakemake: Any) -> Iterator[logging.Logger]:
     # A cancelled job (SIGTERM) removes what it was writing, as a failed one does.
     with sigterm_raises():
         yield log
-    manifest = Path(snakemake.output.manifest)
-    outputs = [p for p in snakemake.output if Path(p) != manifest]
-    params = {k: v for k, v in snakemake.params.items() if k != "version"}
-    write_manifest(
-        manifest,
-        snakemake.rule,
-        snakemake.params.version,
-        _files(snakemake.input),
-        _files(outputs),
-        params,
-        started,
-        Path(snakemake.scriptdir),
-    )
-    version_dir = next(
-        p for p in manifest.parents if p.name == snakemake.params.version
-    )
-    point_latest(version_dir)
+        manifest = Path(snakemake.output.manifest)
+        outputs = [p for p in snakemake.output if Path(p) != manifest]
+        params = {k: v for k, v in snakemake.params.items() if k != "version"}
+        write_manifest(
+            manifest,
+            snakemake.rule,
+            snakemake.params.version,
+            _files(snakemake.input),
+            _files(outputs),
+            params,
+            started,
+            Path(snakemake.scriptdir),
+        )
+        version_dir = next(
+            p for p in manifest.parents if p.name == snakemake.params.version
+        )
+        point_latest(version_dir)
     log.info("%s %s finished", snakemake.rule, snakemake.params.version)
 
 
@@ -85,7 +85,7 @@ def run_query(
     avoid = avoided_shapes(
         db.X, db.F, seg.labels, seg.part_count,
         [db.index(name) for name in query.get("avoid", [])],
-        query.get("avoid_self_intersecting", False) and method in ("parts", "whole"),
+        query.get("avoid_self_intersecting", False) and method in PATH_METHODS,
     )  # fmt: skip
     sequence = interpolator.interpolate(
         db.index(snakemake.wildcards.source),
