@@ -92,3 +92,25 @@ def bent_tubes(
             P[moving] = (P[moving] - pivot) @ R.T + pivot
         X[i] = P
     return X, F, labels
+
+
+def twisting_tubes(turn: float = 1.5 * np.pi, m: int = 7):
+    """A tube whose distal two thirds twist about its axis, in m poses.
+
+    Pose k twists by ``turn * k / (m - 1)`` at the far end, the twist growing
+    linearly from the joint at z = 1 (like a forearm), so that a twist beyond
+    pi is not the same shape as its short-way counterpart and the database
+    holds every pose in between. Returns X (m, n, 3), F (f, 3) and the labels
+    (n,): part 0 below the joint, part 1 the twisting part.
+    """
+    V, F = tube(rings=31, sections=12)
+    labels = (V[:, 2] > 1.0 + 1e-9).astype(np.int64)
+    share = np.clip((V[:, 2] - 1.0) / 2.0, 0.0, 1.0)
+    X = np.empty((m, *V.shape))
+    for k in range(m):
+        angle = turn * k / (m - 1) * share
+        c, s = np.cos(angle), np.sin(angle)
+        X[k] = np.stack(
+            [c * V[:, 0] - s * V[:, 1], s * V[:, 0] + c * V[:, 1], V[:, 2]], axis=1
+        )
+    return X, F, labels

@@ -1,0 +1,295 @@
+"""Gradient-domain part-based interpolation: the method `parts`.
+
+The paper moves every vertex of a part on a Bezier curve through its
+positions in the part's path shapes (Eq. 3). Where consecutive path shapes
+hold a part at different angles, blending positions averages the angles and
+the part shrinks. Here each part's *deformation* follows its path instead:
+
+1. every face's map from the source to each shape on its part's path is split
+   into a rotation and a stretch (polar decomposition);
+2. the rotations follow the path: a Bezier curve on the rotation group
+   (`rotations.bezier_quaternions`) through them, under the one alpha all
+   parts share; consecutive path shapes are near, so each step turns the
+   short way, and a part that turns by more than pi over the whole path turns
+   the right way round;
+3. the stretch goes straight from the source's to the target's: the path
+   gives the pose, the two ends give the form (a path through other people
+   of a multi-person database lends their poses, not their bodies);
+4. one Poisson solve per frame (`poisson.PoissonSolver`, factorised once per
+   database) rebuilds the mesh; the least-squares fit glues the parts, so the
+   seams need no translation and no smoothing;
+5. the dominant part's centroid follows its Bezier curve, which places the
+   frame in the aligned database's coordinates.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bezier import bernstein_basis, bezier_frames
+from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
+from .rotations import (
+    continuous_quaternions,
+    inverse_entries,
+    multiply_entries,
+    polar_rotation_entries,
+    quaternion_entries,
+    rotation_entries,
+    transpose_entries,
+)
+from .segmentation import face_parts
+
+IDENTITY = np.eye(3).reshape(9)
+"""Entry-major identity (`rotations.entries`)."""
+IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
+"""(x, y, z, w) of no rotation."""
+
+
+def frame_entries(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Entry-major face frames (`geometry.face_frames`) of V (..., n, 3).
+
+    Returns
+    -------
+    (9, ..., f) the columns e1, e2 and the normal of length sqrt|e1 x e2|.
+    """
+    a = np.moveaxis(V[..., F[:, 0], :], -1, 0)
+    e1 = np.moveaxis(V[..., F[:, 1], :], -1, 0) - a
+    e2 = np.moveaxis(V[..., F[:, 2], :], -1, 0) - a
+    normal = np.stack(
+        [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ]
+    )
+    normal /= np.sqrt(np.sqrt(np.einsum("k...,k...->...", normal, normal))) + 1e-300
+    E = np.empty((9, *e1.shape[1:]))
+    E[0::3], E[1::3], E[2::3] = e1, e2, normal
+    return E
+
+
+def _volume_scale(S: np.ndarray) -> np.ndarray:
+    """(...) cube roots of det S of (9, ...) entry-major stretches (1 where
+    det <= 0)."""
+    det = (
+        S[0] * (S[4] * S[8] - S[5] * S[7])
+        - S[1] * (S[3] * S[8] - S[5] * S[6])
+        + S[2] * (S[3] * S[7] - S[4] * S[6])
+    )
+    return np.where(det > 0, np.cbrt(np.maximum(det, 0.0)), 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class GradientParts:
+    """A database prepared for gradient-domain part interpolation.
+
+    Attributes
+    ----------
+    X : (m, n, 3) aligned database.
+    F : (f, 3) triangles, sorted by part (the order does not change the
+        frames; it makes every part's faces one block).
+    labels : (n,) part of every vertex.
+    face_part : (f,) part of every face of F (`segmentation.face_parts`).
+    dominant : the dominant part, whose centroid places every frame.
+    ordering : the connectivity's elimination order (`poisson.mesh_ordering`),
+        shared by every source's factorisation.
+    """
+
+    X: np.ndarray
+    F: np.ndarray
+    labels: np.ndarray
+    face_part: np.ndarray
+    dominant: int
+    ordering: MeshOrdering
+
+    @classmethod
+    def prepare(
+        cls,
+        X: np.ndarray,
+        F: np.ndarray,
+        labels: np.ndarray,
+        dominant: int,
+        ordering: MeshOrdering | None = None,
+    ) -> GradientParts:
+        """Parameters: X (m, n, 3) aligned database; F (f, 3) triangles;
+        labels (n,) part index per vertex; dominant, the dominant part;
+        ordering, `poisson.mesh_ordering(F, n)` if at hand."""
+        F = np.asarray(F, dtype=np.int64)
+        if ordering is None:
+            ordering = mesh_ordering(F, X.shape[1])
+        part = face_parts(F, labels)
+        order = np.argsort(part, kind="stable")
+        return cls(X, F[order], labels, part[order], dominant, ordering)
+
+    def part_faces(self, K: int) -> list[slice]:
+        """The block of F of each of the K parts."""
+        bounds = np.searchsorted(self.face_part, np.arange(K + 1))
+        return [slice(lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
+
+    def controls(
+        self, paths: Sequence[Sequence[int]], stretch: str = "ends"
+    ) -> tuple[list[np.ndarray], list[np.ndarray] | None, np.ndarray]:
+        """Per part, every face's maps from the source to its path shapes.
+
+        Parameters
+        ----------
+        paths : K shape-index paths, all from the same source to the same
+            target.
+        stretch : "ends" or "path" (`frames`).
+
+        Returns
+        -------
+        rotations : K arrays (4, f_k, c_k), the sign-continuous quaternions
+            of the faces of part k (`part_faces`) in the c_k shapes of its
+            path; the first is the identity (the source).
+        shapes : with stretch "path", K arrays (9, f_k, c_k), entry-major
+            (`rotations.entries`), the same faces' stretches scaled to
+            determinant 1; else None.
+        target_stretch : (9, f) every face's stretch from the source to the
+            target.
+
+        Notes
+        -----
+        A face that is degenerate in the source has no map from it: it gets
+        the identity here, and no weight in the solve (`poisson`), so that
+        its vertices follow their other faces.
+        """
+        source, target = paths[0][0], paths[0][-1]
+        rest = frame_entries(self.X[source], self.F)
+        inverse, det = inverse_entries(rest)
+        size = np.einsum("kf,kf->f", rest, rest) ** 1.5
+        degenerate = ~(np.abs(det) > 1e-12 * np.maximum(size, 1e-300))
+        inverse[:, degenerate] = IDENTITY[:, None]
+        J = multiply_entries(frame_entries(self.X[target], self.F), inverse)
+        R = polar_rotation_entries(J)
+        target_stretch = multiply_entries(transpose_entries(R), J)
+        target_stretch[:, degenerate] = IDENTITY[:, None]
+        q_target = quaternion_entries(R)
+        rotations, shapes = [], [] if stretch == "path" else None
+        for path, faces in zip(paths, self.part_faces(len(paths)), strict=True):
+            count = faces.stop - faces.start
+            q = np.empty((4, len(path), count))
+            q[:, 0], q[:, -1] = IDENTITY_QUATERNION[:, None], q_target[:, faces]
+            S = np.empty((9, len(path), count))
+            S[:, 0], S[:, -1] = IDENTITY[:, None], target_stretch[:, faces]
+            inner = list(path[1:-1])
+            if inner:
+                Jp = multiply_entries(
+                    frame_entries(self.X[inner], self.F[faces]),
+                    inverse[:, None, faces],  # a block: a view
+                )
+                Rp = polar_rotation_entries(Jp)
+                q[:, 1:-1] = quaternion_entries(Rp)
+                if shapes is not None:
+                    S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
+            # Shapes last, so that a Bezier curve is one matrix product.
+            rotations.append(np.ascontiguousarray(
+                continuous_quaternions(q, axis=1).transpose(0, 2, 1)
+            ))  # fmt: skip
+            if shapes is not None:
+                shapes.append(
+                    np.ascontiguousarray((S / _volume_scale(S)).transpose(0, 2, 1))
+                )
+        return rotations, shapes, target_stretch
+
+    def frames(
+        self,
+        paths: Sequence[Sequence[int]],
+        alphas: np.ndarray,
+        stretch: str = "ends",
+        timings_ms: dict[str, float] | None = None,
+    ) -> np.ndarray:
+        """The in-betweens of one query.
+
+        Parameters
+        ----------
+        paths : K shape-index paths (one per part, `graphs.shortest_part_paths`),
+            all from the same source to the same target.
+        alphas : (T,) times in [0, 1].
+        stretch : where each face's stretch comes from. "ends": straight
+            from the source's to the target's (the form of the two ends; a
+            path through other people lends only their poses). "path": its
+            shape (the stretch scaled to determinant 1) follows the Bezier
+            curve of the path shapes', so that it matches the rotations the
+            path gives, and only its scale goes straight from end to end;
+            for databases of one subject, where every shape has the same form.
+        timings_ms : if given, receives the milliseconds of "setup" (the
+            decomposition of every face's maps and the source's
+            factorisation) and "frames" (the curves and the solves).
+
+        Returns
+        -------
+        (T, n, 3) frames in the aligned database's coordinates; alpha = 0
+        and 1 give the source and target exactly.
+        """
+        alphas = np.asarray(alphas, dtype=np.float64)
+        source, target = paths[0][0], paths[0][-1]
+        frames = np.empty((len(alphas), *self.X.shape[1:]))
+        frames[alphas == 0.0] = self.X[source]
+        frames[alphas == 1.0] = self.X[target]
+        inner = (alphas > 0.0) & (alphas < 1.0)
+        timings = {} if timings_ms is None else timings_ms
+        start = time.perf_counter()
+        rotations, shapes, target_stretch = self.controls(paths, stretch)
+        # The source is the rest shape: its Laplacian, factorised once for
+        # all the frames, weighs the fit by the source's own face areas.
+        solver = PoissonSolver.prepare(self.X[source], self.F, self.ordering)
+        timings["setup"] = 1e3 * (time.perf_counter() - start)
+        start = time.perf_counter()
+        if inner.any():
+            a = alphas[inner]
+            A = self._maps(paths, a, rotations, shapes, target_stretch, solver.faces)
+            goal = self._goal(paths, a, solver.components)
+            frames[inner] = place_components(solver.solve(A), solver.components, *goal)
+        timings["frames"] = 1e3 * (time.perf_counter() - start)
+        return frames
+
+    def _maps(self, paths, alphas, rotations, shapes, target_stretch, faces):
+        """(3, g, T, 3) every face's map from the source at every time, in
+        `poisson.PoissonSolver.solve`'s layout."""
+        f, T = len(self.F), len(alphas)
+        q = np.empty((4, f, T))
+        S = None if shapes is None else np.empty((9, f, T))
+        for k, part in enumerate(self.part_faces(len(paths))):
+            B = bernstein_basis(len(paths[k]) - 1, alphas).T
+            q[:, part] = rotations[k] @ B
+            if S is not None:
+                S[:, part] = shapes[k] @ B
+        every = len(faces) == f
+        # The blended quaternions need no normalising: rotation_entries does.
+        R = rotation_entries(q if every else q[:, faces])
+        targets = np.empty((3, len(faces), T, 3))
+        rows = targets.transpose(3, 0, 1, 2)  # rows[c, j]: derivative j of c
+        target_stretch = target_stretch[:, faces, None]
+        if S is None:  # R ((1 - t) I + t S_target)
+            multiply_entries(R, target_stretch, out=rows)
+            rows *= alphas
+            rows += R.reshape(3, 3, *R.shape[1:]) * (1.0 - alphas)
+            return targets
+        # The path's shape at the ends' scale (a Bernstein mean has det > 1).
+        S = S if every else S[:, faces]
+        S *= ((1.0 - alphas) + alphas * _volume_scale(target_stretch)) / _volume_scale(
+            S
+        )
+        multiply_entries(R, S, out=rows)
+        return targets
+
+    def _goal(self, paths, alphas, components) -> tuple[np.ndarray, np.ndarray]:
+        """Anchors and goal positions of `place_components`: the dominant
+        part's vertices (and, for the vertices the solve cannot place, every
+        vertex) on their parts' Bezier curves (Eq. 3)."""
+        anchor = self.labels == self.dominant
+        goal = np.zeros((len(alphas), *self.X.shape[1:]))
+        needed = anchor | (components < 0)
+        anchored = np.unique(components[anchor & (components >= 0)])
+        needed |= (components >= 0) & ~np.isin(components, anchored)
+        for k, path in enumerate(paths):
+            vertices = np.flatnonzero(needed & (self.labels == k))
+            if len(vertices):
+                control = self.X[np.ix_(list(path), vertices)]
+                goal[:, vertices] = bezier_frames(control, alphas)
+        return anchor, goal

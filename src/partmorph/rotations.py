@@ -1,0 +1,318 @@
+"""Small-matrix algebra in bulk: products, inverses, polar decomposition, quaternions.
+
+The interpolation decomposes and rebuilds tens of thousands of per-face 3 x 3
+maps per query; a per-matrix LAPACK call (``numpy.linalg.svd``) costs more
+than the whole rest of a frame, and so do the temporaries of stacked
+``(N, 3, 3)`` products. The work is therefore done on *entry-major* arrays:
+``E`` of shape (9, ...) holds the entries of many row-major 3 x 3 matrices,
+``E[3 * i + j]`` being entry (i, j) of all of them, so that every operation
+is a few contiguous vector operations. `entries` and `matrices` convert.
+
+Quaternions are stored scalar last, ``(x, y, z, w)``, as in
+``scipy.spatial.transform.Rotation``; entry-major quaternions are (4, ...).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .bezier import bernstein_basis
+
+
+def entries(M: np.ndarray) -> np.ndarray:
+    """(9, ...) entry-major copy of (..., 3, 3) matrices."""
+    M = np.asarray(M, dtype=np.float64)
+    return np.ascontiguousarray(np.moveaxis(M.reshape(*M.shape[:-2], 9), -1, 0))
+
+
+def matrices(E: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) matrices of (9, ...) entries."""
+    return np.moveaxis(E, 0, -1).reshape(*E.shape[1:], 3, 3)
+
+
+def multiply_entries(
+    A: np.ndarray, B: np.ndarray, out: np.ndarray | None = None
+) -> np.ndarray:
+    """Products A B of entry-major matrices (shapes broadcast after the 9).
+
+    Parameters
+    ----------
+    A, B : (9, ...) entries.
+    out : optional (3, 3, ...) array (a view is fine) that receives entry
+        (i, j) in ``out[i, j]``; by default a new (9, ...) array.
+
+    Returns
+    -------
+    `out`, or the (9, ...) product.
+    """
+    shape = np.broadcast_shapes(A.shape, B.shape)
+    result = np.empty(shape) if out is None else out
+    rows = result.reshape(3, 3, *shape[1:]) if out is None else out
+    scratch = np.empty(shape[1:])
+    for i in range(3):
+        for j in range(3):
+            row = rows[i, j]
+            np.multiply(A[3 * i], B[j], out=row)
+            for k in (1, 2):
+                np.multiply(A[3 * i + k], B[3 * k + j], out=scratch)
+                row += scratch
+    return result
+
+
+def transpose_entries(E: np.ndarray) -> np.ndarray:
+    """Transposes of entry-major matrices (a view)."""
+    return E[[0, 3, 6, 1, 4, 7, 2, 5, 8]]
+
+
+def _cofactors(m: np.ndarray, out: np.ndarray) -> None:
+    """Cofactors of entry-major matrices, written into `out`:
+    ``cof(M) = det(M) M^-T``."""
+    pairs = (
+        (4, 8, 5, 7), (5, 6, 3, 8), (3, 7, 4, 6),
+        (2, 7, 1, 8), (0, 8, 2, 6), (1, 6, 0, 7),
+        (1, 5, 2, 4), (2, 3, 0, 5), (0, 4, 1, 3),
+    )  # fmt: skip
+    scratch = np.empty_like(out[0])
+    for row, (a, b, c, d) in enumerate(pairs):
+        np.multiply(m[a], m[b], out=out[row])
+        np.multiply(m[c], m[d], out=scratch)
+        out[row] -= scratch
+
+
+def inverse_entries(E: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverses and determinants of entry-major matrices (cofactor formula).
+
+    Returns
+    -------
+    inverse : (9, ...); inf or nan where the determinant is 0.
+    det : (...) determinants.
+    """
+    C = np.empty(E.shape)
+    _cofactors(E, C)
+    det = E[0] * C[0] + E[1] * C[1] + E[2] * C[2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inverse = transpose_entries(C) / det  # M^-1 = cof(M)^T / det
+    return inverse, det
+
+
+def inverse_matrices(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverses and determinants of many 3 x 3 matrices (cofactor formula).
+
+    Parameters
+    ----------
+    M : (..., 3, 3) matrices.
+
+    Returns
+    -------
+    inverse : (..., 3, 3); inf or nan where the determinant is 0.
+    det : (...) determinants.
+    """
+    inverse, det = inverse_entries(entries(M))
+    return matrices(inverse), det
+
+
+def _newton(
+    Y: np.ndarray, C: np.ndarray, d: np.ndarray, iterations: int, tol: float
+) -> np.ndarray:
+    """Scaled Newton steps on (9, N) matrices Y with cofactors C and
+    determinants d (all overwritten) until no entry moves by `tol`."""
+    Z, scratch = np.empty_like(Y), np.empty_like(Y)
+    for _ in range(iterations):
+        g = np.cbrt(d)  # d > 0 throughout: the iteration keeps det X > 0
+        np.multiply(Y, 0.5 / g, out=Z)
+        np.multiply(C, 0.5 * g / d, out=scratch)
+        Z += scratch
+        np.subtract(Z, Y, out=scratch)
+        np.abs(scratch, out=scratch)
+        moved = scratch.max() if scratch.size else 0.0
+        Y, Z = Z, Y
+        if moved < tol:
+            break
+        _cofactors(Y, C)
+        np.multiply(Y[0], C[0], out=d)
+        d += Y[1] * C[1]
+        d += Y[2] * C[2]
+    return Y
+
+
+def polar_rotation_entries(
+    E: np.ndarray, iterations: int = 20, tol: float = 1e-14
+) -> np.ndarray:
+    """Rotation factors R of the polar decompositions J = R S, entry-major.
+
+    Parameters
+    ----------
+    E : (9, ...) entries of the maps J.
+    iterations : at most this many Newton steps.
+    tol : stop when every entry moved by less than this in a step.
+
+    Returns
+    -------
+    (9, ...) entries of proper rotations (det +1). For det J > 0 this is the
+    unique orthogonal polar factor; maps with det J <= 0 (flipped or
+    degenerate) get the nearest proper rotation, ``U diag(1, 1, det(U V^T))
+    V^T`` from the SVD, as `geometry.polar` gives.
+
+    Notes
+    -----
+    Newton's iteration ``X <- (g X + X^-T / g) / 2`` with Higham's
+    determinant scaling ``g = |det X|^(-1/3)`` converges quadratically to the
+    orthogonal factor of every non-singular X, in a few steps for the near
+    rotations the interpolation decomposes; ``X^-T = cof(X) / det X`` is
+    written with products of entries.
+    """
+    shape = E.shape
+    M = np.array(E, dtype=np.float64).reshape(9, -1)
+    C = np.empty_like(M)
+    _cofactors(M, C)
+    det = M[0] * C[0] + M[1] * C[1] + M[2] * C[2]
+    size = np.einsum("kn,kn->n", M, M) ** 1.5
+    good = det > 1e-12 * np.maximum(size, 1e-300)
+    everything = bool(good.all())
+    # Work in place on preallocated buffers: fresh temporaries of this size
+    # cost more (page faults) than the arithmetic.
+    Y = M if everything else M[:, good]
+    C = C if everything else C[:, good]
+    d = det if everything else det[good]
+    Y = _newton(Y, C, d, iterations, tol)
+    if everything:
+        return Y.reshape(shape)
+    out = np.empty_like(M)
+    out[:, good] = Y
+    # Flipped or degenerate maps: the SVD's guarded factor.
+    U, _, Vt = np.linalg.svd(matrices(M[:, ~good]))
+    flip = np.where(np.linalg.det(U @ Vt) < 0, -1.0, 1.0)
+    U[..., :, 2] *= flip[:, None]
+    out[:, ~good] = entries(U @ Vt)
+    return out.reshape(shape)
+
+
+def polar_rotations(J: np.ndarray) -> np.ndarray:
+    """Rotation factor R of the polar decomposition J = R S of many 3 x 3 maps.
+
+    Parameters
+    ----------
+    J : (..., 3, 3) maps.
+
+    Returns
+    -------
+    (..., 3, 3) proper rotations (`polar_rotation_entries`).
+    """
+    return matrices(polar_rotation_entries(entries(J)))
+
+
+def quaternion_entries(E: np.ndarray) -> np.ndarray:
+    """(4, ...) unit quaternions (x, y, z, w), w >= 0, of entry-major rotations.
+
+    Notes
+    -----
+    Shepperd's method: of the four candidate formulas, each matrix uses the
+    one whose denominator is largest, which keeps it accurate for every
+    angle.
+    """
+    shape = E.shape[1:]
+    m = np.asarray(E, dtype=np.float64).reshape(9, -1)
+    diagonal = np.stack([m[0], m[4], m[8], m[0] + m[4] + m[8]])
+    pick = np.argmax(diagonal, axis=0)
+    q = np.empty((4, m.shape[1]))
+    # Per case: the component it computes first from the diagonal (with the
+    # signs of m00, m11, m22), then the others as (component, entry, entry):
+    # sums of the symmetric pair for x, y, z, differences for w.
+    formulas = (
+        (0, (1, -1, -1), ((1, 1, 3), (2, 2, 6), (3, 7, 5))),  # x largest
+        (1, (-1, 1, -1), ((0, 1, 3), (2, 5, 7), (3, 2, 6))),  # y largest
+        (2, (-1, -1, 1), ((0, 2, 6), (1, 5, 7), (3, 3, 1))),  # z largest
+        (3, (1, 1, 1), ((0, 7, 5), (1, 2, 6), (2, 3, 1))),  # w largest
+    )
+    for case, (first, signs, others) in enumerate(formulas):
+        sel = np.flatnonzero(pick == case)
+        if len(sel) == 0:
+            continue
+        k = m[:, sel]
+        s = 2.0 * np.sqrt(np.maximum(1.0 + np.array(signs) @ k[[0, 4, 8]], 1e-300))
+        q[first, sel] = 0.25 * s
+        for index, plus, minus in others:
+            combine = k[plus] - k[minus] if 3 in (first, index) else k[plus] + k[minus]
+            q[index, sel] = combine / s
+    q *= np.where(q[3] < 0, -1.0, 1.0)
+    q /= np.sqrt(np.einsum("kn,kn->n", q, q))
+    return q.reshape(4, *shape)
+
+
+def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
+    """(..., 4) unit quaternions (x, y, z, w), w >= 0, of (..., 3, 3) rotations
+    (`quaternion_entries`)."""
+    return np.moveaxis(quaternion_entries(entries(R)), 0, -1)
+
+
+def rotation_entries(q: np.ndarray) -> np.ndarray:
+    """(9, ...) entry-major rotations of (4, ...) non-zero quaternions
+    (x, y, z, w), normalised first."""
+    x, y, z, w = np.asarray(q, dtype=np.float64)
+    s = 2.0 / (x * x + y * y + z * z + w * w)
+    R = np.empty((9, *x.shape))
+    xs, ys, zs = x * s, y * s, z * s
+    xx, yy, zz = x * xs, y * ys, z * zs
+    xy, xz, yz = x * ys, x * zs, y * zs
+    wx, wy, wz = w * xs, w * ys, w * zs
+    R[0], R[1], R[2] = 1.0 - (yy + zz), xy - wz, xz + wy
+    R[3], R[4], R[5] = xy + wz, 1.0 - (xx + zz), yz - wx
+    R[6], R[7], R[8] = xz - wy, yz + wx, 1.0 - (xx + yy)
+    return R
+
+
+def quaternion_to_matrix(q: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotations of (..., 4) non-zero quaternions (x, y, z, w),
+    normalised first."""
+    return matrices(rotation_entries(np.moveaxis(np.asarray(q), -1, 0)))
+
+
+def continuous_quaternions(q: np.ndarray, axis: int = 0) -> np.ndarray:
+    """Signs chosen along a chain so that consecutive quaternions agree.
+
+    Parameters
+    ----------
+    q : quaternions, (c, ..., 4) (``axis=0``, the chain first: a path's
+        shapes), or entry-major (4, c, ...) with ``axis=1``.
+    axis : the chain's axis.
+
+    Returns
+    -------
+    The same rotations, each with the sign nearer its predecessor's
+    (non-negative dot product). Every step of the chain is then its shorter
+    turn, however far the chain turns in all: a part that turns by 270
+    degrees in three steps keeps turning one way.
+    """
+    q = np.array(q, dtype=np.float64, copy=True)
+    chain = np.moveaxis(q, axis, 0)  # a view: signs flip in place
+    component = -1 if axis == 0 else 0
+    for i in range(1, len(chain)):
+        dot = np.sum(chain[i] * chain[i - 1], axis=component, keepdims=True)
+        chain[i] *= np.where(dot < 0, -1.0, 1.0)
+    return q
+
+
+def bezier_quaternions(q: np.ndarray, alphas: np.ndarray) -> np.ndarray:
+    """Bezier curves of rotations: Bernstein-weighted quaternions, normalised.
+
+    Parameters
+    ----------
+    q : (c, ..., 4) control quaternions, sign-continuous along the first axis
+        (`continuous_quaternions`).
+    alphas : (T,) times in [0, 1].
+
+    Returns
+    -------
+    (T, ..., 4) unit quaternions; alpha = 0 and 1 give the first and last
+    control rotation exactly (up to the normalisation's rounding).
+
+    Notes
+    -----
+    The quaternion analogue of Eq. 3: the normalised Bernstein combination
+    of the control quaternions. It follows De Casteljau's slerp construction
+    closely when consecutive controls are near, as they are along a shortest
+    path through the database, at a fraction of its cost.
+    """
+    B = bernstein_basis(len(q) - 1, alphas)
+    blended = np.tensordot(B, q, axes=1)
+    return blended / np.linalg.norm(blended, axis=-1, keepdims=True)

@@ -1,0 +1,140 @@
+import numpy as np
+import pytest
+from conftest import bent_tubes, twisting_tubes
+
+from partmorph.arap import ArapMorph
+from partmorph.geometry import close_boundaries, self_intersecting_faces, signed_volume
+from partmorph.gradient import GradientParts
+from partmorph.graphs import edge_weights, shortest_part_paths
+from partmorph.segmentation import segmentation_from_labels
+
+
+def _prepared(X, F, labels):
+    seg = segmentation_from_labels(labels, X[0], F)
+    return GradientParts.prepare(X, F, seg.labels, seg.dominant), seg
+
+
+def _paths(X, labels, source, target):
+    W = edge_weights(X, labels)
+    return [p.shapes for p in shortest_part_paths(W, source, target)]
+
+
+def _volume(V, F):
+    return signed_volume(*close_boundaries(V, F))
+
+
+def test_the_ends_are_the_source_and_target_bit_for_bit():
+    X, F, labels = bent_tubes(m=10, seed=4)
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 2, 7)
+    frames = parts.frames(paths, np.array([0.0, 0.4, 1.0]))
+    assert np.array_equal(frames[0], X[2]) and np.array_equal(frames[-1], X[7])
+    # The solve itself reproduces them too (the exact ends are not a patch).
+    near = parts.frames(paths, np.array([1e-9, 1.0 - 1e-9]))
+    np.testing.assert_allclose(near[0], X[2], atol=1e-7)
+    np.testing.assert_allclose(near[1], X[7], atol=1e-7)
+
+
+def test_with_direct_paths_the_middle_frame_is_arap():
+    # One step per part: every face turns along its geodesic and stretches
+    # halfway, as in ARAP; at alpha = 1/2 the normalised quaternion blend is
+    # exactly the geodesic midpoint, so the frames agree up to placement.
+    X, F, labels = bent_tubes(m=6, seed=5)
+    parts, seg = _prepared(X, F, labels)
+    direct = [(1, 4)] * seg.part_count
+    ours = parts.frames(direct, np.array([0.5]))[0]
+    arap = ArapMorph.prepare(X[1], X[4], F).frames(np.array([0.5]))[0]
+    np.testing.assert_allclose(ours - ours.mean(0), arap - arap.mean(0), atol=1e-9)
+
+
+def test_the_dominant_part_follows_its_centroid_curve():
+    X, F, labels = bent_tubes(m=10, seed=6)
+    parts, seg = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 9)
+    alphas = np.array([0.25, 0.5])
+    frames = parts.frames(paths, alphas)
+    from partmorph.bezier import bezier_frames
+
+    dom = labels == seg.dominant
+    path = list(paths[seg.dominant])
+    expected = bezier_frames(X[path][:, dom].mean(axis=1)[:, None], alphas)[:, 0]
+    np.testing.assert_allclose(frames[:, dom].mean(axis=1), expected, atol=1e-12)
+
+
+def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding():
+    X, F, labels = twisting_tubes(turn=1.5 * np.pi, m=7)
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 6)
+    assert len(paths[1]) > 2  # the twisting part walks through the database
+    alphas = np.linspace(0, 1, 7)[1:-1]
+    frames = parts.frames(paths, alphas)
+    arap = ArapMorph.prepare(X[0], X[6], F).frames(alphas)
+    end = np.flatnonzero(np.isclose(X[0][:, 2], 3.0))  # the far ring
+
+    def turned(V):
+        """Mean turn of the far ring about the tube's axis, in degrees."""
+        a = np.arctan2(V[end, 1], V[end, 0]) - np.arctan2(X[0][end, 1], X[0][end, 0])
+        return np.degrees(np.angle(np.exp(1j * a).mean()))
+
+    # Half-way, the part has turned half of the whole 270 degrees, the right
+    # way round; ARAP turns the short way (-90 degrees in all).
+    middle = len(alphas) // 2
+    assert abs(turned(frames[middle]) - 135.0) < 10.0
+    assert turned(arap[middle]) < 0.0
+    volume = _volume(X[0], F)
+    changes = [abs(_volume(V, F) - volume) / volume for V in frames]
+    assert max(changes) < 0.015
+    assert all(len(self_intersecting_faces(V, F)) == 0 for V in frames)
+    # ARAP's faces turn the short way, those past pi the other way round than
+    # their neighbours: the tube pinches shut there (a candy wrapper).
+    assert min(_thinnest(V, X[0]) for V in arap) < 0.3 * 0.3
+    assert min(_thinnest(V, X[0]) for V in frames) > 0.95 * 0.3
+    assert min(_volume(V, F) for V in arap) < 0.85 * volume
+
+
+def _thinnest(V, rest):
+    """The smallest mean ring radius of a tube about its own axis."""
+    rings = np.unique(np.round(rest[:, 2], 6))
+    radii = []
+    for z in rings:
+        ring = V[np.isclose(rest[:, 2], z)]
+        radii.append(np.linalg.norm(ring - ring.mean(axis=0), axis=1).mean())
+    return min(radii)
+
+
+def test_unreferenced_vertices_and_degenerate_faces_still_interpolate():
+    X, F, labels = bent_tubes(m=8, seed=7)
+    m, n, _ = X.shape
+    # One vertex no face uses, and one zero-area face, in every shape.
+    X2 = np.concatenate([X, np.zeros((m, 1, 3))], axis=1)
+    F2 = np.concatenate([F, [[0, 0, 1]]])
+    labels2 = np.append(labels, labels[0])
+    parts, seg = _prepared(X2, F2, labels2)
+    paths = _paths(X2, labels2, 1, 6)
+    frames = parts.frames(paths, np.array([0.0, 0.5, 1.0]))
+    assert np.isfinite(frames).all()
+    # The rest of the mesh is as without the extra vertex and face.
+    plain, _ = _prepared(X, F, labels)
+    np.testing.assert_allclose(
+        frames[1, :n], plain.frames(_paths(X, labels, 1, 6), np.array([0.5]))[0],
+        atol=1e-9,
+    )  # fmt: skip
+    # The unused vertex follows its part's Bezier curve (Eq. 3): here it
+    # stays at the origin, where it is in every shape.
+    np.testing.assert_allclose(frames[1, n], 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", [8, 9])
+def test_parts_keep_their_volume_better_than_linear_blending(seed):
+    X, F, labels = bent_tubes(m=12, seed=seed)
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 11)
+    alphas = np.linspace(0, 1, 7)[1:-1]
+    frames = parts.frames(paths, alphas)
+    linear = (1 - alphas)[:, None, None] * X[0] + alphas[:, None, None] * X[11]
+    volume = _volume(X[0], F)
+
+    def change(seq):
+        return np.mean([abs(_volume(V, F) - volume) for V in seq]) / volume
+
+    assert change(frames) < 0.5 * change(linear)

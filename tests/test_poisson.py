@@ -1,0 +1,40 @@
+import numpy as np
+import trimesh
+
+from partmorph.geometry import deformation_gradients
+from partmorph.poisson import PoissonSolver, place_components, target_gradients
+
+
+def _sphere(subdivisions=2):
+    mesh = trimesh.creation.icosphere(subdivisions=subdivisions)
+    return np.asarray(mesh.vertices), np.asarray(mesh.faces, dtype=np.int64)
+
+
+def test_a_mesh_comes_back_from_its_own_gradients():
+    V, F = _sphere()
+    rng = np.random.default_rng(1)
+    W = V * [1.5, 1.0, 0.6] + 0.05 * rng.normal(size=V.shape)
+    solver = PoissonSolver.prepare(V, F)
+    A = target_gradients(deformation_gradients(V, W, F)[None, solver.faces])
+    (solved,) = solver.solve(A)
+    np.testing.assert_allclose(solved - solved.mean(0), W - W.mean(0), atol=1e-9)
+
+
+def test_every_component_is_placed_and_unused_vertices_follow_the_goal():
+    V, F = _sphere(1)
+    n = len(V)
+    # Two spheres, one unreferenced vertex and a degenerate (zero-area) face.
+    V2 = np.concatenate([V, V + [3.0, 0, 0], [[9.0, 9.0, 9.0]]])
+    F2 = np.concatenate([F, F + n, [[0, 0, 1]]])
+    solver = PoissonSolver.prepare(V2, F2)
+    assert len(solver.faces) == 2 * len(F)  # the degenerate face has no weight
+    assert solver.components[-1] == -1
+    assert len(np.unique(solver.components[:-1])) == 2
+    W = V2 * 1.2
+    A = target_gradients(deformation_gradients(V2, W, F2)[None, solver.faces])
+    solved = solver.solve(A)
+    goal = W[None] + [0.5, -0.25, 2.0]
+    anchor = np.zeros(len(V2), dtype=bool)
+    anchor[:n] = True  # the first sphere places itself; the second has no anchor
+    placed = place_components(solved, solver.components, anchor, goal)
+    np.testing.assert_allclose(placed[0], goal[0], atol=1e-9)
