@@ -1,6 +1,7 @@
 # partmorph: part-based data-driven shape interpolation, as a workflow.
-# Stages (rules/*.smk): synthesize -> ingest -> segment -> align -> graphs
-# -> interpolate -> export -> render, evaluate -> tables; augment (target `augmentation`)
+# Stages (rules/*.smk): synthesize -> ingest -> segment -> align -> graphs,
+# intersections -> interpolate -> export -> render, evaluate -> tables; augment
+# (target `augmentation`)
 # feeds a new database through the same chain. Config keys: config/schema.yaml.
 from pathlib import Path
 
@@ -16,6 +17,7 @@ include: "rules/ingest.smk"
 include: "rules/segment.smk"
 include: "rules/align.smk"
 include: "rules/graphs.smk"
+include: "rules/intersections.smk"
 include: "rules/interpolate.smk"
 include: "rules/evaluate.smk"
 include: "rules/render.smk"

@@ -17,12 +17,13 @@ interpolate:
   random_pairs: 2
   pairs_seed: 0
   frames: 7
-  methods: [parts, whole, linear, arap]
+  methods: [parts, paper, whole, linear, arap]
   prune_factor: 1.5
   seam_width: 2
   taubin_passes: 20
   avoid: []
-  avoid_self_intersecting: false
+  avoid_self_intersecting: null
+  stretch: ends
 evaluate:
   parts: []
   pairs: 3

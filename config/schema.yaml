@@ -125,13 +125,15 @@ properties:
         description: Frames per sequence, alpha = i / (frames - 1).
       methods:
         type: array
-        default: [parts, whole, linear]
+        default: [parts, paper, whole, linear]
         minItems: 1
         uniqueItems: true
         items:
           type: string
-          enum: [parts, whole, linear, arap]
-        description: parts = the paper's method, whole = M1, linear = M2, arap = M5.
+          enum: [parts, paper, whole, linear, arap]
+        description: >
+          parts = gradient-domain part-based interpolation (Ours), paper = the
+          paper's method as published, whole = M1, linear = M2, arap = M5.
       prune_factor:
         type: number
         exclusiveMinimum: 0
@@ -141,20 +143,20 @@ properties:
         type: integer
         minimum: 0
         default: 2
-        description: Vertex rings on each side of a seam that are smoothed.
+        description: Vertex rings on each side of a seam that are smoothed (method paper).
       blend_width:
         type: integer
         minimum: 0
-        default: 3
+        default: 0
         description: >
-          Rings on each side of a seam whose vertices blend their own part's
-          motion with the part's across the seam (1/2 on the seam, falling
-          linearly); 0 = the paper's merge (translation + Taubin only).
+          Method paper: rings on each side of a seam whose vertices blend their
+          own part's motion with the part's across the seam (1/2 on the seam,
+          falling linearly); 0 = the paper's merge (translation + Taubin only).
       taubin_passes:
         type: integer
         minimum: 0
         default: 20
-        description: At most this many Taubin smoothing passes on the seams.
+        description: At most this many Taubin smoothing passes on the seams (method paper).
       avoid:
         type: array
         default: []
@@ -165,11 +167,23 @@ properties:
           Shape names that no path may pass through (the source and target of
           a query are always allowed).
       avoid_self_intersecting:
-        type: boolean
-        default: false
+        type: [boolean, "null"]
+        default: null
         description: >
           Every part avoids the shapes in which that part self-intersects
-          (costs one self-intersection test of every shape per query).
+          (found once per database, rule intersections); null = each method's
+          own choice: yes for parts, whose parts are aware of each other this
+          way, no for the paper's methods (paper, whole).
+      stretch:
+        type: string
+        enum: [ends, path]
+        default: ends
+        description: >
+          Method parts: where each face's stretch comes from. ends = straight
+          from the source's to the target's (the ends' form; a path through
+          other people lends only their poses); path = its shape follows the
+          path and only its scale goes from end to end (for databases of one
+          subject).
   evaluate:
     type: object
     additionalProperties: false
@@ -192,13 +206,13 @@ properties:
         description: Seed of the evaluation pairs.
       methods:
         type: array
-        default: [parts, whole, linear, arap]
+        default: [parts, paper, whole, linear, arap]
         minItems: 1
         uniqueItems: true
         items:
           type: string
-          enum: [parts, whole, linear, arap]
-        description: Methods scored (Ours, M1, M2, M5); the in-betweens are the interior frames of interpolate.frames.
+          enum: [parts, paper, whole, linear, arap]
+        description: Methods scored (Ours, Paper, M1, M2, M5); the in-betweens are the interior frames of interpolate.frames.
       cache:
         type: [string, "null"]
         default: null

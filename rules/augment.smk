@@ -28,6 +28,7 @@ rule augment_sample:
         aligned=artifact("align", MAIN, "aligned.npz"),
         segmentation=artifact("segment", MAIN, "segmentation.npz"),
         graphs=artifact("graphs", MAIN, "graphs.npz"),
+        intersections=artifact("intersections", MAIN, "intersections.npz"),
     output:
         samples=f"{AUGMENT_DIR}/samples/{{source}}/{{target}}/samples.npz",
         manifest=f"{AUGMENT_DIR}/samples/{{source}}/{{target}}/manifest.json",
@@ -137,7 +138,7 @@ rule augment_comparison:
     params:
         databases=[DB, AUGMENTED],
         parts=SEGMENT["parts"],
-        methods=[m for m in ("parts", "whole") if m in EVALUATE["methods"]],
+        methods=[m for m in PATH_METHODS if m in EVALUATE["methods"]],
         version=V_COMPARISON,
     log:
         f"{ROOT}/{AUGMENTED}/logs/comparison/{V_COMPARISON}.log",

@@ -14,6 +14,7 @@ sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 from partmorph.augment import admission_count, augmentation_pairs, sample_alphas
 from partmorph.database import mesh_files, random_pairs, shape_name
 from partmorph.errors import PartmorphError
+from partmorph.interpolate import METHODS, PATH_METHODS
 from partmorph.metrics import default_cache
 from partmorph.provenance import files_digest, stage_version
 from partmorph.synthetic import shape_names
@@ -62,7 +63,9 @@ if not math.isfinite(INTERPOLATE["prune_factor"]):  # the schema lets .inf pass
     _fail(f"interpolate.prune_factor: must be finite, got {INTERPOLATE['prune_factor']}")
 QUERY = {
     key: INTERPOLATE[key]
-    for key in ("frames", "prune_factor", "seam_width", "blend_width", "taubin_passes")
+    for key in (
+        "frames", "prune_factor", "seam_width", "blend_width", "taubin_passes", "stretch"
+    )
 }
 # Avoiding shapes is optional: it enters the query (and its version) only when
 # asked for, so that runs without it keep their versions.
@@ -71,8 +74,8 @@ if _unknown:
     _fail(f"interpolate.avoid: unknown shape names {', '.join(map(repr, _unknown))}")
 if INTERPOLATE["avoid"]:
     QUERY["avoid"] = sorted(INTERPOLATE["avoid"])  # the order does not matter
-if INTERPOLATE["avoid_self_intersecting"]:
-    QUERY["avoid_self_intersecting"] = True
+if INTERPOLATE["avoid_self_intersecting"] is not None:  # null: each method's own
+    QUERY["avoid_self_intersecting"] = INTERPOLATE["avoid_self_intersecting"]
 EXPORT = config["export"]
 RENDER = config["render"]
 EVALUATE = config["evaluate"]
@@ -86,8 +89,11 @@ def _chain(db, ingest, parts, segment, segment_inputs):
     v["segment"] = stage_version("segment", segment, [ingest], segment_inputs)
     v["align"] = stage_version("align", ALIGN, [ingest, v["segment"]])
     v["graphs"] = stage_version("graphs", {}, [v["align"], v["segment"]])
+    v["intersections"] = stage_version("intersections", {}, [v["align"], v["segment"]])
     v["interpolate"] = stage_version(
-        "interpolate", QUERY, [v["align"], v["segment"], v["graphs"]]
+        "interpolate",
+        QUERY,
+        [v["align"], v["segment"], v["graphs"], v["intersections"]],
     )
     v["export"] = stage_version("export", EXPORT, [v["interpolate"]])
     # Which pairs are rendered is not the pictures' content: not in the version.
@@ -121,7 +127,8 @@ def _index_chains(chains):
         (stage, chain[stage]): chain
         for chain in chains
         for stage in (
-            "segment", "align", "graphs", "interpolate", "export", "render", "evaluate"
+            "segment", "align", "graphs", "intersections", "interpolate", "export",
+            "render", "evaluate",
         )
     }
 
@@ -256,7 +263,7 @@ if AUGMENTS:
 wildcard_constraints:
     db="|".join(re.escape(name) for name in DATABASES),
     version="[0-9a-f]{10}",
-    method="parts|whole|linear|arap",
+    method="|".join(METHODS),
     source="[^/]+",
     target="[^/]+",
 

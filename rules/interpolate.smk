@@ -8,6 +8,7 @@ rule interpolate:
         aligned=upstream("align", "interpolate", "aligned.npz"),
         segmentation=upstream("segment", "interpolate", "segmentation.npz"),
         graphs=upstream("graphs", "interpolate", "graphs.npz"),
+        intersections=upstream("intersections", "interpolate", "intersections.npz"),
     output:
         frames=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/frames.npz",
         summary=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/summary.json",

@@ -17,11 +17,16 @@ with stage(smk) as log:
     target = db.X[db.index(smk.wildcards.target)]
     scores = {}
     for method in smk.params.methods:
-        frames = load_npz(smk.input[method], "frames")["frames"]
+        sequence = load_npz(smk.input[method], "frames")
+        frames, alphas = sequence["frames"], sequence["alphas"]
         result = score_sequence(
-            source, target, frames[1:-1], db.F, smk.params.backend, smk.params.cache
-        )
+            source, target, frames[1:-1], db.F, smk.params.backend, smk.params.cache,
+            alphas=alphas[1:-1],
+        )  # fmt: skip
         result["frame_count"] = len(frames)
         scores[method] = result
-        log.info("%s: V %.3f P %.3f", method, result["V"], result["P"])
+        log.info(
+            "%s: V %.3f V_lerp %.3f P %.3f",
+            method, result["V"], result["V_lerp"], result["P"],
+        )  # fmt: skip
     write_json(smk.output.scores, scores)

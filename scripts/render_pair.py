@@ -12,6 +12,7 @@ from pathlib import Path  # noqa: E402
 from partmorph.artifacts import load_npz, write_json  # noqa: E402
 from partmorph.database import Database  # noqa: E402
 from partmorph.graphs import PartGraphs  # noqa: E402
+from partmorph.interpolate import PATH_METHODS  # noqa: E402
 from partmorph.paper import METHOD_NAMES  # noqa: E402
 from partmorph.plots import path_map_plot  # noqa: E402
 from partmorph.render import (  # noqa: E402
@@ -58,11 +59,11 @@ with stage(smk) as log:
         ),
     )
     save_gif(smk.output.gif, animation)
-    # The parts' paths (and M1's) over the database.
+    # The parts' paths (Ours and Paper share them) and M1's over the database.
     summaries = {
         m: json.loads(Path(smk.input[f"{m}_summary"]).read_text())
         for m in methods
-        if m in ("parts", "whole")
+        if m in PATH_METHODS
     }
     paths = {}
     for m, summary in summaries.items():

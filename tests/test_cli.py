@@ -45,7 +45,7 @@ def test_hand_end_to_end_and_byte_identical(hand_dir, tmp_path):
     summaries = [json.loads((out / "summary.json").read_text()) for out in runs]
     timings = [s.pop("timings_ms") for s in summaries]
     assert summaries[0] == summaries[1]
-    assert set(timings[0]) == {"edge_weights", "paths", "bezier", "merge"}
+    assert set(timings[0]) == {"edge_weights", "paths", "setup", "frames"}
     assert all(v >= 0 for v in timings[0].values())
 
     source, _ = read_mesh(hand_dir / "0.off")
@@ -72,9 +72,11 @@ def test_hand_baselines(hand_dir, tmp_path, method):
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert [p["part"] for p in summary["paths"]] == ["whole"]
     if method in ("linear", "arap"):  # no path, so nothing is avoided
-        assert summary["avoid"] == {"shapes": [], "self_intersecting": False}
+        assert summary["avoid"] == {"shapes": []}
+        assert not summary["avoided_self_intersecting"]
     else:
-        assert summary["avoid"] == {"shapes": ["1"], "self_intersecting": True}
+        assert summary["avoid"] == {"shapes": ["1"]}
+        assert summary["avoided_self_intersecting"]
     if method == "linear":
         assert summary["paths"][0]["shapes"] == ["0", "20"]
     assert (tmp_path / "o" / "frame_004.obj").exists()
@@ -87,24 +89,30 @@ def test_avoided_shapes_are_not_walked_through(hand_dir, tmp_path):
         summary = json.loads((out / "summary.json").read_text())
         return summary, {s for p in summary["paths"] for s in p["shapes"][1:-1]}
 
-    _, used = paths(tmp_path / "free")
+    _, used = paths(tmp_path / "free", "--no-avoid-self-intersecting")
     assert used
     avoided = sorted(used)[:2]
     # The ends are always allowed, so they are not recorded as avoided.
-    summary, used = paths(tmp_path / "avoid", "--avoid", " , ".join([*avoided, "0"]))
+    summary, used = paths(
+        tmp_path / "avoid", "--avoid", " , ".join([*avoided, "0"]),
+        "--no-avoid-self-intersecting",
+    )  # fmt: skip
     assert not used & set(avoided)
-    assert summary["avoid"] == {"shapes": avoided, "self_intersecting": False}
-    # Every part keeps off the shapes in which that part self-intersects.
-    summary, _ = paths(tmp_path / "clean", "--avoid-self-intersecting")
-    assert summary["avoid"]["self_intersecting"]
+    assert summary["avoid"] == {"shapes": avoided}
+    assert not summary["avoided_self_intersecting"]
+    # By default every part of "parts" keeps off the shapes in which that
+    # part self-intersects; the paper's method does so when asked.
     db = ingest(hand_dir)
     labels = rigid_segmentation(db.X, db.F, 6)
     hit = self_intersecting_parts(db.X, db.F, labels)
     assert hit.any()
-    for k, path in enumerate(summary["paths"]):
-        assert path["part"] == f"part{k}"
-        inner = [db.index(name) for name in path["shapes"][1:-1]]
-        assert not hit[k, inner].any()
+    for extra in ((), ("--method", "paper", "--avoid-self-intersecting")):
+        summary, _ = paths(tmp_path / f"clean{len(extra)}", *extra)
+        assert summary["avoided_self_intersecting"]
+        for k, path in enumerate(summary["paths"]):
+            assert path["part"] == f"part{k}"
+            inner = [db.index(name) for name in path["shapes"][1:-1]]
+            assert not hit[k, inner].any()
 
 
 def test_scape_end_to_end(scape_dir, tmp_path):

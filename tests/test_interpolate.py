@@ -1,10 +1,12 @@
+import dataclasses
+
 import numpy as np
 import pytest
 from conftest import bent_tubes
 
 from partmorph.errors import PartmorphError
 from partmorph.graphs import edge_weights, shortest_part_paths
-from partmorph.interpolate import Interpolator
+from partmorph.interpolate import METHODS, Interpolator
 from partmorph.segmentation import segmentation_from_labels
 
 
@@ -15,14 +17,59 @@ def interpolator():
     return Interpolator.prepare(X, F, seg, edge_weights(X, labels), seam_width=2)
 
 
-@pytest.mark.parametrize("method", ["parts", "whole", "linear", "arap"])
+STEPS = {
+    "parts": {"paths", "setup", "frames"},
+    "arap": {"setup", "frames"},
+    "paper": {"paths", "bezier", "merge"},
+    "whole": {"paths", "bezier", "merge"},
+    "linear": {"paths", "bezier", "merge"},
+}
+
+
+@pytest.mark.parametrize("method", METHODS)
 def test_endpoints_are_the_source_and_target(interpolator, method):
     seq = interpolator.interpolate(2, 9, np.array([0.0, 0.25, 0.5, 1.0]), method)
     X = interpolator.X
-    assert np.abs(seq.frames[0] - X[2]).max() < 1e-9
-    assert np.abs(seq.frames[-1] - X[9]).max() < 1e-9
-    steps = {"setup", "frames"} if method == "arap" else {"paths", "bezier", "merge"}
-    assert set(seq.timings_ms) == steps
+    assert np.array_equal(seq.frames[0], X[2])
+    assert np.array_equal(seq.frames[-1], X[9])
+    assert set(seq.timings_ms) == STEPS[method]
+
+
+def test_parts_and_paper_walk_the_same_part_paths(interpolator):
+    alphas = np.array([0.5])
+    ours = interpolator.interpolate(
+        0, 11, alphas, "parts", avoid_self_intersecting=False
+    )
+    paper = interpolator.interpolate(0, 11, alphas, "paper")
+    assert ours.paths == paper.paths
+    assert len(ours.paths) == interpolator.segmentation.part_count
+    assert not np.allclose(ours.frames, paper.frames)
+
+
+def test_parts_avoid_the_shapes_their_part_self_intersects_in(interpolator):
+    K, m = interpolator.W.shape[:2]
+    free = interpolator.interpolate(
+        0, 11, np.array([0.5]), "parts", avoid_self_intersecting=False
+    )
+    k = int(np.argmax([len(p.shapes) for p in free.paths]))
+    hit = np.zeros((K, m), dtype=bool)
+    hit[k, list(free.paths[k].shapes[1:-1])] = True  # as if they intersected
+    known = dataclasses.replace(interpolator, self_intersecting=hit)
+    ours = known.interpolate(0, 11, np.array([0.5]), "parts")
+    assert ours.avoided_self_intersecting
+    assert not set(ours.paths[k].shapes[1:-1]) & set(np.flatnonzero(hit[k]))
+    # The paper's method avoids nothing unless asked.
+    paper = known.interpolate(0, 11, np.array([0.5]), "paper")
+    assert not paper.avoided_self_intersecting
+    assert paper.paths[k] == free.paths[k]
+    asked = known.interpolate(
+        0, 11, np.array([0.5]), "paper", avoid_self_intersecting=True
+    )
+    assert asked.paths[k] == ours.paths[k]
+    with pytest.raises(PartmorphError, match="self-intersection mask"):
+        Interpolator.prepare(
+            known.X, known.F, known.segmentation, known.W, self_intersecting=hit[:1]
+        )
 
 
 def test_linear_is_eq_1(interpolator):
@@ -56,9 +103,12 @@ def test_avoided_shapes_stay_off_every_path(interpolator):
     assert not set(whole.paths[0].shapes[1:-1]) & set(np.flatnonzero(avoid[k]))
 
 
-def test_every_part_shares_one_alpha_whatever_its_path_length(interpolator):
+def test_every_part_shares_one_alpha_whatever_its_path_length():
+    X, F, labels = bent_tubes(m=12, seed=3)
+    seg = segmentation_from_labels(labels, X[0], F)
+    interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, labels), 2, 3)
     alphas = np.array([0.3, 0.6])
-    seq = interpolator.interpolate(0, 11, alphas, "parts", taubin_passes=0)
+    seq = interpolator.interpolate(0, 11, alphas, "paper", taubin_passes=0)
     assert len({len(p.shapes) for p in seq.paths}) > 1  # paths differ in length
     # Away from the seams (neither smoothed nor blended) and on the dominant
     # part (never translated), every vertex sits on its own part's Bezier
@@ -101,9 +151,10 @@ def test_part_based_keeps_segment_lengths_better_than_linear():
         method: length_error(
             interpolator.interpolate(0, 8, np.linspace(0, 1, 9), method).frames
         )
-        for method in ("parts", "linear")
+        for method in ("parts", "paper", "linear")
     }
     assert errors["parts"] < 0.5 * errors["linear"]
+    assert errors["paper"] < 0.5 * errors["linear"]
 
 
 def test_bad_queries_are_refused(interpolator):
@@ -119,7 +170,7 @@ def test_seam_blending_keeps_the_endpoints():
     X, F, labels = bent_tubes(m=12, seed=3)
     seg = segmentation_from_labels(labels, X[0], F)
     blended = Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=3)
-    seq = blended.interpolate(2, 9, np.array([0.0, 0.5, 1.0]))
+    seq = blended.interpolate(2, 9, np.array([0.0, 0.5, 1.0]), "paper")
     assert np.array_equal(seq.frames[0], X[2])
     assert np.array_equal(seq.frames[-1], X[9])
     with pytest.raises(PartmorphError, match="blend width"):

@@ -8,6 +8,7 @@ from partmorph.metrics import (
     self_intersection_percent,
     tetwild_volume,
     volume_change,
+    volume_changes,
 )
 
 
@@ -37,6 +38,9 @@ def test_box_sequence_with_a_shrunk_frame(tmp_path):
         volumes = [f["volume"] for f in scores["frames"]]
         np.testing.assert_allclose(volumes, [2.0, 0.25, 2.0], rtol=1e-6)
         assert scores["V"] == pytest.approx((2.0 - 0.25) / 3 / scores["unit"], rel=1e-6)
+        # Equal ends: the interpolated volume is their mean, V_lerp is V.
+        assert scores["V_lerp"] == pytest.approx(scores["V"], rel=1e-12)
+        assert [f["alpha"] for f in scores["frames"]] == [0.25, 0.5, 0.75]
         assert scores["P"] == 0.0 and scores["source_P"] == 0.0
 
 
@@ -80,3 +84,18 @@ def test_an_open_mesh_is_closed_before_measuring():
     assert len(closed_V) == len(V) + 1 and len(closed_F) == len(F) - 1 + 3
     assert trimesh.Trimesh(closed_V, closed_F, process=False).is_watertight
     assert enclosed_volume(V, open_faces) == pytest.approx(2.0)
+
+
+def test_v_lerp_measures_against_the_interpolated_volume():
+    # Volumes that go straight from the source's to the target's are no
+    # change for V_lerp, but are for the paper's V (against their mean).
+    alphas = np.array([0.25, 0.5, 0.75])
+    volumes = (1 - alphas) * 2.0 + alphas * 4.0
+    assert volume_change(volumes, 2.0, 4.0, 0.5, alphas) == 0.0
+    assert volume_change(volumes, 2.0, 4.0, 0.5) == pytest.approx(
+        (0.5 + 0.0 + 0.5) / 3 / 0.5
+    )
+    # By hand, off the line: |2.5 - 2.0| / 0.5 at alpha 0.
+    assert volume_changes(
+        np.array([2.0]), 2.0, 4.0, 0.5, np.array([0.25])
+    ) == pytest.approx([1.0])

@@ -11,35 +11,58 @@ from partmorph.tables import (
 )
 
 
-def _pair(v_parts, v_linear):
+def _pair(v_parts, v_paper, v_linear):
     return {
-        "parts": {"V": v_parts, "P": 0.1, "frame_count": 7,
+        "parts": {"V": v_parts, "V_lerp": 0.5 * v_parts, "P": 0.1, "frame_count": 7,
+                  "timings_ms": {"paths": 1.0, "setup": 3.0, "frames": 3.0}},
+        "paper": {"V": v_paper, "V_lerp": v_paper, "P": 0.2, "frame_count": 7,
                   "timings_ms": {"paths": 1.0, "bezier": 2.0, "merge": 4.0}},
-        "linear": {"V": v_linear, "P": 0.5, "frame_count": 7,
+        "linear": {"V": v_linear, "V_lerp": v_linear, "P": 0.5, "frame_count": 7,
                    "timings_ms": {"paths": 0.0, "bezier": 0.7, "merge": 0.0}},
     }  # fmt: skip
 
 
-def test_table2_averages_over_the_pairs_and_prints_the_paper_beside():
-    scores = {9: [_pair(8.0, 200.0), _pair(10.0, 300.0)]}
-    rows = table2_rows("scape", scores, ["parts", "linear"])
-    assert [(r["method"], r["V"], r["P"], r["pairs"]) for r in rows] == [
-        ("Ours", 9.0, 0.1, 2),
-        ("M2", 250.0, 0.5, 2),
+METHODS = ["parts", "paper", "linear"]
+
+
+def test_table2_averages_over_the_pairs_and_prints_the_paper_beside_its_method():
+    scores = {9: [_pair(4.0, 8.0, 200.0), _pair(6.0, 10.0, 300.0)]}
+    rows = table2_rows("scape", scores, METHODS)
+    assert [(r["method"], r["V"], r["V_lerp"], r["P"], r["pairs"]) for r in rows] == [
+        ("Ours", 5.0, 2.5, 0.1, 2),
+        ("Paper", 9.0, 9.0, 0.2, 2),
+        ("M2", 250.0, 250.0, 0.5, 2),
     ]
-    assert csv_text(rows, TABLE2_COLUMNS).splitlines()[1] == "scape,9,Ours,9,0.1,2"
+    assert TABLE2_COLUMNS == (
+        "database",
+        "parts",
+        "method",
+        "V",
+        "V_lerp",
+        "P",
+        "pairs",
+    )
+    assert csv_text(rows, TABLE2_COLUMNS).splitlines()[1] == "scape,9,Ours,5,2.5,0.1,2"
     markdown = table2_markdown(rows)
-    assert "| scape | 9 | Ours | 9 (9) | 0.1 (0.4) | 2 |" in markdown
-    assert "| scape | 9 | M2 | 250 (248) | 0.5 (0.9) | 2 |" in markdown
+    # The paper's own figures stand beside the paper's method, not beside ours.
+    assert "| scape | 9 | Ours | 5 | 2.5 | 0.1 | 2 |" in markdown
+    assert "| scape | 9 | Paper | 9 (9) | 9 | 0.2 (0.4) | 2 |" in markdown
+    assert "| scape | 9 | M2 | 250 (248) | 250 | 0.5 (0.9) | 2 |" in markdown
 
 
 def test_table1_takes_medians_and_per_frame_times():
-    scores = {9: [_pair(8.0, 200.0)] * 3}
-    rows = table1_rows("scape", scores, {9: 12.5}, ["parts", "linear"])
-    ours, linear = rows
+    scores = {9: [_pair(4.0, 8.0, 200.0)] * 3}
+    rows = table1_rows("scape", scores, {9: 12.5}, METHODS)
+    ours, paper, linear = rows
     assert ours["edge_weights_ms"] == 12.5 and ours["paths_ms"] == 1.0
-    assert ours["frame_ms"] == 1.0  # (1 + 2 + 4) ms over 7 frames
+    assert math.isnan(ours["bezier_ms"]) and ours["setup_ms"] == 3.0
+    assert ours["frame_ms"] == 1.0  # (1 + 3 + 3) ms over 7 frames
+    assert paper["bezier_ms"] == 2.0 and math.isnan(paper["setup_ms"])
     assert linear["parts"] == 1 and math.isnan(linear["paths_ms"])
     assert math.isclose(linear["frame_ms"], 0.1)
-    assert csv_text(rows, TABLE1_COLUMNS).splitlines()[2] == "scape,1,M2,,,,0.1"
-    assert "12.5 (2126)" in table1_markdown(rows)
+    assert csv_text(rows, TABLE1_COLUMNS).splitlines()[3] == "scape,1,M2,,,,,0.1"
+    markdown = table1_markdown(rows)
+    assert (
+        "| scape | 9 | Paper | 12.5 (2126) | 1 (470.7) | 2 (36.7) | - | 1 |" in markdown
+    )
+    assert "| scape | 9 | Ours | 12.5 | 1 | - | 3 | 1 |" in markdown

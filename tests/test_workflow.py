@@ -19,6 +19,7 @@ from conftest import ROOT, real_database
 from PIL import Image
 
 from partmorph.database import Database, ingest
+from partmorph.interpolate import METHODS
 from partmorph.provenance import sha256_file
 from partmorph.segmentation import label_agreement, read_label_file
 
@@ -80,7 +81,16 @@ def default_run(tmp_path_factory) -> Path:
 
 
 STAGES = (
-    *("synthesize", "ingest", "segment", "align", "graphs", "interpolate", "export"),
+    *(
+        "synthesize",
+        "ingest",
+        "segment",
+        "align",
+        "graphs",
+        "intersections",
+        "interpolate",
+        "export",
+    ),
     *("render", "evaluate", "tables"),
 )
 
@@ -91,12 +101,12 @@ def test_default_run_produces_every_stage(default_run):
         assert len(versions(default_run, stage)) == 1, stage
         assert (results / stage / "latest").resolve().parent == results / stage
     aligned = Database.load(results / "align" / "latest" / "aligned.npz")
-    for method in ("parts", "whole", "linear", "arap"):
+    for method in METHODS:
         seq = results / "interpolate" / "latest" / method / "pose_001" / "pose_007"
         frames = np.load(seq / "frames.npz")["frames"]
         assert frames.shape == (7, aligned.vertex_count, 3)
-        assert np.abs(frames[0] - aligned.X[1]).max() < 1e-9
-        assert np.abs(frames[-1] - aligned.X[7]).max() < 1e-9
+        assert np.array_equal(frames[0], aligned.X[1])
+        assert np.array_equal(frames[-1], aligned.X[7])
         summary = json.loads((seq / "summary.json").read_text())
         assert summary["source"] == "pose_001" and summary["method"] == method
         exported = (
@@ -105,20 +115,31 @@ def test_default_run_produces_every_stage(default_run):
         assert sorted(p.name for p in exported.glob("*.ply")) == [
             f"frame_{i:03d}.ply" for i in range(7)
         ]
-    # Three evaluation pairs, each scored for the four methods.
+    # Three evaluation pairs, each scored for the five methods.
     scores = list((results / "evaluate" / "latest").glob("*/*/scores.json"))
     assert len(scores) == 3
     for path in scores:
         methods = json.loads(path.read_text())
-        assert set(methods) == {"parts", "whole", "linear", "arap"}
+        assert set(methods) == set(METHODS)
         assert methods["parts"]["V"] < methods["linear"]["V"]
+        assert methods["parts"]["V_lerp"] <= methods["parts"]["V"] * 10
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
-    assert table2[0] == "database,parts,method,V,P,pairs"
-    assert [row.split(",")[2] for row in table2[1:]] == ["Ours", "M1", "M2", "M5"]
+    assert table2[0] == "database,parts,method,V,V_lerp,P,pairs"
+    names = ["Ours", "Paper", "M1", "M2", "M5"]
+    assert [row.split(",")[2] for row in table2[1:]] == names
     table1 = (results / "tables" / "latest" / "table1.csv").read_text().splitlines()
-    assert (
-        table1[0] == "database,parts,method,edge_weights_ms,paths_ms,bezier_ms,frame_ms"
+    assert table1[0] == (
+        "database,parts,method,edge_weights_ms,paths_ms,bezier_ms,setup_ms,frame_ms"
     )
+    # Every part of Ours keeps off the shapes in which it self-intersects,
+    # found once for the database.
+    hit = np.load(results / "intersections" / "latest" / "intersections.npz")
+    ours = results / "interpolate" / "latest" / "parts" / "pose_001" / "pose_007"
+    summary = json.loads((ours / "summary.json").read_text())
+    assert summary["avoided_self_intersecting"]
+    for k, path in enumerate(summary["paths"]):
+        inner = [aligned.index(name) for name in path["shapes"][1:-1]]
+        assert not hit["self_intersecting"][k, inner].any()
 
 
 def test_default_run_draws_its_default_pair(default_run):
@@ -359,7 +380,7 @@ def test_hand_experiment_config(tmp_path):
         summary = json.loads(path.read_text())
         assert len(summary["paths"]) == 11
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
-    assert len(table2) == 1 + 4 and all(",11," in row for row in table2[1:])
+    assert len(table2) == 1 + 5 and all(",11," in row for row in table2[1:])
 
 
 AUGMENT = {
@@ -440,14 +461,15 @@ def test_the_augmented_database_runs_the_whole_chain(augmented_run):
     assert np.array_equal(original["labels"], inherited["labels"])
     table2 = (augmented / "tables" / "latest" / "table2.csv").read_text().splitlines()
     assert [r.split(",")[:3] for r in table2[1:]] == [
-        ["humanoid-A", "10", m] for m in ("Ours", "M1", "M2", "M5")
+        ["humanoid-A", "10", m] for m in ("Ours", "Paper", "M1", "M2", "M5")
     ]
     comparison = (augmented / "comparison" / "latest" / "comparison.csv").read_text()
     rows = [r.split(",") for r in comparison.splitlines()[1:]]
     assert [r[:3] for r in rows] == [
-        ["humanoid", "10", "Ours"], ["humanoid", "10", "M1"],
-        ["humanoid-A", "10", "Ours"], ["humanoid-A", "10", "M1"],
-    ]  # fmt: skip
+        [db, "10", m]
+        for db in ("humanoid", "humanoid-A")
+        for m in ("Ours", "Paper", "M1")
+    ]
     # Never evaluated on an augmentation pair, either way round.
     pairs = json.loads(
         (

@@ -24,7 +24,7 @@ from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
 from .graphs import avoided_shapes, edge_weights
-from .interpolate import METHODS, PATH_METHODS, Interpolator
+from .interpolate import METHODS, PATH_METHODS, STRETCHES, Interpolator
 from .meshio import read_mesh
 from .metrics import BACKENDS, default_cache, score_sequence
 from .segmentation import read_label_file, rigid_segmentation, segmentation_from_labels
@@ -74,7 +74,8 @@ def _parser() -> argparse.ArgumentParser:
         "--method",
         choices=METHODS,
         default="parts",
-        help="parts (the paper's method), whole (M1), linear (M2) or arap (M5)",
+        help="parts (gradient-domain part-based, the default), paper (the paper's "
+        "method as published), whole (M1), linear (M2) or arap (M5)",
     )
     p.add_argument(
         "--frames",
@@ -106,27 +107,37 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--avoid-self-intersecting",
-        action="store_true",
-        help="every part avoids the shapes in which that part self-intersects",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="every part avoids the shapes in which that part self-intersects "
+        "(default: yes for parts, no for paper and whole)",
+    )
+    p.add_argument(
+        "--stretch",
+        choices=STRETCHES,
+        default="ends",
+        help="method parts: each face's stretch goes straight from the source's "
+        "to the target's (ends, the default), or its shape follows the path and "
+        "only its scale goes from end to end (path; for databases of one subject)",
     )
     p.add_argument(
         "--seam-width",
         type=int,
         default=2,
-        help="vertex rings smoothed on each side of a seam (default 2)",
+        help="method paper: vertex rings smoothed on each side of a seam (default 2)",
     )
     p.add_argument(
         "--blend-width",
         type=int,
-        default=3,
-        help="rings on each side of a seam that blend the neighbouring parts' "
-        "motions (default 3; 0 = the paper's merge)",
+        default=0,
+        help="method paper: rings on each side of a seam that blend the "
+        "neighbouring parts' motions (default 0, the paper's merge)",
     )
     p.add_argument(
         "--taubin-passes",
         type=int,
         default=20,
-        help="at most this many Taubin passes (default 20)",
+        help="method paper: at most this many Taubin passes (default 20)",
     )
     p.add_argument(
         "--export",
@@ -307,11 +318,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
     kept = {name: i for name, i in zip(avoided, avoided_index, strict=True)
             if takes_path and i not in (source, target)}  # fmt: skip
     avoided, avoided_index = list(kept), list(kept.values())
-    avoid_self = args.avoid_self_intersecting and takes_path
-    avoid = avoided_shapes(
-        X, db.F, segmentation.labels, segmentation.part_count, avoided_index,
-        avoid_self,
-    )  # fmt: skip
+    avoid = avoided_shapes(segmentation.part_count, len(X), avoided_index)
     alphas = np.linspace(0.0, 1.0, args.frames)
     sequence = interpolator.interpolate(
         source,
@@ -321,12 +328,14 @@ def interpolate_command(args: argparse.Namespace) -> None:
         args.prune_factor,
         args.taubin_passes,
         avoid,
+        args.avoid_self_intersecting,
+        args.stretch,
     )
     summary = {
         "partmorph": __version__,
         "database": str(args.db_dir),
         "frames": args.frames,
-        "avoid": {"shapes": avoided, "self_intersecting": avoid_self},
+        "avoid": {"shapes": avoided},
         "segmentation": {
             "from": parts_from,
             "parts": list(segmentation.part_names),

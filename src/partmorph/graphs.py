@@ -245,33 +245,44 @@ def _bottleneck(W: np.ndarray, source: int, target: int) -> float:
     return float(candidates[lo])
 
 
-def avoided_shapes(
-    X: np.ndarray,
-    F: np.ndarray,
-    labels: np.ndarray,
-    K: int,
-    shapes: Sequence[int] = (),
-    self_intersecting: bool = False,
-) -> np.ndarray:
-    """The `avoid` mask of `shortest_part_paths` for a query's options.
+def avoided_shapes(K: int, m: int, shapes: Sequence[int] = ()) -> np.ndarray:
+    """The `avoid` mask of `shortest_part_paths` that keeps every part off
+    the given shapes.
 
     Parameters
     ----------
-    X : (m, n, 3) database vertices. F : (f, 3) triangles.
-    labels : (n,) part index per vertex. K : number of parts.
-    shapes : indices of shapes that every part avoids.
-    self_intersecting : also avoid, per part, the shapes in which that part
-        self-intersects (`self_intersecting_parts`).
+    K : number of parts. m : number of shapes.
+    shapes : indices of the shapes to avoid.
 
     Returns
     -------
     (K, m) bool.
     """
-    avoid = np.zeros((K, len(X)), dtype=bool)
+    avoid = np.zeros((K, m), dtype=bool)
     avoid[:, list(shapes)] = True
-    if self_intersecting:
-        avoid |= self_intersecting_parts(X, F, labels, K)
     return avoid
+
+
+@dataclass(frozen=True, eq=False)
+class SelfIntersections:
+    """The intersections artifact: `self_intersecting_parts` of a database.
+
+    Attributes
+    ----------
+    hit : (K, m) bool, True where part k of shape i self-intersects.
+    """
+
+    hit: np.ndarray
+
+    def save(self, path: str | os.PathLike) -> None:
+        save_npz(path, {"self_intersecting": np.asarray(self.hit, dtype=bool)})
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> SelfIntersections:
+        data = load_npz(path, "intersections")
+        if "self_intersecting" not in data:
+            raise PartmorphError(f"{path}: not an intersections artifact")
+        return cls(data["self_intersecting"].astype(bool))
 
 
 @dataclass(frozen=True, eq=False)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -11,7 +11,8 @@ import numpy as np
 from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError
-from .graphs import PartPath, shortest_part_paths
+from .gradient import GradientParts
+from .graphs import PartPath, self_intersecting_parts, shortest_part_paths
 from .merge import (
     SeamBlend,
     SeamSmoother,
@@ -20,14 +21,21 @@ from .merge import (
     seam_blend,
     seam_smoother,
 )
+from .poisson import MeshOrdering, mesh_ordering
 from .segmentation import Segmentation, segmentation_from_labels
 
-METHODS = ("parts", "whole", "linear", "arap")
-"""parts: the paper's method; whole: M1 (one part); linear: M2 (Eq. 1);
+METHODS = ("parts", "paper", "whole", "linear", "arap")
+"""parts: gradient-domain part-based interpolation (`gradient`, the default);
+paper: the paper's method exactly (position Bezier, merge, seam Taubin);
+whole: M1 (the paper's machinery on one part); linear: M2 (Eq. 1);
 arap: M5 (as-rigid-as-possible morphing)."""
-PATH_METHODS = ("parts", "whole")
+PATH_METHODS = ("parts", "paper", "whole")
 """The methods that walk a shortest path through the database (the others
 go straight from source to target)."""
+PART_METHODS = ("parts", "paper")
+"""The methods with one path per part (the others treat the shape as one)."""
+STRETCHES = ("ends", "path")
+"""Where the method "parts" takes each face's stretch from (`gradient`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,8 +48,12 @@ class Sequence:
     alphas : (T,) times.
     paths : one `PartPath` per part (a single one for whole / linear).
     method : one of `METHODS`.
-    timings_ms : milliseconds spent in "paths", "bezier" and "merge" (for
-        "arap": "setup", the decomposition and factorisation, and "frames").
+    avoided_self_intersecting : the paths kept off the database shapes in
+        which their part self-intersects.
+    timings_ms : milliseconds per step: "paths" (the path methods), then
+        "bezier" and "merge" (paper, whole, linear), or "setup" (the
+        per-pair decomposition; arap also factorises) and "frames" (parts,
+        arap).
     """
 
     frames: np.ndarray
@@ -49,6 +61,7 @@ class Sequence:
     paths: list[PartPath]
     method: str
     timings_ms: dict[str, float] = field(default_factory=dict)
+    avoided_self_intersecting: bool = False
 
     def summary(self, names: tuple[str, ...], part_names: tuple[str, ...]) -> dict:
         """JSON-ready description: per part the path as shape names.
@@ -68,6 +81,7 @@ class Sequence:
             "source": names[self.paths[0].shapes[0]],
             "target": names[self.paths[0].shapes[-1]],
             "alphas": self.alphas.tolist(),
+            "avoided_self_intersecting": self.avoided_self_intersecting,
             "paths": [
                 {"part": part, "shapes": [names[i] for i in path.shapes]}
                 # Linear and ARAP go straight: no graph, no pruning.
@@ -92,6 +106,10 @@ class Interpolator:
     segmentation : the parts.
     W : (K, m, m) part weights (`graphs.edge_weights`).
     smoother : seam smoothing of the segmentation.
+    blend : seam blending of the method "paper" (None: the paper's merge).
+    self_intersecting : (K, m) bool, the parts of the shapes that
+        self-intersect (`graphs.self_intersecting_parts`), if known; else
+        found when first needed.
     """
 
     X: np.ndarray
@@ -100,6 +118,7 @@ class Interpolator:
     W: np.ndarray
     smoother: SeamSmoother
     blend: SeamBlend | None = None
+    self_intersecting: np.ndarray | None = None
 
     @classmethod
     def prepare(
@@ -109,7 +128,8 @@ class Interpolator:
         segmentation: Segmentation,
         W: np.ndarray,
         seam_width: int = 2,
-        blend_width: int = 3,
+        blend_width: int = 0,
+        self_intersecting: np.ndarray | None = None,
     ) -> Interpolator:
         """Prepare the seam operators for a database and its segmentation.
 
@@ -121,7 +141,10 @@ class Interpolator:
         W : (K, m, m) part weights.
         seam_width : vertex rings smoothed on each side of a seam.
         blend_width : rings on each side of a seam that blend the two parts'
-            motions (`merge.seam_blend`); 0 is the paper's merge.
+            motions (`merge.seam_blend`) in the method "paper"; 0 is the
+            paper's merge.
+        self_intersecting : (K, m) bool `graphs.self_intersecting_parts` of
+            the database, when already at hand (the workflow's artifact).
         """
         if W.shape != (segmentation.part_count, len(X), len(X)):
             raise PartmorphError(
@@ -134,7 +157,13 @@ class Interpolator:
             raise PartmorphError(f"blend width must be >= 0, got {blend_width}")
         smoother = seam_smoother(X[0], F, segmentation.labels, seam_width)
         blend = seam_blend(F, segmentation.labels, blend_width) if blend_width else None
-        return cls(X, F, segmentation, W, smoother, blend)
+        K, m = segmentation.part_count, len(X)
+        if self_intersecting is not None and np.shape(self_intersecting) != (K, m):
+            raise PartmorphError(
+                f"self-intersection mask of shape {np.shape(self_intersecting)} does "
+                f"not match {K} parts and {m} shapes"
+            )
+        return cls(X, F, segmentation, W, smoother, blend, self_intersecting)
 
     @cached_property
     def part_vertices(self) -> list[np.ndarray]:
@@ -148,6 +177,28 @@ class Interpolator:
     def centroids(self) -> np.ndarray:
         """(P, m, 3) interface centroids of every shape."""
         return interface_centroids(self.X, self.segmentation)
+
+    @cached_property
+    def ordering(self) -> MeshOrdering:
+        """The connectivity's elimination order, for every Poisson solve."""
+        return mesh_ordering(self.F, self.X.shape[1])
+
+    @cached_property
+    def gradient(self) -> GradientParts:
+        """The method "parts" of this database."""
+        seg = self.segmentation
+        return GradientParts.prepare(
+            self.X, self.F, seg.labels, seg.dominant, self.ordering
+        )
+
+    @cached_property
+    def intersecting_parts(self) -> np.ndarray:
+        """(K, m) bool: where part k of shape i self-intersects."""
+        if self.self_intersecting is not None:
+            return np.asarray(self.self_intersecting, dtype=bool)
+        return self_intersecting_parts(
+            self.X, self.F, self.segmentation.labels, self.segmentation.part_count
+        )
 
     @cached_property
     def whole(self) -> Interpolator:
@@ -171,6 +222,8 @@ class Interpolator:
         prune_factor: float = 1.5,
         taubin_passes: int = 20,
         avoid: np.ndarray | None = None,
+        avoid_self_intersecting: bool | None = None,
+        stretch: str = "ends",
     ) -> Sequence:
         """Interpolate from shape `source` to shape `target`.
 
@@ -178,12 +231,18 @@ class Interpolator:
         ----------
         source, target : shape indices into X.
         alphas : (T,) times in [0, 1]; 0 gives the source, 1 the target.
-        method : "parts", "whole" (M1), "linear" (M2) or "arap" (M5).
+        method : one of `METHODS`.
         prune_factor : graph pruning factor (the paper: 1.5).
-        taubin_passes : at most this many seam smoothing passes.
+        taubin_passes : at most this many seam smoothing passes ("paper").
         avoid : (m,) or (K, m) bool, shapes the paths must not pass through
             (`graphs.shortest_part_paths`); for "whole" a shape is avoided
             when any of its parts is.
+        avoid_self_intersecting : every part's path also avoids the shapes in
+            which that part self-intersects (`intersecting_parts`). None: the
+            method's own choice, True for "parts" (whose parts are aware of
+            each other this way), False for the paper's methods.
+        stretch : "ends" or "path", the method "parts"'s source of each face's
+            stretch (`gradient.GradientParts.frames`).
 
         Returns
         -------
@@ -193,28 +252,53 @@ class Interpolator:
             raise PartmorphError(
                 f"unknown method {method!r}; choose one of {', '.join(METHODS)}"
             )
+        if stretch not in STRETCHES:
+            raise PartmorphError(
+                f"unknown stretch {stretch!r}; choose one of {', '.join(STRETCHES)}"
+            )
         alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
         if alphas.size == 0 or not np.all((alphas >= 0) & (alphas <= 1)):
             raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
-        if method != "parts":
-            if avoid is not None and np.ndim(avoid) == 2:
-                avoid = np.any(avoid, axis=0)
-            return self.whole._run(
-                source, target, alphas, method, prune_factor, taubin_passes, avoid
-            )
-        return self._run(
-            source, target, alphas, method, prune_factor, taubin_passes, avoid
-        )
-
-    def _run(self, source, target, alphas, method, prune_factor, taubin_passes, avoid):
         m = len(self.X)
         for name, index in (("source", source), ("target", target)):
             if not 0 <= index < m:
                 raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
+        if avoid_self_intersecting is None:
+            avoid_self_intersecting = method == "parts"
+        avoid_self_intersecting = avoid_self_intersecting and method in PATH_METHODS
+        if avoid_self_intersecting:
+            hit = self.intersecting_parts
+            avoid = hit if avoid is None else np.broadcast_to(avoid, hit.shape) | hit
+        if method not in PART_METHODS:
+            if avoid is not None and np.ndim(avoid) == 2:
+                avoid = np.any(avoid, axis=0)
+            sequence = self.whole._run(
+                source, target, alphas, method, prune_factor, taubin_passes, avoid
+            )
+        else:
+            sequence = self._run(
+                source, target, alphas, method, prune_factor, taubin_passes, avoid,
+                stretch,
+            )  # fmt: skip
+        return replace(sequence, avoided_self_intersecting=avoid_self_intersecting)
+
+    def _run(
+        self,
+        source,
+        target,
+        alphas,
+        method,
+        prune_factor,
+        taubin_passes,
+        avoid,
+        stretch="ends",
+    ):
         timings = {}
         start = time.perf_counter()
         if method == "arap":
-            morph = ArapMorph.prepare(self.X[source], self.X[target], self.F)
+            morph = ArapMorph.prepare(
+                self.X[source], self.X[target], self.F, self.ordering
+            )
             timings["setup"] = 1e3 * (time.perf_counter() - start)
             start = time.perf_counter()
             frames = morph.frames(alphas)
@@ -226,6 +310,11 @@ class Interpolator:
         else:
             paths = shortest_part_paths(self.W, source, target, prune_factor, avoid)
         timings["paths"] = 1e3 * (time.perf_counter() - start)
+        if method == "parts":
+            frames = self.gradient.frames(
+                [p.shapes for p in paths], alphas, stretch, timings
+            )
+            return Sequence(frames, alphas, paths, method, timings)
 
         start = time.perf_counter()
         frames = np.empty((len(alphas), *self.X.shape[1:]))

@@ -1,9 +1,12 @@
-"""The paper's quality measures of an interpolated sequence: V and P.
+"""The paper's quality measures of an interpolated sequence: V and P, and V_lerp.
 
 V (Eq. 4) is the mean absolute change of enclosed volume over the in-betweens,
 relative to the mean of the source's and target's volumes, in units of the
-source's mean tetrahedron volume. P is the percentage of triangles that
-intersect another, non-adjacent triangle of the same mesh.
+source's mean tetrahedron volume. V_lerp is the same against the linear
+interpolation of the two ends' volumes, so that a volume that goes from one
+end's to the other's is not counted as a fault (where the ends' volumes
+differ, as between two people, the paper's V counts it). P is the percentage
+of triangles that intersect another, non-adjacent triangle of the same mesh.
 
 Two volume backends: "tetwild" (the paper's: the volume of an fTetWild
 tetrahedralization, robust to defects, seconds per mesh) and "fast" (the
@@ -138,27 +141,51 @@ def self_intersection_percent(V: np.ndarray, F: np.ndarray) -> float:
     return 100.0 * len(self_intersecting_faces(V, F)) / len(F)
 
 
+def in_between_alphas(count: int) -> np.ndarray:
+    """(count,) the times of the in-betweens of an evenly spaced sequence:
+    i / (count + 1), i = 1..count (the ends excluded)."""
+    return np.arange(1, count + 1) / (count + 1)
+
+
 def volume_changes(
-    volumes: np.ndarray, source: float, target: float, unit: float
+    volumes: np.ndarray,
+    source: float,
+    target: float,
+    unit: float,
+    alphas: np.ndarray | None = None,
 ) -> np.ndarray:
     """Each in-between's term of Eq. 4: |vol* - vol_i| / a.
 
     Parameters
     ----------
     volumes : (m,) volumes of the in-betweens I_1..I_m.
-    source, target : volumes of the source and target; vol* is their mean.
+    source, target : volumes of the source and target.
     unit : a, the mean tetrahedron volume of the source.
+    alphas : (m,) the in-betweens' times. None: vol* is the mean of the
+        source's and target's volumes (Eq. 4, the paper's V). Given: vol*_i is
+        the linear interpolation (1 - alpha_i) source + alpha_i target (V_lerp,
+        which does not count a volume that changes from one end's to the
+        other's as a fault).
 
     Returns
     -------
     (m,) volume changes; their mean is V (`volume_change`).
     """
-    reference = 0.5 * (source + target)
-    return np.abs(reference - np.asarray(volumes, dtype=np.float64)) / unit
+    volumes = np.asarray(volumes, dtype=np.float64)
+    if alphas is None:
+        reference = 0.5 * (source + target)
+    else:
+        alphas = np.asarray(alphas, dtype=np.float64)
+        reference = (1.0 - alphas) * source + alphas * target
+    return np.abs(reference - volumes) / unit
 
 
 def volume_change(
-    volumes: np.ndarray, source: float, target: float, unit: float
+    volumes: np.ndarray,
+    source: float,
+    target: float,
+    unit: float,
+    alphas: np.ndarray | None = None,
 ) -> float:
     """Eq. 4: V = (1/a) (1/m) sum_i |vol* - vol_i|, vol* = (source + target) / 2.
 
@@ -167,8 +194,9 @@ def volume_change(
     volumes : (m,) volumes of the in-betweens I_1..I_m.
     source, target : volumes of the source and target.
     unit : a, the mean tetrahedron volume of the source.
+    alphas : (m,) the in-betweens' times, for V_lerp (`volume_changes`).
     """
-    return float(volume_changes(volumes, source, target, unit).mean())
+    return float(volume_changes(volumes, source, target, unit, alphas).mean())
 
 
 def score_sequence(
@@ -179,8 +207,9 @@ def score_sequence(
     backend: str = "fast",
     cache: str | os.PathLike | None = None,
     unit_mesh: np.ndarray | None = None,
+    alphas: np.ndarray | None = None,
 ) -> dict:
-    """V and P of a sequence of in-betweens.
+    """V, V_lerp and P of a sequence of in-betweens.
 
     Parameters
     ----------
@@ -192,11 +221,13 @@ def score_sequence(
     unit_mesh : (n, 3) the mesh whose tetrahedralization gives `a`; default
         the source (the paper's). One shared mesh puts many sequences in one
         unit, so that their volume changes compare.
+    alphas : (m,) the in-betweens' times, for V_lerp; default evenly spaced,
+        i / (m + 1) (`in_between_alphas`).
 
     Returns
     -------
-    {"V", "P", "source_P", "target_P", "unit", "source_volume",
-    "target_volume", "frames": [{"volume", "P"}, ...]}.
+    {"V", "V_lerp", "P", "source_P", "target_P", "unit", "source_volume",
+    "target_volume", "frames": [{"alpha", "volume", "P"}, ...]}.
     """
     if backend not in BACKENDS:
         raise PartmorphError(
@@ -204,6 +235,10 @@ def score_sequence(
         )
     if len(frames) == 0:
         raise PartmorphError("no in-between frames to score")
+    alphas = in_between_alphas(len(frames)) if alphas is None else alphas
+    alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
+    if len(alphas) != len(frames):
+        raise PartmorphError(f"{len(alphas)} times for {len(frames)} frames")
     total, unit, _ = tetwild_volume(
         source if unit_mesh is None else unit_mesh, F, cache
     )
@@ -220,8 +255,10 @@ def score_sequence(
         frame_volumes.append(volume(V))
         frame_P.append(self_intersection_percent(V, F))
         log.info("scored frame %d of %d", i, len(frames))
+    volumes = np.array(frame_volumes)
     return {
-        "V": volume_change(np.array(frame_volumes), source_volume, target_volume, unit),
+        "V": volume_change(volumes, source_volume, target_volume, unit),
+        "V_lerp": volume_change(volumes, source_volume, target_volume, unit, alphas),
         "P": float(np.mean(frame_P)),
         "source_P": self_intersection_percent(source, F),
         "target_P": self_intersection_percent(target, F),
@@ -229,6 +266,7 @@ def score_sequence(
         "source_volume": source_volume,
         "target_volume": target_volume,
         "frames": [
-            {"volume": v, "P": p} for v, p in zip(frame_volumes, frame_P, strict=True)
+            {"alpha": float(a), "volume": v, "P": p}
+            for a, v, p in zip(alphas, frame_volumes, frame_P, strict=True)
         ],
     }

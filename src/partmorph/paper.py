@@ -7,7 +7,8 @@ Source: Part-based data-driven shape interpolation, Computer-Aided Design
 from __future__ import annotations
 
 # Table 1 (ms, Intel i7 2.4 GHz): per (database, parts) the edge weights,
-# path computations and Bezier computations.
+# path computations and Bezier computations of the paper's method ("paper";
+# one part: M1).
 TABLE1_STEPS = {
     ("scape", 1): (1049, 16.1, 3.7),
     ("scape", 2): (1862, 33.9, 3.9),
@@ -39,50 +40,59 @@ TABLE1_FRAME = {
     "faust": {"whole": 27.55, "linear": 0.5, "arap": 713},
     "scape-A": {"whole": 149.8, "linear": 1, "arap": 1300},
 }
-# Table 2 (9-part SCAPE/FAUST, 11-part Hand): V and P (%) per method.
+# Table 2 (9-part SCAPE/FAUST, 11-part Hand): V and P (%) per method; the
+# paper's own method is our "paper".
 TABLE2 = {
     "scape": {
-        "parts": (9, 0.4),
+        "paper": (9, 0.4),
         "whole": (114, 0.9),
         "linear": (248, 0.9),
         "arap": (10, 0.5),
     },
     "hand": {
-        "parts": (17, 1.2),
+        "paper": (17, 1.2),
         "whole": (125, 1.3),
         "linear": (260, 2.5),
         "arap": (18, 1.4),
     },
     "cat": {
-        "parts": (10, 0.5),
+        "paper": (10, 0.5),
         "whole": (122, 0.9),
         "linear": (249, 2.1),
         "arap": (10, 0.4),
     },
     "horse": {
-        "parts": (7, 0.2),
+        "paper": (7, 0.2),
         "whole": (82, 0.6),
         "linear": (167, 0.8),
         "arap": (6, 0.2),
     },
     "dancer": {
-        "parts": (12, 0.6),
+        "paper": (12, 0.6),
         "whole": (68, 1.1),
         "linear": (193, 1.9),
         "arap": (14, 0.6),
     },
     "faust": {
-        "parts": (8, 0.3),
+        "paper": (8, 0.3),
         "whole": (92, 0.7),
         "linear": (205, 0.9),
         "arap": (8, 0.4),
     },
     "scape-A": {
-        "parts": (4, 0.2),
+        "paper": (4, 0.2),
         "whole": (76, 0.5),
         "linear": (248, 0.9),
         "arap": (10, 0.5),
     },
 }
 TABLE2_PARTS = {"scape": 9, "faust": 9, "hand": 11, "cat": 5, "horse": 7, "dancer": 7}
-METHOD_NAMES = {"parts": "Ours", "whole": "M1", "linear": "M2", "arap": "M5"}
+METHOD_NAMES = {
+    "parts": "Ours",
+    "paper": "Paper",
+    "whole": "M1",
+    "linear": "M2",
+    "arap": "M5",
+}
+"""The methods' names in the tables: Ours is the gradient-domain `parts`,
+Paper the paper's method as published."""

@@ -8,6 +8,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .artifacts import atomic_path
+from .interpolate import PATH_METHODS
 from .metrics import volume_changes
 from .paper import METHOD_NAMES, TABLE1_STEPS
 
@@ -139,11 +140,12 @@ def timings_plot(path: str | os.PathLike, rows: Sequence[Mapping], title: str) -
     bars = []
     for row in rows:
         code = {v: k for k, v in METHOD_NAMES.items()}.get(row["method"], row["method"])
-        if code not in ("parts", "whole"):
+        if code not in PATH_METHODS:
             continue
-        paper = TABLE1_STEPS.get(
-            (row["database"], row["parts"] if code == "parts" else 1)
-        )
+        # The paper's steps are its own method's (and M1's); ours has no Bezier.
+        paper = TABLE1_STEPS.get((row["database"], row["parts"]))
+        if code not in ("paper", "whole"):
+            paper = None
         for i, step in enumerate(steps):
             label = f"{row['method']} {row['parts']}p: {step[:-3].replace('_', ' ')}"
             bars.append((label, row[step], paper[i] if paper else np.nan))

@@ -6,22 +6,24 @@ import math
 import statistics
 from collections.abc import Mapping, Sequence
 
+from .interpolate import PART_METHODS, PATH_METHODS
 from .paper import METHOD_NAMES, TABLE1_FRAME, TABLE1_STEPS, TABLE2
 
 TABLE1_COLUMNS = ("database", "parts", "method")
-TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "frame_ms")
-TABLE2_COLUMNS = ("database", "parts", "method", "V", "P", "pairs")
+TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "setup_ms", "frame_ms")
+TABLE2_COLUMNS = ("database", "parts", "method", "V", "V_lerp", "P", "pairs")
 
 
 def table2_rows(
     database: str, scores: Mapping[int, Sequence[Mapping]], methods: Sequence[str]
 ) -> list[dict]:
-    """Mean V and P over the pairs, per part count and method.
+    """Mean V, V_lerp and P over the pairs, per part count and method.
 
     Parameters
     ----------
     database : database name.
-    scores : part count -> per-pair score dicts (method -> {"V", "P", ...}).
+    scores : part count -> per-pair score dicts (method -> {"V", "V_lerp",
+        "P", ...}).
     methods : methods in table order.
     """
     rows = []
@@ -33,6 +35,7 @@ def table2_rows(
                     "parts": parts,
                     "method": METHOD_NAMES.get(method, method),
                     "V": statistics.fmean(p[method]["V"] for p in pairs),
+                    "V_lerp": statistics.fmean(p[method]["V_lerp"] for p in pairs),
                     "P": statistics.fmean(p[method]["P"] for p in pairs),
                     "pairs": len(pairs),
                 }
@@ -68,19 +71,20 @@ def table1_rows(
                 sum(t.values()) / p[method]["frame_count"]
                 for t, p in zip(timings, pairs, strict=True)
             ]
-            graph = method in ("parts", "whole")
+            graph = method in PATH_METHODS
             rows.append(
                 {
                     "database": database,
-                    "parts": parts if method == "parts" else 1,
+                    "parts": parts if method in PART_METHODS else 1,
                     "method": METHOD_NAMES.get(method, method),
                     "edge_weights_ms": edge_weights_ms[parts] if graph else math.nan,
-                    "paths_ms": _median([t["paths"] for t in timings])
-                    if graph
-                    else math.nan,
-                    "bezier_ms": _median([t["bezier"] for t in timings])
-                    if graph
-                    else math.nan,
+                    # Linear blending takes no path: its Bezier is Eq. 1.
+                    **{
+                        f"{step}_ms": _median([t[step] for t in timings if step in t])
+                        if graph or step == "setup"
+                        else math.nan
+                        for step in ("paths", "bezier", "setup")
+                    },
                     "frame_ms": _median(per_frame),
                 }
             )
@@ -88,7 +92,7 @@ def table1_rows(
     seen, unique = set(), []
     for row in rows:
         key = (row["method"], row["parts"])
-        if row["method"] == "Ours" or key not in seen:
+        if key not in seen:
             seen.add(key)
             unique.append(row)
     return unique
@@ -115,18 +119,20 @@ def table1_markdown(rows: Sequence[Mapping]) -> str:
     """Table 1 with the paper's figures in brackets."""
     lines = [
         "| database | parts | method | edge weights ms (paper) | paths ms (paper) "
-        "| Bezier ms (paper) | per frame ms (paper) |",
-        "|---|---|---|---|---|---|---|",
+        "| Bezier ms (paper) | per-pair setup ms | per frame ms (paper) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         db, parts, code = row["database"], row["parts"], _code(row["method"])
-        steps = TABLE1_STEPS.get((db, parts if code == "parts" else 1))
+        # The paper's step timings are of its own method and of M1.
+        steps = TABLE1_STEPS.get((db, parts)) if code in ("paper", "whole") else None
         paper_frame = TABLE1_FRAME.get(db, {}).get(code)
         cells = []
         for i, key in enumerate(("edge_weights_ms", "paths_ms", "bezier_ms")):
             ours = row[key]
             paper = steps[i] if steps and not math.isnan(ours) else None
             cells.append(_with_paper(ours, paper))
+        cells.append(_with_paper(row["setup_ms"], None))
         cells.append(_with_paper(row["frame_ms"], paper_frame))
         lines.append(
             f"| {db} | {parts} | {row['method']} | " + " | ".join(cells) + " |"
@@ -137,13 +143,14 @@ def table1_markdown(rows: Sequence[Mapping]) -> str:
 def table2_markdown(rows: Sequence[Mapping]) -> str:
     """Table 2 with the paper's figures in brackets."""
     lines = [
-        "| database | parts | method | V (paper) | P % (paper) | pairs |",
-        "|---|---|---|---|---|---|",
+        "| database | parts | method | V (paper) | V_lerp | P % (paper) | pairs |",
+        "|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         paper = TABLE2.get(row["database"], {}).get(_code(row["method"]))
         cells = [
             _with_paper(row["V"], paper[0] if paper else None),
+            _with_paper(row["V_lerp"], None),
             _with_paper(row["P"], paper[1] if paper else None),
         ]
         lines.append(

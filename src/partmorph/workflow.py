@@ -13,8 +13,8 @@ import numpy as np
 
 from .artifacts import sigterm_raises
 from .database import Database
-from .graphs import PartGraphs, avoided_shapes
-from .interpolate import PATH_METHODS, Interpolator, Sequence
+from .graphs import PartGraphs, SelfIntersections, avoided_shapes
+from .interpolate import Interpolator, Sequence
 from .provenance import now, point_latest, write_manifest
 from .segmentation import Segmentation
 
@@ -71,21 +71,22 @@ def run_query(
 ) -> tuple[Database, Segmentation, Sequence]:
     """The pair of the rule's wildcards interpolated with the rule's query.
 
-    The rule has ``input.aligned``, ``input.segmentation``, ``input.graphs``
-    and ``params.query`` (seam_width, blend_width, prune_factor,
-    taubin_passes, optionally avoid and avoid_self_intersecting).
+    The rule has ``input.aligned``, ``input.segmentation``, ``input.graphs``,
+    ``input.intersections`` and ``params.query`` (seam_width, blend_width,
+    prune_factor, taubin_passes, stretch, optionally avoid and
+    avoid_self_intersecting).
     """
     query = snakemake.params.query
     db = Database.load(snakemake.input.aligned)
     seg = Segmentation.load(snakemake.input.segmentation)
     W = PartGraphs.load(snakemake.input.graphs).W
+    hit = SelfIntersections.load(snakemake.input.intersections).hit
     interpolator = Interpolator.prepare(
-        db.X, db.F, seg, W, query["seam_width"], query["blend_width"]
+        db.X, db.F, seg, W, query["seam_width"], query["blend_width"], hit
     )
     avoid = avoided_shapes(
-        db.X, db.F, seg.labels, seg.part_count,
+        seg.part_count, db.shape_count,
         [db.index(name) for name in query.get("avoid", [])],
-        query.get("avoid_self_intersecting", False) and method in PATH_METHODS,
     )  # fmt: skip
     sequence = interpolator.interpolate(
         db.index(snakemake.wildcards.source),
@@ -95,5 +96,7 @@ def run_query(
         query["prune_factor"],
         query["taubin_passes"],
         avoid,
+        query.get("avoid_self_intersecting"),
+        query["stretch"],
     )
     return db, seg, sequence

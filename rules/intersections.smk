@@ -1,0 +1,21 @@
+# Which parts of which shapes self-intersect: computed once per database,
+# read by every query whose paths avoid them (the method parts, by default).
+
+
+rule intersections:
+    input:
+        aligned=upstream("align", "intersections", "aligned.npz"),
+        segmentation=upstream("segment", "intersections", "segmentation.npz"),
+    output:
+        intersections=f"{ROOT}/{{db}}/intersections/{{version}}/intersections.npz",
+        summary=f"{ROOT}/{{db}}/intersections/{{version}}/summary.json",
+        manifest=f"{ROOT}/{{db}}/intersections/{{version}}/manifest.json",
+    params:
+        version=lambda wildcards: wildcards.version,
+    log:
+        f"{ROOT}/{{db}}/logs/intersections/{{version}}.log",
+    threads: 1
+    conda:
+        ENV
+    script:
+        "../scripts/intersections.py"

@@ -1,0 +1,31 @@
+"""Rule intersections: the parts of every shape that self-intersect."""
+
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+
+from partmorph.artifacts import write_json  # noqa: E402
+from partmorph.database import Database  # noqa: E402
+from partmorph.graphs import SelfIntersections, self_intersecting_parts  # noqa: E402
+from partmorph.segmentation import Segmentation  # noqa: E402
+from partmorph.workflow import stage  # noqa: E402
+
+smk = snakemake  # noqa: F821
+with stage(smk) as log:
+    db = Database.load(smk.input.aligned)
+    seg = Segmentation.load(smk.input.segmentation)
+    hit = self_intersecting_parts(db.X, db.F, seg.labels, seg.part_count)
+    SelfIntersections(hit).save(smk.output.intersections)
+    write_json(
+        smk.output.summary,
+        {
+            "shapes": db.shape_count,
+            "self_intersecting_shapes": int(hit.any(axis=0).sum()),
+            "per_part": {
+                name: [db.names[i] for i in hit[k].nonzero()[0]]
+                for k, name in enumerate(seg.part_names)
+            },
+        },
+    )
+    log.info("%d of %d shapes self-intersect", hit.any(axis=0).sum(), db.shape_count)
