@@ -1,9 +1,19 @@
 """Speed of the engine's stages on a real database (default: SCAPE, 9 parts).
 
 Usage: python benchmarks/bench_engine.py [DB_DIR] [--parts K] [--repeats R]
+       [--frames N]
 
-Prints one JSON object. Every figure is a median over R repetitions measured
-in this one run, so the ratios are comparable even on a noisy machine.
+Prints one JSON object. Every figure is a median over R random queries (or
+repetitions) measured in this one run, so the ratios are comparable even on a
+noisy machine:
+
+- the per-database set-up (ingest, segmentation, alignment, edge weights,
+  the self-intersection test of every shape that `parts` avoids);
+- per method and query: "per_pair_setup_ms", everything before the first
+  frame (the paths; for parts and arap also the decomposition of every face's
+  maps and the factorisation), and "per_frame_ms", the time of one more
+  in-between frame (N frames, the two ends excluded);
+- "parts_frame_to_arap_frame", the ratio of their per-frame times.
 """
 
 from __future__ import annotations
@@ -17,9 +27,9 @@ from pathlib import Path
 import numpy as np
 
 from partmorph.align import rigid_alignment
-from partmorph.database import ingest
+from partmorph.database import ingest, random_pairs
 from partmorph.graphs import edge_weights
-from partmorph.interpolate import Interpolator
+from partmorph.interpolate import METHODS, Interpolator
 from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +49,7 @@ def main() -> None:
     parser.add_argument("db_dir", nargs="?", default=ROOT.parent / "shared/data/scape")
     parser.add_argument("--parts", type=int, default=9)
     parser.add_argument("--repeats", type=int, default=30)
-    parser.add_argument("--frames", type=int, default=11)
+    parser.add_argument("--frames", type=int, default=7)
     args = parser.parse_args()
 
     start = time.perf_counter()
@@ -58,48 +68,55 @@ def main() -> None:
     start = time.perf_counter()
     interp = Interpolator.prepare(X, db.F, seg, W)
     prepare_ms = 1e3 * (time.perf_counter() - start)
+    start = time.perf_counter()
+    interp.intersecting_parts  # noqa: B018 (once per database, as the workflow)
+    intersections_ms = 1e3 * (time.perf_counter() - start)
     interp.whole  # noqa: B018 (prepare the single-part baselines outside the timing)
 
-    rng = np.random.default_rng(0)
-    pairs = [tuple(rng.choice(len(X), 2, replace=False)) for _ in range(args.repeats)]
-    many = np.linspace(0, 1, args.frames)
-    one = np.array([0.5])
+    pairs = random_pairs(len(X), args.repeats, 0)
+    alphas = np.linspace(0, 1, args.frames)
+    inner = args.frames - 2
 
-    def per_query(method: str, alphas: np.ndarray) -> tuple[float, dict]:
-        totals, steps = [], {"paths": [], "bezier": [], "merge": []}
+    def per_query(method: str) -> dict:
+        setup, frame, total = [], [], []
         for s, t in pairs:
             start = time.perf_counter()
-            seq = interp.interpolate(int(s), int(t), alphas, method)
-            totals.append(1e3 * (time.perf_counter() - start))
-            for key in steps:
-                steps[key].append(seq.timings_ms[key])
-        return statistics.median(totals), {
-            k: statistics.median(v) for k, v in steps.items()
+            seq = interp.interpolate(s, t, alphas, method)
+            total.append(1e3 * (time.perf_counter() - start))
+            steps = seq.timings_ms
+            # The frames' own step: "frames" (parts, arap) or Bezier + merge.
+            own = steps.get("frames", steps.get("bezier", 0) + steps.get("merge", 0))
+            setup.append(sum(steps.values()) - own)
+            frame.append(own / inner)
+        return {
+            "per_pair_setup_ms": statistics.median(setup),
+            "per_frame_ms": statistics.median(frame),
+            "query_ms": statistics.median(total),
+            "steps_ms": {
+                k: statistics.median(
+                    interp.interpolate(s, t, alphas, method).timings_ms[k]
+                    for s, t in pairs[:5]
+                )
+                for k in interp.interpolate(*pairs[0], alphas, method).timings_ms
+            },
         }
 
     result = {"database": str(args.db_dir), "shapes": len(X), "vertices": X.shape[1]}
     result["part_count"] = seg.part_count
-    result["setup_ms"] = {
+    result["frames"] = args.frames
+    result["queries"] = len(pairs)
+    result["database_setup_ms"] = {
         "ingest": ingest_ms,
         "segment": segment_ms,
         "align": align_ms,
+        "edge_weights": weights_ms,
         "prepare_seams": prepare_ms,
+        "self_intersections": intersections_ms,
     }
-    result["edge_weights_ms"] = weights_ms
-    for method in ("parts", "whole", "linear"):
-        first, steps = per_query(method, one)
-        total, _ = per_query(method, many)
-        result[method] = {
-            "query_first_frame_ms": first,
-            "steps_first_frame_ms": steps,
-            "further_frame_ms": (total - first) / (args.frames - 1),
-        }
-    result["frame_ratio_parts_to_linear"] = (
-        result["parts"]["further_frame_ms"] / result["linear"]["further_frame_ms"]
-    )
-    result["query_ratio_parts_to_linear"] = (
-        result["parts"]["query_first_frame_ms"]
-        / result["linear"]["query_first_frame_ms"]
+    for method in METHODS:
+        result[method] = per_query(method)
+    result["parts_frame_to_arap_frame"] = (
+        result["parts"]["per_frame_ms"] / result["arap"]["per_frame_ms"]
     )
     print(json.dumps(result, indent=2))
 

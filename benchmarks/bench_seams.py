@@ -44,11 +44,11 @@ def main() -> None:
         variants = {
             "paper_merge": (
                 Interpolator.prepare(X, db.F, seg, W, blend_width=0),
-                "parts",
+                "paper",
             ),
             f"blend_{args.width}": (
                 Interpolator.prepare(X, db.F, seg, W, blend_width=args.width),
-                "parts",
+                "paper",
             ),
             "linear": (Interpolator.prepare(X, db.F, seg, W, blend_width=0), "linear"),
         }

@@ -22,7 +22,7 @@ import numpy as np
 from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
 from partmorph.graphs import edge_weights
-from partmorph.interpolate import Interpolator
+from partmorph.interpolate import METHODS, Interpolator
 from partmorph.metrics import enclosed_volume, score_sequence, tetwild_volume
 from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
 
@@ -67,7 +67,7 @@ def backends_on_sequences(data: Path, pairs: int) -> dict:
     X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
     interp = Interpolator.prepare(X, db.F, seg, edge_weights(X, labels))
     alphas = np.linspace(0, 1, 7)
-    methods = ("parts", "whole", "linear", "arap")
+    methods = METHODS
     V = {b: {m: [] for m in methods} for b in ("fast", "tetwild")}
     for s, t in random_pairs(len(X), pairs, seed=0):
         for method in methods:

@@ -1,4 +1,4 @@
-"""Why three rows of Table 2 miss the paper's orderings: the measurements.
+"""Why three rows of Table 2 miss the paper's orderings with the paper's method.
 
 Usage: python benchmarks/diagnose_orderings.py [--data DIR] [--pairs 20]
 
@@ -13,12 +13,13 @@ tetrahedralization cache, so that V is in the tables' units). Prints JSON:
   `graphs.self_intersecting_parts`, and the spread of the shapes' enclosed
   volumes, (max - min) / mean in % (one person's poses, except FAUST's ten
   people): the scale of what a walk through the database can inherit.
-- ``P``: Dancer and Horse. Mean P and V of Ours, M1 and M2 over the pairs,
-  then of Ours and M1 when every part avoids the shapes in which it
-  self-intersects (`graphs.self_intersecting_parts`); and the paired
-  difference P(Ours) - P(M2) with a 95 % bootstrap interval over the pairs
-  (taken as independent, although a pair and its reverse can both be drawn);
-  and, for Ours, M1 and M2, the mean number of intersecting triangles per
+- ``P``: Dancer and Horse. Mean P and V of the paper's method (Paper), M1
+  and M2 over the pairs, then of Paper and M1 when every part avoids the
+  shapes in which it self-intersects (`graphs.self_intersecting_parts`, what
+  the method parts does by default); and the paired difference P(Paper) -
+  P(M2) with a 95 % bootstrap interval over the pairs (taken as independent,
+  although a pair and its reverse can both be drawn); and, for Paper, M1 and
+  M2, the mean number of intersecting triangles per
   in-between split by origin: inherited from a path shape (of the
   triangle's own part), new where the merge moves vertices (seams), new
   elsewhere.
@@ -155,20 +156,20 @@ def p_rows(data, name, count):
     cache = default_cache()
     avoid = self_intersecting_parts(interp.X, db.F, interp.segmentation.labels)
     runs = {
-        "Ours": scores(interp, pairs, "parts", cache),
+        "Paper": scores(interp, pairs, "paper", cache),
         "M1": scores(interp, pairs, "whole", cache),
         "M2": scores(interp, pairs, "linear", cache),
-        "Ours avoiding": scores(interp, pairs, "parts", cache, avoid),
+        "Paper avoiding": scores(interp, pairs, "paper", cache, avoid),
         "M1 avoiding": scores(interp, pairs, "whole", cache, avoid),
     }
     out = {
         k: {"V": float(r[:, 0].mean()), "P": float(r[:, 1].mean())}
         for k, r in runs.items()
     }
-    out["P(Ours) - P(M2)"] = paired_interval(runs["Ours"][:, 1], runs["M2"][:, 1])
+    out["P(Paper) - P(M2)"] = paired_interval(runs["Paper"][:, 1], runs["M2"][:, 1])
     out["intersecting triangles per in-between"] = {
         label: intersection_sources(interp, pairs, method)
-        for label, method in (("Ours", "parts"), ("M1", "whole"), ("M2", "linear"))
+        for label, method in (("Paper", "paper"), ("M1", "whole"), ("M2", "linear"))
     }
     return out
 
