@@ -55,3 +55,20 @@ def test_linear_blending_shrinks_where_arap_does_not():
     linear = 0.5 * (V + W)
     assert abs(signed_volume(middle, F) - volume) < 1e-6 * volume
     assert signed_volume(linear, F) < 0.5 * volume
+
+
+def test_an_unreferenced_vertex_and_a_zero_area_face_do_not_break_the_solve():
+    V, F = _sphere()
+    rng = np.random.default_rng(13)
+    W = V * [1.0, 1.3, 0.8] + 0.02 * rng.normal(size=V.shape)
+    # One vertex no face uses (it moves between its own two positions) and a
+    # zero-area face, as in a mesh file with an unused point and a sliver.
+    V2, W2 = np.vstack([V, [[5.0, 0, 0]]]), np.vstack([W, [[6.0, 2.0, 0]]])
+    F2 = np.vstack([F, [[0, 0, 1]]])
+    alphas = np.array([0.25, 0.5])
+    frames = ArapMorph.prepare(V2, W2, F2).frames(alphas)
+    assert np.isfinite(frames).all()
+    plain = ArapMorph.prepare(V, W, F).frames(alphas)
+    np.testing.assert_allclose(frames[:, : len(V)], plain, atol=1e-9)
+    # The unused vertex goes straight from its source to its target position.
+    np.testing.assert_allclose(frames[:, -1], [[5.25, 0.5, 0], [5.5, 1.0, 0]])

@@ -138,3 +138,34 @@ def test_parts_keep_their_volume_better_than_linear_blending(seed):
         return np.mean([abs(_volume(V, F) - volume) for V in seq]) / volume
 
     assert change(frames) < 0.5 * change(linear)
+
+
+def test_a_non_manifold_edge_still_interpolates():
+    X, F, labels = bent_tubes(m=8, seed=10)
+    m, n, _ = X.shape
+    # A fin: one extra vertex and a face on an edge two tube faces share.
+    a, b = F[0, 0], F[0, 1]
+    tip = X[:, a] + 0.2 * (X[:, a] - X[:, F[0, 2]])
+    X2 = np.concatenate([X, tip[:, None]], axis=1)
+    F2 = np.concatenate([F, [[a, b, n]]])
+    labels2 = np.append(labels, labels[a])
+    parts, _ = _prepared(X2, F2, labels2)
+    frames = parts.frames(_paths(X2, labels2, 0, 7), np.array([0.0, 0.5, 1.0]))
+    assert np.isfinite(frames).all()
+    assert np.array_equal(frames[0], X2[0]) and np.array_equal(frames[2], X2[7])
+
+
+def test_the_path_stretch_keeps_the_ends_and_the_volume():
+    X, F, labels = bent_tubes(m=12, seed=8)
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 11)
+    alphas = np.array([0.0, 0.3, 0.7, 1.0])
+    frames = parts.frames(paths, alphas, stretch="path")
+    assert np.array_equal(frames[0], X[0]) and np.array_equal(frames[-1], X[11])
+    linear = (1 - alphas)[:, None, None] * X[0] + alphas[:, None, None] * X[11]
+    volume = _volume(X[0], F)
+
+    def change(seq):
+        return np.mean([abs(_volume(V, F) - volume) for V in seq[1:-1]]) / volume
+
+    assert change(frames) < 0.5 * change(linear)

@@ -164,6 +164,8 @@ def test_bad_queries_are_refused(interpolator):
         interpolator.interpolate(0, 1, np.array([1.5]))
     with pytest.raises(PartmorphError, match="source index 40"):
         interpolator.interpolate(40, 1, np.array([0.5]))
+    with pytest.raises(PartmorphError, match="unknown stretch 'wide'"):
+        interpolator.interpolate(0, 1, np.array([0.5]), stretch="wide")
 
 
 def test_seam_blending_keeps_the_endpoints():
