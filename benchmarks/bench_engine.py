@@ -78,27 +78,24 @@ def main() -> None:
     inner = args.frames - 2
 
     def per_query(method: str) -> dict:
-        setup, frame, total = [], [], []
+        setup, frame, total, steps = [], [], [], []
         for s, t in pairs:
             start = time.perf_counter()
             seq = interp.interpolate(s, t, alphas, method)
             total.append(1e3 * (time.perf_counter() - start))
-            steps = seq.timings_ms
+            steps.append(seq.timings_ms)
             # The frames' own step: "frames" (parts, arap) or Bezier + merge.
-            own = steps.get("frames", steps.get("bezier", 0) + steps.get("merge", 0))
-            setup.append(sum(steps.values()) - own)
+            own = seq.timings_ms.get(
+                "frames",
+                seq.timings_ms.get("bezier", 0) + seq.timings_ms.get("merge", 0),
+            )
+            setup.append(sum(seq.timings_ms.values()) - own)
             frame.append(own / inner)
         return {
             "per_pair_setup_ms": statistics.median(setup),
             "per_frame_ms": statistics.median(frame),
             "query_ms": statistics.median(total),
-            "steps_ms": {
-                k: statistics.median(
-                    interp.interpolate(s, t, alphas, method).timings_ms[k]
-                    for s, t in pairs[:5]
-                )
-                for k in interp.interpolate(*pairs[0], alphas, method).timings_ms
-            },
+            "steps_ms": {k: statistics.median(x[k] for x in steps) for k in steps[0]},
         }
 
     result = {"database": str(args.db_dir), "shapes": len(X), "vertices": X.shape[1]}

@@ -1,5 +1,6 @@
-# Which parts of which shapes self-intersect: computed once per database,
-# read by every query whose paths avoid them (the method parts, by default).
+# Which parts of which shapes self-intersect: computed once per database and
+# read by every query job, whose paths avoid them where the query says so
+# (the method parts by default, the others with avoid_self_intersecting).
 
 
 rule intersections:

@@ -59,11 +59,12 @@ with stage(smk) as log:
         ),
     )
     save_gif(smk.output.gif, animation)
-    # The parts' paths (Ours and Paper share them) and M1's over the database.
+    # The main method's part paths and M1's over the database (Paper's may
+    # differ from Ours': Ours avoids self-intersecting shapes).
     summaries = {
         m: json.loads(Path(smk.input[f"{m}_summary"]).read_text())
-        for m in methods
-        if m in PATH_METHODS
+        for m in dict.fromkeys([main, "whole"])
+        if m in methods and m in PATH_METHODS
     }
     paths = {}
     for m, summary in summaries.items():

@@ -38,3 +38,13 @@ def test_every_component_is_placed_and_unused_vertices_follow_the_goal():
     anchor[:n] = True  # the first sphere places itself; the second has no anchor
     placed = place_components(solved, solver.components, anchor, goal)
     np.testing.assert_allclose(placed[0], goal[0], atol=1e-9)
+
+
+def test_a_mesh_of_only_degenerate_faces_is_left_at_its_goal():
+    V = np.array([[0.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0]])  # collinear: no area
+    solver = PoissonSolver.prepare(V, np.array([[0, 1, 2]]))
+    assert len(solver.faces) == 0 and (solver.components < 0).all()
+    solved = solver.solve(np.zeros((3, 0, 1, 3)))
+    goal = V[None] + 1.0
+    placed = place_components(solved, solver.components, np.ones(3, bool), goal)
+    np.testing.assert_array_equal(placed, goal)

@@ -8,16 +8,16 @@ the part shrinks. Here each part's *deformation* follows its path instead:
 1. every face's map from the source to each shape on its part's path is split
    into a rotation and a stretch (polar decomposition);
 2. the rotations follow the path: a Bezier curve on the rotation group
-   (`rotations.bezier_quaternions`) through them, under the one alpha all
+   (`rotations.bezier_entries` of the quaternions) through them, under the one alpha all
    parts share; consecutive path shapes are near, so each step turns the
    short way, and a part that turns by more than pi over the whole path turns
    the right way round;
 3. the stretch goes straight from the source's to the target's: the path
    gives the pose, the two ends give the form (a path through other people
    of a multi-person database lends their poses, not their bodies);
-4. one Poisson solve per frame (`poisson.PoissonSolver`, factorised once per
-   database) rebuilds the mesh; the least-squares fit glues the parts, so the
-   seams need no translation and no smoothing;
+4. one Poisson solve per frame (`poisson.PoissonSolver`: the source's
+   Laplacian, factorised once per pair) rebuilds the mesh; the least-squares
+   fit glues the parts, so the seams need no translation and no smoothing;
 5. the dominant part's centroid follows its Bezier curve, which places the
    frame in the aligned database's coordinates.
 """
@@ -30,9 +30,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import bernstein_basis, bezier_frames
+from .bezier import bezier_frames
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
 from .rotations import (
+    bezier_entries,
     continuous_quaternions,
     inverse_entries,
     multiply_entries,
@@ -131,7 +132,10 @@ class GradientParts:
         return [slice(lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
 
     def controls(
-        self, paths: Sequence[Sequence[int]], stretch: str = "ends"
+        self,
+        paths: Sequence[Sequence[int]],
+        stretch: str = "ends",
+        faces: np.ndarray | None = None,
     ) -> tuple[list[np.ndarray], list[np.ndarray] | None, np.ndarray]:
         """Per part, every face's maps from the source to its path shapes.
 
@@ -140,6 +144,9 @@ class GradientParts:
         paths : K shape-index paths, all from the same source to the same
             target.
         stretch : "ends" or "path" (`frames`).
+        faces : the faces that have a map from the source (the source's
+            `poisson.PoissonSolver.faces`, its non-degenerate ones); default
+            all.
 
         Returns
         -------
@@ -154,15 +161,16 @@ class GradientParts:
 
         Notes
         -----
-        A face that is degenerate in the source has no map from it: it gets
-        the identity here, and no weight in the solve (`poisson`), so that
-        its vertices follow their other faces.
+        A face that is degenerate in the source (not in `faces`) has no map
+        from it: it gets the identity here, and no weight in the solve, so
+        that its vertices follow their other faces.
         """
         source, target = paths[0][0], paths[0][-1]
-        rest = frame_entries(self.X[source], self.F)
-        inverse, det = inverse_entries(rest)
-        size = np.einsum("kf,kf->f", rest, rest) ** 1.5
-        degenerate = ~(np.abs(det) > 1e-12 * np.maximum(size, 1e-300))
+        degenerate = np.zeros(len(self.F), dtype=bool)
+        if faces is not None:
+            degenerate[:] = True
+            degenerate[faces] = False
+        inverse, _ = inverse_entries(frame_entries(self.X[source], self.F))
         inverse[:, degenerate] = IDENTITY[:, None]
         J = multiply_entries(frame_entries(self.X[target], self.F), inverse)
         R = polar_rotation_entries(J)
@@ -170,17 +178,18 @@ class GradientParts:
         target_stretch[:, degenerate] = IDENTITY[:, None]
         q_target = quaternion_entries(R)
         rotations, shapes = [], [] if stretch == "path" else None
-        for path, faces in zip(paths, self.part_faces(len(paths)), strict=True):
-            count = faces.stop - faces.start
+        for path, part in zip(paths, self.part_faces(len(paths)), strict=True):
+            count = part.stop - part.start
             q = np.empty((4, len(path), count))
-            q[:, 0], q[:, -1] = IDENTITY_QUATERNION[:, None], q_target[:, faces]
-            S = np.empty((9, len(path), count))
-            S[:, 0], S[:, -1] = IDENTITY[:, None], target_stretch[:, faces]
+            q[:, 0], q[:, -1] = IDENTITY_QUATERNION[:, None], q_target[:, part]
+            if shapes is not None:
+                S = np.empty((9, len(path), count))
+                S[:, 0], S[:, -1] = IDENTITY[:, None], target_stretch[:, part]
             inner = list(path[1:-1])
             if inner:
                 Jp = multiply_entries(
-                    frame_entries(self.X[inner], self.F[faces]),
-                    inverse[:, None, faces],  # a block: a view
+                    frame_entries(self.X[inner], self.F[part]),
+                    inverse[:, None, part],  # a block: a view
                 )
                 Rp = polar_rotation_entries(Jp)
                 q[:, 1:-1] = quaternion_entries(Rp)
@@ -188,7 +197,7 @@ class GradientParts:
                     S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
             # Shapes last, so that a Bezier curve is one matrix product.
             rotations.append(np.ascontiguousarray(
-                continuous_quaternions(q, axis=1).transpose(0, 2, 1)
+                continuous_quaternions(q).transpose(0, 2, 1)
             ))  # fmt: skip
             if shapes is not None:
                 shapes.append(
@@ -233,18 +242,20 @@ class GradientParts:
         frames[alphas == 1.0] = self.X[target]
         inner = (alphas > 0.0) & (alphas < 1.0)
         timings = {} if timings_ms is None else timings_ms
+        timings["setup"] = timings["frames"] = 0.0
+        if not inner.any():  # the ends need no solve
+            return frames
         start = time.perf_counter()
-        rotations, shapes, target_stretch = self.controls(paths, stretch)
         # The source is the rest shape: its Laplacian, factorised once for
         # all the frames, weighs the fit by the source's own face areas.
         solver = PoissonSolver.prepare(self.X[source], self.F, self.ordering)
+        rotations, shapes, target_stretch = self.controls(paths, stretch, solver.faces)
         timings["setup"] = 1e3 * (time.perf_counter() - start)
         start = time.perf_counter()
-        if inner.any():
-            a = alphas[inner]
-            A = self._maps(paths, a, rotations, shapes, target_stretch, solver.faces)
-            goal = self._goal(paths, a, solver.components)
-            frames[inner] = place_components(solver.solve(A), solver.components, *goal)
+        a = alphas[inner]
+        A = self._maps(paths, a, rotations, shapes, target_stretch, solver.faces)
+        goal = self._goal(paths, a, solver.components)
+        frames[inner] = place_components(solver.solve(A), solver.components, *goal)
         timings["frames"] = 1e3 * (time.perf_counter() - start)
         return frames
 
@@ -255,10 +266,9 @@ class GradientParts:
         q = np.empty((4, f, T))
         S = None if shapes is None else np.empty((9, f, T))
         for k, part in enumerate(self.part_faces(len(paths))):
-            B = bernstein_basis(len(paths[k]) - 1, alphas).T
-            q[:, part] = rotations[k] @ B
+            q[:, part] = bezier_entries(rotations[k], alphas)
             if S is not None:
-                S[:, part] = shapes[k] @ B
+                S[:, part] = bezier_entries(shapes[k], alphas)
         every = len(faces) == f
         # The blended quaternions need no normalising: rotation_entries does.
         R = rotation_entries(q if every else q[:, faces])
@@ -270,7 +280,8 @@ class GradientParts:
             rows *= alphas
             rows += R.reshape(3, 3, *R.shape[1:]) * (1.0 - alphas)
             return targets
-        # The path's shape at the ends' scale (a Bernstein mean has det > 1).
+        # The path's shape at the ends' scale (a Bernstein mean of stretches of
+        # determinant 1 has determinant >= 1).
         S = S if every else S[:, faces]
         S *= ((1.0 - alphas) + alphas * _volume_scale(target_stretch)) / _volume_scale(
             S

@@ -50,6 +50,7 @@ class Sequence:
     method : one of `METHODS`.
     avoided_self_intersecting : the paths kept off the database shapes in
         which their part self-intersects.
+    stretch : the method "parts"'s source of stretch (None for the others).
     timings_ms : milliseconds per step: "paths" (the path methods), then
         "bezier" and "merge" (paper, whole, linear), or "setup" (the
         per-pair decomposition; arap also factorises) and "frames" (parts,
@@ -62,6 +63,7 @@ class Sequence:
     method: str
     timings_ms: dict[str, float] = field(default_factory=dict)
     avoided_self_intersecting: bool = False
+    stretch: str | None = None
 
     def summary(self, names: tuple[str, ...], part_names: tuple[str, ...]) -> dict:
         """JSON-ready description: per part the path as shape names.
@@ -82,6 +84,7 @@ class Sequence:
             "target": names[self.paths[0].shapes[-1]],
             "alphas": self.alphas.tolist(),
             "avoided_self_intersecting": self.avoided_self_intersecting,
+            **({"stretch": self.stretch} if self.stretch else {}),
             "paths": [
                 {"part": part, "shapes": [names[i] for i in path.shapes]}
                 # Linear and ARAP go straight: no graph, no pruning.
@@ -280,7 +283,11 @@ class Interpolator:
                 source, target, alphas, method, prune_factor, taubin_passes, avoid,
                 stretch,
             )  # fmt: skip
-        return replace(sequence, avoided_self_intersecting=avoid_self_intersecting)
+        return replace(
+            sequence,
+            avoided_self_intersecting=avoid_self_intersecting,
+            stretch=stretch if method == "parts" else None,
+        )
 
     def _run(
         self,

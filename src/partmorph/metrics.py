@@ -187,7 +187,8 @@ def volume_change(
     unit: float,
     alphas: np.ndarray | None = None,
 ) -> float:
-    """Eq. 4: V = (1/a) (1/m) sum_i |vol* - vol_i|, vol* = (source + target) / 2.
+    """Eq. 4: V = (1/a) (1/m) sum_i |vol* - vol_i|, vol* = (source + target) / 2,
+    or V_lerp with vol*_i the interpolated volume when `alphas` are given.
 
     Parameters
     ----------

@@ -207,7 +207,9 @@ def place_components(
     (T, n, 3) translated frames; vertices of no component are at the goal.
     """
     placed = components >= 0
-    C = int(components.max()) + 1 if placed.any() else 0
+    if not placed.any():  # the solve placed nothing: every vertex at its goal
+        return goal.copy()
+    C = int(components.max()) + 1
     has_anchor = np.bincount(components[placed & anchor], minlength=C) > 0
     use = np.flatnonzero(placed & (anchor | ~has_anchor[np.maximum(components, 0)]))
     # Each component's mean offset of its placing vertices, by one sparse

@@ -6,7 +6,8 @@ than the whole rest of a frame, and so do the temporaries of stacked
 ``(N, 3, 3)`` products. The work is therefore done on *entry-major* arrays:
 ``E`` of shape (9, ...) holds the entries of many row-major 3 x 3 matrices,
 ``E[3 * i + j]`` being entry (i, j) of all of them, so that every operation
-is a few contiguous vector operations. `entries` and `matrices` convert.
+is a few contiguous vector operations. `entries` and `matrices` convert from
+and to stacked (..., 3, 3) matrices.
 
 Quaternions are stored scalar last, ``(x, y, z, w)``, as in
 ``scipy.spatial.transform.Rotation``; entry-major quaternions are (4, ...).
@@ -95,22 +96,6 @@ def inverse_entries(E: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return inverse, det
 
 
-def inverse_matrices(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Inverses and determinants of many 3 x 3 matrices (cofactor formula).
-
-    Parameters
-    ----------
-    M : (..., 3, 3) matrices.
-
-    Returns
-    -------
-    inverse : (..., 3, 3); inf or nan where the determinant is 0.
-    det : (...) determinants.
-    """
-    inverse, det = inverse_entries(entries(M))
-    return matrices(inverse), det
-
-
 def _newton(
     Y: np.ndarray, C: np.ndarray, d: np.ndarray, iterations: int, tol: float
 ) -> np.ndarray:
@@ -187,20 +172,6 @@ def polar_rotation_entries(
     return out.reshape(shape)
 
 
-def polar_rotations(J: np.ndarray) -> np.ndarray:
-    """Rotation factor R of the polar decomposition J = R S of many 3 x 3 maps.
-
-    Parameters
-    ----------
-    J : (..., 3, 3) maps.
-
-    Returns
-    -------
-    (..., 3, 3) proper rotations (`polar_rotation_entries`).
-    """
-    return matrices(polar_rotation_entries(entries(J)))
-
-
 def quaternion_entries(E: np.ndarray) -> np.ndarray:
     """(4, ...) unit quaternions (x, y, z, w), w >= 0, of entry-major rotations.
 
@@ -239,12 +210,6 @@ def quaternion_entries(E: np.ndarray) -> np.ndarray:
     return q.reshape(4, *shape)
 
 
-def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
-    """(..., 4) unit quaternions (x, y, z, w), w >= 0, of (..., 3, 3) rotations
-    (`quaternion_entries`)."""
-    return np.moveaxis(quaternion_entries(entries(R)), 0, -1)
-
-
 def rotation_entries(q: np.ndarray) -> np.ndarray:
     """(9, ...) entry-major rotations of (4, ...) non-zero quaternions
     (x, y, z, w), normalised first."""
@@ -261,20 +226,13 @@ def rotation_entries(q: np.ndarray) -> np.ndarray:
     return R
 
 
-def quaternion_to_matrix(q: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotations of (..., 4) non-zero quaternions (x, y, z, w),
-    normalised first."""
-    return matrices(rotation_entries(np.moveaxis(np.asarray(q), -1, 0)))
-
-
-def continuous_quaternions(q: np.ndarray, axis: int = 0) -> np.ndarray:
+def continuous_quaternions(q: np.ndarray) -> np.ndarray:
     """Signs chosen along a chain so that consecutive quaternions agree.
 
     Parameters
     ----------
-    q : quaternions, (c, ..., 4) (``axis=0``, the chain first: a path's
-        shapes), or entry-major (4, c, ...) with ``axis=1``.
-    axis : the chain's axis.
+    q : (4, c, ...) entry-major quaternions, the chain (a path's c shapes)
+        on the second axis.
 
     Returns
     -------
@@ -284,35 +242,34 @@ def continuous_quaternions(q: np.ndarray, axis: int = 0) -> np.ndarray:
     degrees in three steps keeps turning one way.
     """
     q = np.array(q, dtype=np.float64, copy=True)
-    chain = np.moveaxis(q, axis, 0)  # a view: signs flip in place
-    component = -1 if axis == 0 else 0
-    for i in range(1, len(chain)):
-        dot = np.sum(chain[i] * chain[i - 1], axis=component, keepdims=True)
-        chain[i] *= np.where(dot < 0, -1.0, 1.0)
+    for i in range(1, q.shape[1]):
+        dot = np.sum(q[:, i] * q[:, i - 1], axis=0)
+        q[:, i] *= np.where(dot < 0, -1.0, 1.0)
     return q
 
 
-def bezier_quaternions(q: np.ndarray, alphas: np.ndarray) -> np.ndarray:
-    """Bezier curves of rotations: Bernstein-weighted quaternions, normalised.
+def bezier_entries(E: np.ndarray, alphas: np.ndarray) -> np.ndarray:
+    """Bezier curves (Eq. 3) of entry-major controls, the controls last.
 
     Parameters
     ----------
-    q : (c, ..., 4) control quaternions, sign-continuous along the first axis
-        (`continuous_quaternions`).
+    E : (k, ..., c) k entries (4 of a quaternion, 9 of a matrix) of c
+        control points each, e.g. a path's c shapes; quaternions
+        sign-continuous along the controls (`continuous_quaternions`).
     alphas : (T,) times in [0, 1].
 
     Returns
     -------
-    (T, ..., 4) unit quaternions; alpha = 0 and 1 give the first and last
-    control rotation exactly (up to the normalisation's rounding).
+    (k, ..., T) the Bernstein combinations; alpha = 0 and 1 give the first
+    and last controls exactly.
 
     Notes
     -----
-    The quaternion analogue of Eq. 3: the normalised Bernstein combination
-    of the control quaternions. It follows De Casteljau's slerp construction
-    closely when consecutive controls are near, as they are along a shortest
-    path through the database, at a fraction of its cost.
+    Of quaternions, this is a Bezier curve on the rotation group once
+    normalised (`rotation_entries` normalises): it follows De Casteljau's
+    slerp construction closely when consecutive controls are near, as they
+    are along a shortest path through the database, at a fraction of its
+    cost, and a chain that turns beyond pi in short steps keeps turning one
+    way.
     """
-    B = bernstein_basis(len(q) - 1, alphas)
-    blended = np.tensordot(B, q, axes=1)
-    return blended / np.linalg.norm(blended, axis=-1, keepdims=True)
+    return E @ bernstein_basis(E.shape[-1] - 1, alphas).T
