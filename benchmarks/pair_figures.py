@@ -1,0 +1,73 @@
+"""One pair's volume change and self-intersection, method by method.
+
+Usage: python benchmarks/pair_figures.py [DB_DIR] [--source NAME] [--target NAME]
+       [--parts K] [--frames N] [--stretch ends|path]
+
+Default: SCAPE mesh016 -> mesh007, 9 parts, 7 frames (alpha = 1/6 .. 5/6 for
+the in-betweens), the database aligned and segmented as the experiment
+config does (shape 0 the alignment reference). For every method, prints the
+mean relative volume change of the in-betweens, mean |vol_i - vol*| / vol* in
+% with vol* the mean of the two ends' volumes, each volume the signed volume
+of the surface with its holes closed (`geometry.close_boundaries`), and the
+mean P (% of self-intersecting triangles), as one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from partmorph.align import rigid_alignment
+from partmorph.database import ingest
+from partmorph.geometry import close_boundaries, signed_volume
+from partmorph.graphs import edge_weights
+from partmorph.interpolate import METHODS, STRETCHES, Interpolator
+from partmorph.metrics import self_intersection_percent
+from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("db_dir", nargs="?", default=ROOT.parent / "shared/data/scape")
+    parser.add_argument("--source", default="mesh016")
+    parser.add_argument("--target", default="mesh007")
+    parser.add_argument("--parts", type=int, default=9)
+    parser.add_argument("--frames", type=int, default=7)
+    parser.add_argument("--stretch", choices=STRETCHES, default="ends")
+    args = parser.parse_args()
+
+    db = ingest(args.db_dir)
+    labels = rigid_segmentation(db.X, db.F, args.parts)
+    seg = segmentation_from_labels(labels, db.X[0], db.F)
+    X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
+    interp = Interpolator.prepare(X, db.F, seg, edge_weights(X, labels))
+    s, t = db.index(args.source), db.index(args.target)
+
+    def volume(V):
+        return signed_volume(*close_boundaries(V, db.F))
+
+    reference = 0.5 * (volume(X[s]) + volume(X[t]))
+    result = {"database": str(args.db_dir), "source": args.source,
+              "target": args.target, "part_count": seg.part_count}  # fmt: skip
+    for method in METHODS:
+        sequence = interp.interpolate(
+            s, t, np.linspace(0, 1, args.frames), method, stretch=args.stretch
+        )
+        frames = sequence.frames[1:-1]
+        change = [abs(volume(V) - reference) / reference for V in frames]
+        result[method] = {
+            "volume_change_percent": 100 * float(np.mean(change)),
+            "P_percent": float(
+                np.mean([self_intersection_percent(V, db.F) for V in frames])
+            ),  # fmt: skip
+        }
+    print(json.dumps(result, indent=2))
+
+
+if __name__ == "__main__":
+    main()
