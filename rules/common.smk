@@ -11,7 +11,12 @@ from snakemake.utils import validate
 # scripts do the same from their own location).
 sys.path.insert(0, str(Path(workflow.basedir) / "src"))
 
-from partmorph.augment import admission_count, augmentation_pairs, sample_alphas
+from partmorph.augment import (
+    admission_count,
+    augmentation_pairs,
+    evaluation_pairs,
+    sample_alphas,
+)
 from partmorph.database import mesh_files, random_pairs, shape_name
 from partmorph.errors import PartmorphError
 from partmorph.interpolate import METHODS, PATH_METHODS
@@ -224,21 +229,15 @@ if AUGMENTS:
     }
     _BY_VERSION.update(_index_chains([AUGMENTED_CHAIN]))
 
-# Evaluation pairs: never an augmentation pair (either way round), so that no
-# evaluated sequence can walk through samples of its own interpolation.
+# Evaluation pairs: never an augmentation pair (either way round).
 _index = {name: i for i, name in enumerate(NAMES)}
-_exclude = [
-    pair
-    for s, t in AUGMENT_PAIRS
-    for pair in ((_index[s], _index[t]), (_index[t], _index[s]))
-]
 EVALUATION_PAIRS = [
     (NAMES[s], NAMES[t])
-    for s, t in random_pairs(
+    for s, t in evaluation_pairs(
         len(NAMES),
-        min(EVALUATE["pairs"], len(NAMES) * (len(NAMES) - 1) - len(_exclude)),
+        EVALUATE["pairs"],
         EVALUATE["seed"],
-        _exclude,
+        [(_index[s], _index[t]) for s, t in AUGMENT_PAIRS],
     )
 ]
 # The tables' version names their pairs: other pairs are other tables.

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .database import Database
+from .database import Database, random_pairs
 from .errors import PartmorphError
 
 PAPER_GROWTH = 200 / 71
@@ -45,6 +45,24 @@ def augmentation_pairs(m: int, count: int, seed: int) -> list[tuple[int, int]]:
     source, target = np.triu_indices(m, k=1)
     chosen = np.random.default_rng(seed).choice(total, size=count, replace=False)
     return [(int(source[i]), int(target[i])) for i in chosen]
+
+
+def evaluation_pairs(
+    m: int, count: int, seed: int, augmentation: Sequence[tuple[int, int]] = ()
+) -> list[tuple[int, int]]:
+    """The evaluation's seeded ordered pairs: never an augmentation pair.
+
+    Parameters
+    ----------
+    m : number of shapes.
+    count : number of pairs, capped at all the ordered pairs there are.
+    seed : random seed.
+    augmentation : the augmentation's pairs (`augmentation_pairs`), excluded
+        either way round, so that no evaluated sequence can walk through
+        samples of its own interpolation.
+    """
+    exclude = [pair for s, t in augmentation for pair in ((s, t), (t, s))]
+    return random_pairs(m, min(count, m * (m - 1) - len(exclude)), seed, exclude)
 
 
 def sample_alphas(count: int) -> np.ndarray:
