@@ -7,6 +7,7 @@ from partmorph.augment import (
     admission_count,
     augmentation_pairs,
     augmented_database,
+    evaluation_pairs,
     lowest_volume_change,
     sample_alphas,
     sample_name,
@@ -100,3 +101,15 @@ def test_volume_changes_are_the_terms_of_V():
     terms = volume_changes(volumes, 1.0, 1.2, 0.01)
     np.testing.assert_allclose(terms, [20.0, 0.0, 30.0])
     assert volume_change(volumes, 1.0, 1.2, 0.01) == pytest.approx(terms.mean())
+
+
+def test_evaluation_pairs_never_hold_an_augmentation_pair_either_way():
+    augmentation = augmentation_pairs(10, 20, 3)
+    pairs = evaluation_pairs(10, 30, 0, augmentation)
+    assert len(set(pairs)) == 30
+    banned = {p for s, t in augmentation for p in ((s, t), (t, s))}
+    assert not set(pairs) & banned
+    # Without augmentation they are the plain seeded random pairs; the count
+    # is capped at all the ordered pairs there are.
+    assert evaluation_pairs(10, 5, 0) == random_pairs(10, 5, 0)
+    assert len(evaluation_pairs(4, 100, 0, [(0, 1)])) == 4 * 3 - 2
