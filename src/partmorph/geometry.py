@@ -69,17 +69,38 @@ def signed_volume(V: np.ndarray, F: np.ndarray) -> np.ndarray | float:
     return float(volume) if np.ndim(volume) == 0 else volume
 
 
+def face_frame_entries(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Entry-major (`rotations.entries`) face frames of V (n, 3) or (..., n, 3).
+
+    Returns
+    -------
+    (9, ..., f): entry (i, j) of each face's frame is ``E[3 i + j]``; its
+    columns are e1, e2 and a normal of length sqrt|e1 x e2| (`face_frames`).
+    """
+    a = np.moveaxis(V[..., F[:, 0], :], -1, 0)
+    e1 = np.moveaxis(V[..., F[:, 1], :], -1, 0) - a
+    e2 = np.moveaxis(V[..., F[:, 2], :], -1, 0) - a
+    normal = np.stack(
+        [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ]
+    )
+    normal /= np.sqrt(np.sqrt(np.einsum("k...,k...->...", normal, normal))) + 1e-300
+    E = np.empty((9, *e1.shape[1:]))
+    E[0::3], E[1::3], E[2::3] = e1, e2, normal
+    return E
+
+
 def face_frames(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(..., f, 3, 3) per face the columns e1, e2 and a normal of length sqrt|e1 x e2|.
 
     The normal is the fourth point of the classic deformation-gradient
     construction; its length keeps the frame's scale that of the edges.
     """
-    e1 = V[..., F[:, 1], :] - V[..., F[:, 0], :]
-    e2 = V[..., F[:, 2], :] - V[..., F[:, 0], :]
-    normal = np.cross(e1, e2)
-    normal /= np.sqrt(np.linalg.norm(normal, axis=-1, keepdims=True)) + 1e-300
-    return np.stack([e1, e2, normal], axis=-1)
+    E = face_frame_entries(V, F)
+    return np.moveaxis(E, 0, -1).reshape(*E.shape[1:], 3, 3)
 
 
 def deformation_gradients(V0: np.ndarray, V: np.ndarray, F: np.ndarray) -> np.ndarray:

@@ -8,10 +8,11 @@ the part shrinks. Here each part's *deformation* follows its path instead:
 1. every face's map from the source to each shape on its part's path is split
    into a rotation and a stretch (polar decomposition);
 2. the rotations follow the path: a Bezier curve on the rotation group
-   (`rotations.bezier_entries` of the quaternions) through them, under the one alpha all
-   parts share; consecutive path shapes are near, so each step turns the
-   short way, and a part that turns by more than pi over the whole path turns
-   the right way round;
+   (`rotations.bezier_entries` of the quaternions) through them, under the
+   one alpha all parts share; consecutive path shapes are near, so each step
+   turns the short way, and a part that turns by more than pi over the whole
+   path, in the database's steps, turns the right way round (a direct step
+   beyond pi turns the short way, as ARAP does);
 3. the stretch goes straight from the source's to the target's: the path
    gives the pose, the two ends give the form (a path through other people
    of a multi-person database lends their poses, not their bodies);
@@ -31,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bezier import bezier_frames
+from .geometry import face_frame_entries
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
 from .rotations import (
     bezier_entries,
@@ -48,29 +50,6 @@ IDENTITY = np.eye(3).reshape(9)
 """Entry-major identity (`rotations.entries`)."""
 IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
 """(x, y, z, w) of no rotation."""
-
-
-def frame_entries(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """Entry-major face frames (`geometry.face_frames`) of V (..., n, 3).
-
-    Returns
-    -------
-    (9, ..., f) the columns e1, e2 and the normal of length sqrt|e1 x e2|.
-    """
-    a = np.moveaxis(V[..., F[:, 0], :], -1, 0)
-    e1 = np.moveaxis(V[..., F[:, 1], :], -1, 0) - a
-    e2 = np.moveaxis(V[..., F[:, 2], :], -1, 0) - a
-    normal = np.stack(
-        [
-            e1[1] * e2[2] - e1[2] * e2[1],
-            e1[2] * e2[0] - e1[0] * e2[2],
-            e1[0] * e2[1] - e1[1] * e2[0],
-        ]
-    )
-    normal /= np.sqrt(np.sqrt(np.einsum("k...,k...->...", normal, normal))) + 1e-300
-    E = np.empty((9, *e1.shape[1:]))
-    E[0::3], E[1::3], E[2::3] = e1, e2, normal
-    return E
 
 
 def _volume_scale(S: np.ndarray) -> np.ndarray:
@@ -170,9 +149,9 @@ class GradientParts:
         if faces is not None:
             degenerate[:] = True
             degenerate[faces] = False
-        inverse, _ = inverse_entries(frame_entries(self.X[source], self.F))
+        inverse, _ = inverse_entries(face_frame_entries(self.X[source], self.F))
         inverse[:, degenerate] = IDENTITY[:, None]
-        J = multiply_entries(frame_entries(self.X[target], self.F), inverse)
+        J = multiply_entries(face_frame_entries(self.X[target], self.F), inverse)
         R = polar_rotation_entries(J)
         target_stretch = multiply_entries(transpose_entries(R), J)
         target_stretch[:, degenerate] = IDENTITY[:, None]
@@ -188,7 +167,7 @@ class GradientParts:
             inner = list(path[1:-1])
             if inner:
                 Jp = multiply_entries(
-                    frame_entries(self.X[inner], self.F[part]),
+                    face_frame_entries(self.X[inner], self.F[part]),
                     inverse[:, None, part],  # a block: a view
                 )
                 Rp = polar_rotation_entries(Jp)
