@@ -168,11 +168,36 @@ def close_boundaries(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return np.concatenate([V, centroids]), np.concatenate([F, fan])
 
 
-def self_intersecting_faces(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """Triangles that intersect a non-adjacent triangle of the same mesh.
+def self_intersecting_pairs(
+    V: np.ndarray, F: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs of triangles that intersect, non-adjacent ones or adjacent ones
+    that meet beyond their shared vertex or edge.
 
-    Uses libigl's exact-predicate self-intersection search (an AABB tree);
-    triangles that only share a vertex or an edge do not count.
+    Uses libigl's exact-predicate self-intersection search (an AABB tree).
+
+    Parameters
+    ----------
+    V : (n, 3) vertices. F : (f, 3) triangles.
+
+    Returns
+    -------
+    pairs : (p, 2) int64 face index pairs.
+    coplanar : (p,) bool, whether each pair is coplanar.
+    """
+    import igl.predicates
+
+    _, pairs, coplanar = igl.predicates.find_self_intersections(
+        np.ascontiguousarray(V, dtype=np.float64),
+        np.ascontiguousarray(F, dtype=np.int64),
+    )
+    return pairs.reshape(-1, 2), np.asarray(coplanar, dtype=bool).reshape(-1)
+
+
+def self_intersecting_faces(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Triangles that intersect a non-adjacent triangle of the same mesh
+    (`self_intersecting_pairs`); triangles that only share a vertex or an
+    edge do not count.
 
     Parameters
     ----------
@@ -182,10 +207,4 @@ def self_intersecting_faces(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     -------
     (k,) sorted indices of the intersecting triangles.
     """
-    import igl.predicates
-
-    _, pairs, _ = igl.predicates.find_self_intersections(
-        np.ascontiguousarray(V, dtype=np.float64),
-        np.ascontiguousarray(F, dtype=np.int64),
-    )
-    return np.unique(pairs)
+    return np.unique(self_intersecting_pairs(V, F)[0])

@@ -10,9 +10,26 @@ of triangles that intersect another, non-adjacent triangle of the same mesh.
 
 Two volume backends: "tetwild" (the paper's: the volume of an fTetWild
 tetrahedralization, robust to defects, seconds per mesh) and "fast" (the
-exact volume of the self-union of the surface from libigl's CGAL booleans,
-also robust to self-intersections, a fraction of a second); both take `a`
-from one tetrahedralization of the source.
+volume of the self-union of the surface, which counts every enclosed point
+once however the surface passes through itself); both take `a` from one
+tetrahedralization of the source.
+
+The fast backend measures each frame in the cheapest way that gives the
+self-union's volume, and records which (`volume_method`):
+
+- "surface": no two triangles intersect (libigl's exact search, the one P
+  uses), so the closed surface's signed volume is the self-union's;
+- "local": the intersections are resolved around the intersecting
+  triangles only (`selfunion.local_union_volume`);
+- "union": a configuration the local resolution declines as degenerate
+  (coplanar or touching triangles, sharp folds) goes to CGAL's exact global
+  self-union (libigl), as every frame did before;
+- "signed": CGAL refused the mesh as well; the signed volume, which counts
+  overlaps by their winding number, is a different measure, and the tables
+  count such frames.
+
+An inside-out surface (negative signed volume once closed) is measured
+reoriented, with a warning.
 """
 
 from __future__ import annotations
@@ -30,7 +47,13 @@ import numpy as np
 
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
-from .geometry import close_boundaries, self_intersecting_faces, signed_volume
+from .geometry import (
+    close_boundaries,
+    self_intersecting_faces,
+    self_intersecting_pairs,
+    signed_volume,
+)
+from .selfunion import face_neighbours, local_union_volume
 
 log = logging.getLogger(__name__)
 
@@ -107,32 +130,77 @@ def tetwild_volume(
     return total, mean, count
 
 
-def enclosed_volume(V: np.ndarray, F: np.ndarray) -> float:
-    """Exact volume of the region the surface encloses, self-intersections resolved.
+VOLUME_METHODS = ("surface", "local", "union", "signed")
+"""How a frame's fast volume was measured (see the module notes)."""
 
-    Holes are closed first (`geometry.close_boundaries`: the horse's hoof has
-    an open slit). The self-union (CGAL mesh boolean with an empty mesh) then
-    turns overlapping or self-penetrating regions into one outer surface,
-    whose volume counts every enclosed point once. Should CGAL refuse the
-    mesh, the divergence-theorem volume of the closed surface is returned
-    instead (it counts overlaps by their winding number).
-    """
+
+def cgal_union_volume(V: np.ndarray, F: np.ndarray) -> float | None:
+    """Exact volume of the self-union of the closed surface (V, F) by CGAL's
+    mesh boolean with an empty mesh (libigl), or None when CGAL refuses it."""
     import igl.copyleft.cgal as cgal
 
-    V, F = close_boundaries(
-        np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64)
-    )
     try:
         U, G, _ = cgal.mesh_boolean(
-            np.ascontiguousarray(V),
-            np.ascontiguousarray(F),
+            np.ascontiguousarray(V, dtype=np.float64),
+            np.ascontiguousarray(F, dtype=np.int64),
             np.zeros((0, 3)),
             np.zeros((0, 3), dtype=np.int64),
             "union",
         )
     except RuntimeError:
-        return abs(signed_volume(V, F))
+        return None
     return abs(signed_volume(U, G)) if len(G) else 0.0
+
+
+def measure_frame(
+    V: np.ndarray, F: np.ndarray, neighbours: np.ndarray | None = None
+) -> dict:
+    """The fast backend's volume and P of one mesh.
+
+    Parameters
+    ----------
+    V : (n, 3) vertices. F : (f, 3) consistently oriented triangles; holes
+        are closed first (`geometry.close_boundaries`: the horse's hoof has
+        an open slit).
+    neighbours : `selfunion.face_neighbours` of the closed triangles, when
+        already at hand (it depends only on F).
+
+    Returns
+    -------
+    {"volume": the self-union's volume, "P": percentage of triangles of F
+    that intersect another, "volume_method": one of VOLUME_METHODS,
+    "warnings": [...]}.
+    """
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    closed_V, closed_F = close_boundaries(V, F)
+    warnings = []
+    if signed_volume(closed_V, closed_F) < 0:
+        closed_F = closed_F[:, ::-1]
+        warnings.append("inside-out surface: measured reoriented")
+    pairs, coplanar = self_intersecting_pairs(closed_V, closed_F)
+    # P counts the mesh's own triangles; the caps that close holes are not its.
+    own = pairs[np.all(pairs < len(F), axis=1)]
+    P = 100.0 * len(np.unique(own)) / len(F)
+    if len(pairs) == 0:
+        volume, method = float(signed_volume(closed_V, closed_F)), "surface"
+    else:
+        volume = None
+        if not coplanar.any():
+            volume = local_union_volume(closed_V, closed_F, pairs, neighbours)
+        method = "local"
+        if volume is None:
+            volume, method = cgal_union_volume(closed_V, closed_F), "union"
+        if volume is None:
+            volume, method = abs(signed_volume(closed_V, closed_F)), "signed"
+            warnings.append("CGAL refused the self-union: signed volume instead")
+    return {"volume": volume, "P": P, "volume_method": method, "warnings": warnings}
+
+
+def enclosed_volume(V: np.ndarray, F: np.ndarray) -> float:
+    """Volume of the region the surface encloses, self-intersections resolved
+    (the fast backend's, `measure_frame`)."""
+    return measure_frame(V, F)["volume"]
 
 
 def self_intersection_percent(V: np.ndarray, F: np.ndarray) -> float:
@@ -209,6 +277,7 @@ def score_sequence(
     cache: str | os.PathLike | None = None,
     unit_mesh: np.ndarray | None = None,
     alphas: np.ndarray | None = None,
+    memo: dict | None = None,
 ) -> dict:
     """V, V_lerp and P of a sequence of in-betweens.
 
@@ -224,11 +293,14 @@ def score_sequence(
         unit, so that their volume changes compare.
     alphas : (m,) the in-betweens' times, for V_lerp; default evenly spaced,
         i / (m + 1) (`in_between_alphas`).
+    memo : a dict kept across calls that share F and the backend (the
+        methods of one pair): each mesh is measured once.
 
     Returns
     -------
     {"V", "V_lerp", "P", "source_P", "target_P", "unit", "source_volume",
-    "target_volume", "frames": [{"alpha", "volume", "P"}, ...]}.
+    "target_volume", "source_volume_method", "target_volume_method",
+    "frames": [{"alpha", "volume", "P", "volume_method", "warnings"}, ...]}.
     """
     if backend not in BACKENDS:
         raise PartmorphError(
@@ -240,34 +312,50 @@ def score_sequence(
     alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
     if len(alphas) != len(frames):
         raise PartmorphError(f"{len(alphas)} times for {len(frames)} frames")
+    memo = {} if memo is None else memo
     total, unit, _ = tetwild_volume(
         source if unit_mesh is None else unit_mesh, F, cache
     )
-    if backend == "tetwild":
-        volume = lambda V: tetwild_volume(V, F, cache)[0]  # noqa: E731
-    else:
-        volume = lambda V: enclosed_volume(V, F)  # noqa: E731
+    if "neighbours" not in memo and backend == "fast":
+        memo["neighbours"] = face_neighbours(close_boundaries(source, F)[1])
+
+    def measure(V: np.ndarray) -> dict:
+        key = hashlib.sha1(np.ascontiguousarray(V, dtype=np.float64).tobytes())
+        key = (backend, key.hexdigest())
+        if key not in memo:
+            if backend == "fast":
+                memo[key] = measure_frame(V, F, memo["neighbours"])
+            else:
+                memo[key] = {
+                    "volume": tetwild_volume(V, F, cache)[0],
+                    "P": self_intersection_percent(V, F),
+                    "volume_method": "tetwild",
+                    "warnings": [],
+                }
+        return memo[key]
+
+    ends = measure(source), measure(target)
     # The source's tetrahedralization is the one `a` came from (even uncached).
     use_total = backend == "tetwild" and unit_mesh is None
-    source_volume = total if use_total else volume(source)
-    target_volume = volume(target)
-    frame_volumes, frame_P = [], []
+    source_volume = total if use_total else ends[0]["volume"]
+    target_volume = ends[1]["volume"]
+    measured = []
     for i, V in enumerate(frames, start=1):
-        frame_volumes.append(volume(V))
-        frame_P.append(self_intersection_percent(V, F))
+        measured.append(measure(V))
         log.info("scored frame %d of %d", i, len(frames))
-    volumes = np.array(frame_volumes)
+    volumes = np.array([m["volume"] for m in measured])
     return {
         "V": volume_change(volumes, source_volume, target_volume, unit),
         "V_lerp": volume_change(volumes, source_volume, target_volume, unit, alphas),
-        "P": float(np.mean(frame_P)),
-        "source_P": self_intersection_percent(source, F),
-        "target_P": self_intersection_percent(target, F),
+        "P": float(np.mean([m["P"] for m in measured])),
+        "source_P": ends[0]["P"],
+        "target_P": ends[1]["P"],
         "unit": unit,
         "source_volume": source_volume,
         "target_volume": target_volume,
+        "source_volume_method": ends[0]["volume_method"],
+        "target_volume_method": ends[1]["volume_method"],
         "frames": [
-            {"alpha": float(a), "volume": v, "P": p}
-            for a, v, p in zip(alphas, frame_volumes, frame_P, strict=True)
+            {"alpha": float(a), **m} for a, m in zip(alphas, measured, strict=True)
         ],
     }
