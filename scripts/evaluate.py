@@ -15,13 +15,13 @@ with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     source = db.X[db.index(smk.wildcards.source)]
     target = db.X[db.index(smk.wildcards.target)]
-    scores = {}
+    scores, memo = {}, {}  # memo: the ends are measured once for all methods
     for method in smk.params.methods:
         sequence = load_npz(smk.input[method], "frames")
         frames, alphas = sequence["frames"], sequence["alphas"]
         result = score_sequence(
             source, target, frames[1:-1], db.F, smk.params.backend, smk.params.cache,
-            alphas=alphas[1:-1],
+            alphas=alphas[1:-1], memo=memo,
         )  # fmt: skip
         result["frame_count"] = len(frames)
         scores[method] = result

@@ -41,13 +41,31 @@ def test_table2_averages_over_the_pairs_and_prints_the_paper_beside_its_method()
         "V_lerp",
         "P",
         "pairs",
+        "signed_frames",
     )
-    assert csv_text(rows, TABLE2_COLUMNS).splitlines()[1] == "scape,9,Ours,5,2.5,0.1,2"
+    assert (
+        csv_text(rows, TABLE2_COLUMNS).splitlines()[1] == "scape,9,Ours,5,2.5,0.1,2,0"
+    )
     markdown = table2_markdown(rows)
     # The paper's own figures stand beside the paper's method, not beside ours.
     assert "| scape | 9 | Ours | 5 | 2.5 | 0.1 | 2 |" in markdown
     assert "| scape | 9 | Paper | 9 (9) | 9 | 0.2 (0.4) | 2 |" in markdown
     assert "| scape | 9 | M2 | 250 (248) | 250 | 0.5 (0.9) | 2 |" in markdown
+
+
+def test_table2_counts_the_frames_measured_by_their_signed_volume():
+    pairs = [_pair(4.0, 8.0, 200.0), _pair(6.0, 10.0, 300.0)]
+    frames = [{"volume_method": m} for m in ("surface", "signed", "local", "signed")]
+    pairs[1]["parts"] = {**pairs[1]["parts"], "frames": frames}
+    rows = table2_rows("scape", {9: pairs}, METHODS)
+    assert [r["signed_frames"] for r in rows] == [2, 0, 0]
+    markdown = table2_markdown(rows)
+    assert "signed-volume frames" in markdown.splitlines()[0]
+    assert "| scape | 9 | Ours | 5 | 2.5 | 0.1 | 2 | 2 |" in markdown
+    # Without such frames, the column stays out.
+    assert "signed" not in table2_markdown(
+        table2_rows("scape", {9: pairs[:1]}, METHODS)
+    )
 
 
 def test_table1_takes_medians_and_per_frame_times():

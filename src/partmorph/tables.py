@@ -12,6 +12,7 @@ from .paper import METHOD_NAMES, TABLE1_FRAME, TABLE1_STEPS, TABLE2
 TABLE1_COLUMNS = ("database", "parts", "method")
 TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "setup_ms", "frame_ms")
 TABLE2_COLUMNS = ("database", "parts", "method", "V", "V_lerp", "P", "pairs")
+TABLE2_COLUMNS += ("signed_frames",)
 
 
 def table2_rows(
@@ -25,10 +26,19 @@ def table2_rows(
     scores : part count -> per-pair score dicts (method -> {"V", "V_lerp",
         "P", ...}).
     methods : methods in table order.
+
+    Each row also counts its frames whose volume is the signed volume
+    because CGAL refused the self-union (`metrics`, "volume_method"), a
+    different measure from the other frames'.
     """
     rows = []
     for parts, pairs in scores.items():
         for method in methods:
+            signed = sum(
+                f.get("volume_method") == "signed"
+                for p in pairs
+                for f in p[method].get("frames", ())
+            )
             rows.append(
                 {
                     "database": database,
@@ -38,6 +48,7 @@ def table2_rows(
                     "V_lerp": statistics.fmean(p[method]["V_lerp"] for p in pairs),
                     "P": statistics.fmean(p[method]["P"] for p in pairs),
                     "pairs": len(pairs),
+                    "signed_frames": signed,
                 }
             )
     return rows
@@ -141,10 +152,13 @@ def table1_markdown(rows: Sequence[Mapping]) -> str:
 
 
 def table2_markdown(rows: Sequence[Mapping]) -> str:
-    """Table 2 with the paper's figures in brackets."""
+    """Table 2 with the paper's figures in brackets; a last column counts the
+    frames measured by their signed volume, when there are any."""
+    signed = any(row.get("signed_frames") for row in rows)
     lines = [
-        "| database | parts | method | V (paper) | V_lerp | P % (paper) | pairs |",
-        "|---|---|---|---|---|---|---|",
+        "| database | parts | method | V (paper) | V_lerp | P % (paper) | pairs |"
+        + (" signed-volume frames |" if signed else ""),
+        "|---|---|---|---|---|---|---|" + ("---|" if signed else ""),
     ]
     for row in rows:
         paper = TABLE2.get(row["database"], {}).get(_code(row["method"]))
@@ -157,6 +171,7 @@ def table2_markdown(rows: Sequence[Mapping]) -> str:
             f"| {row['database']} | {row['parts']} | {row['method']} | "
             + " | ".join(cells)
             + f" | {row['pairs']} |"
+            + (f" {row['signed_frames']} |" if signed else "")
         )
     return "\n".join(lines) + "\n"
 
