@@ -1,7 +1,7 @@
 """V and P of a frame: the fast backend against the CGAL self-union it replaces.
 
 Usage: python benchmarks/bench_scoring.py [--results results] [--databases
-scape horse dancer] [--evaluations all|latest] [--limit N]
+scape horse dancer] [--evaluations all|latest] [--limit N] [--augment scape]
 
 For every in-between frame of the finished evaluations of each database
 (the frames their `evaluate` manifests name), in one run:
@@ -15,6 +15,11 @@ Prints one JSON object per database: the distribution of the per-frame
 times (median, quartiles, p90, max) of both, the ratio of the medians, the
 count of frames per `volume_method`, the largest relative volume difference
 (per method) and the number of frames whose P differs.
+
+With `--augment DB`, also the augmentation's scoring: for every pair of the
+newest `augment_score` run, what the job computes (`metrics.score_sequence`
+of its samples in the template's unit, the fTetWild cache as it is) per
+sample, against the replaced backend's volume and P of the same meshes.
 """
 
 from __future__ import annotations
@@ -31,7 +36,9 @@ from partmorph.database import Database
 from partmorph.geometry import close_boundaries
 from partmorph.metrics import (
     cgal_union_volume,
+    default_cache,
     measure_frame,
+    score_sequence,
     self_intersection_percent,
 )
 from partmorph.selfunion import face_neighbours
@@ -98,10 +105,45 @@ def bench(results: Path, db: str, which: str, limit: int | None) -> dict:
     }
 
 
+def bench_augment(results: Path, db: str) -> dict:
+    scores = sorted(
+        (results / db / "augment" / "latest" / "scores").glob("*/*/manifest.json")
+    )
+    new_s, old_s, samples = 0.0, 0.0, 0
+    for manifest in scores:
+        inputs = json.loads(manifest.read_text())["inputs"]
+        aligned = Database.load(
+            next(Path(n) for n in inputs if n.endswith("aligned.npz"))
+        )
+        frames = load_npz(
+            next(Path(n) for n in inputs if n.endswith("samples.npz")), "samples"
+        )
+        s, t = (aligned.index(n) for n in manifest.parent.parts[-2:])
+        start = time.perf_counter()
+        score_sequence(
+            aligned.X[s], aligned.X[t], frames["frames"], aligned.F,
+            cache=default_cache(), unit_mesh=aligned.X[0],
+        )  # fmt: skip
+        new_s += time.perf_counter() - start
+        start = time.perf_counter()
+        for V in [aligned.X[s], aligned.X[t], *frames["frames"]]:
+            cgal_union_volume(*close_boundaries(V, aligned.F))
+            self_intersection_percent(V, aligned.F)
+        old_s += time.perf_counter() - start
+        samples += len(frames["frames"])
+    return {
+        "jobs": len(scores),
+        "samples": samples,
+        "seconds_per_sample": round(new_s / samples, 4),
+        "replaced_seconds_per_sample": round(old_s / samples, 4),
+        "ratio": round(old_s / new_s, 2),
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--results", type=Path, default=Path("results"))
-    parser.add_argument("--databases", nargs="+", default=["scape", "horse", "dancer"])
+    parser.add_argument("--databases", nargs="*", default=["scape", "horse", "dancer"])
     parser.add_argument("--evaluations", choices=("all", "latest"), default="latest")
     parser.add_argument("--limit", type=int, default=None, help="frames per database")
     args = parser.parse_args()

@@ -2,6 +2,7 @@
 
 Usage: python benchmarks/stage_times.py RESULTS_DIR [RESULTS_DIR ...]
        python benchmarks/stage_times.py --read-by MANIFEST [MANIFEST ...]
+       python benchmarks/stage_times.py --benchmarks LOG_DIR [LOG_DIR ...]
 
 Every job's manifest.json records when its stage started and finished. For
 each stage (rule) found below the given directories (for example
@@ -15,6 +16,12 @@ counted: `--read-by results/*/tables/latest/manifest.json` times exactly the
 evaluation behind the newest tables (a directory can also hold versions made
 for other pairs). Manifests name their inputs relative to the directory the
 workflow ran in: run it from there.
+
+With `--benchmarks`, the jobs' own measurements instead: the
+`*.benchmark.tsv` files Snakemake's `benchmark:` directive writes below the
+given log directories (evaluate, interpolate, augment samples and scores),
+which time each job whole, interpreter start-up included. Prints, per stage,
+the number of jobs, their summed seconds and their peak resident memory.
 """
 
 from __future__ import annotations
@@ -25,11 +32,39 @@ from datetime import datetime
 from pathlib import Path
 
 
+def benchmark_times(dirs: list[Path]) -> dict:
+    """Per stage: jobs, summed seconds and peak RSS (MB) of the benchmark files."""
+    out: dict[str, dict] = {}
+    for path in sorted(p for d in dirs for p in d.rglob("*.benchmark.tsv")):
+        parts = path.relative_to(next(d for d in dirs if path.is_relative_to(d))).parts
+        stage = parts[0] if parts[0] != "augment" else f"augment_{parts[2]}"
+        header, row = path.read_text().splitlines()[:2]
+        values = dict(zip(header.split("\t"), row.split("\t"), strict=True))
+        entry = out.setdefault(
+            stage, {"jobs": 0, "job_seconds": 0.0, "max_rss_mb": 0.0}
+        )
+        entry["jobs"] += 1
+        entry["job_seconds"] += float(values["s"])
+        if values.get("max_rss", "NA") != "NA":
+            entry["max_rss_mb"] = max(entry["max_rss_mb"], float(values["max_rss"]))
+    for entry in out.values():
+        entry["job_seconds"] = round(entry["job_seconds"], 1)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("dirs", nargs="*", type=Path)
     parser.add_argument("--read-by", nargs="+", type=Path, default=[])
+    parser.add_argument("--benchmarks", nargs="+", type=Path, default=[])
     args = parser.parse_args()
+    if args.benchmarks:
+        print(
+            json.dumps(
+                benchmark_times([d.resolve() for d in args.benchmarks]), indent=2
+            )
+        )
+        return
     paths = {p for d in args.dirs for p in d.resolve().rglob("manifest.json")}
     for reader in args.read_by:
         for name in json.loads(reader.read_text())["inputs"]:

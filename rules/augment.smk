@@ -38,6 +38,8 @@ rule augment_sample:
         version=V_AUGMENT,
     log:
         f"{RESULTS}/logs/augment/{V_AUGMENT}/samples/{{source}}/{{target}}.log",
+    benchmark:
+        f"{RESULTS}/logs/augment/{V_AUGMENT}/samples/{{source}}/{{target}}.benchmark.tsv"
     threads: 1
     conda:
         ENV
@@ -58,7 +60,14 @@ rule augment_score:
         version=V_AUGMENT,
     log:
         f"{RESULTS}/logs/augment/{V_AUGMENT}/scores/{{source}}/{{target}}.log",
+    benchmark:
+        f"{RESULTS}/logs/augment/{V_AUGMENT}/scores/{{source}}/{{target}}.benchmark.tsv"
     threads: 1
+    # fTetWild of the template (once per cache) takes up to a minute and a
+    # few GB; a scoring job is otherwise about a second.
+    resources:
+        mem_mb=8000,
+        runtime=60,
     conda:
         ENV
     script:

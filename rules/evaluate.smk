@@ -16,7 +16,14 @@ rule evaluate:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/evaluate/{{version}}/{{source}}/{{target}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/evaluate/{{version}}/{{source}}/{{target}}.benchmark.tsv"
     threads: 1
+    # fTetWild of the source (once per cache) takes up to a minute and a
+    # few GB, with the tetwild backend every frame does.
+    resources:
+        mem_mb=8000,
+        runtime=60,
     conda:
         ENV
     script:

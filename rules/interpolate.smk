@@ -19,6 +19,8 @@ rule interpolate:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/interpolate/{{version}}/{SEQUENCE}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/interpolate/{{version}}/{SEQUENCE}.benchmark.tsv"
     threads: 1
     conda:
         ENV

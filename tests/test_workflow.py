@@ -20,6 +20,7 @@ from PIL import Image
 
 from partmorph.database import Database, ingest
 from partmorph.interpolate import METHODS
+from partmorph.metrics import VOLUME_METHODS
 from partmorph.provenance import sha256_file
 from partmorph.segmentation import label_agreement, read_label_file
 
@@ -123,8 +124,14 @@ def test_default_run_produces_every_stage(default_run):
         assert set(methods) == set(METHODS)
         assert methods["parts"]["V"] < methods["linear"]["V"]
         assert methods["parts"]["V_lerp"] <= methods["parts"]["V"] * 10
+        # Every frame says how its volume was measured.
+        for scores in methods.values():
+            assert {f["volume_method"] for f in scores["frames"]} <= set(VOLUME_METHODS)
+    # Each evaluation job's own measurement (Snakemake's benchmark:).
+    benchmarks = list((results / "logs" / "evaluate").rglob("*.benchmark.tsv"))
+    assert len(benchmarks) == 3
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
-    assert table2[0] == "database,parts,method,V,V_lerp,P,pairs"
+    assert table2[0] == "database,parts,method,V,V_lerp,P,pairs,signed_frames"
     names = ["Ours", "Paper", "M1", "M2", "M5"]
     assert [row.split(",")[2] for row in table2[1:]] == names
     table1 = (results / "tables" / "latest" / "table1.csv").read_text().splitlines()

@@ -16,11 +16,5 @@ default-resources:
   runtime: 30
   # slurm_account: my_account
   # slurm_partition: my_partition
-set-resources:
-  # fTetWild on a 12k-vertex mesh takes up to about a minute.
-  augment_score:
-    mem_mb: 8000
-    runtime: 60
-  evaluate:
-    mem_mb: 8000
-    runtime: 60
+# Rules that need more (evaluate, augment_score) say so in their own
+# `resources:`, so that any profile schedules them alike.
