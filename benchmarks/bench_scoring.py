@@ -146,10 +146,14 @@ def main() -> None:
     parser.add_argument("--databases", nargs="*", default=["scape", "horse", "dancer"])
     parser.add_argument("--evaluations", choices=("all", "latest"), default="latest")
     parser.add_argument("--limit", type=int, default=None, help="frames per database")
+    parser.add_argument("--augment", nargs="*", default=[], metavar="DB")
     args = parser.parse_args()
     out = {
         db: bench(args.results, db, args.evaluations, args.limit)
         for db in args.databases
+    }
+    out |= {
+        f"{db} augment_score": bench_augment(args.results, db) for db in args.augment
     }
     print(json.dumps(out, indent=1))
 

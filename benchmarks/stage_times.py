@@ -68,9 +68,17 @@ def main() -> None:
     paths = {p for d in args.dirs for p in d.resolve().rglob("manifest.json")}
     for reader in args.read_by:
         for name in json.loads(reader.read_text())["inputs"]:
-            beside = Path(name).resolve().parent / "manifest.json"
-            if beside.exists():
-                paths.add(beside)
+            file = Path(name).resolve()
+            beside = file.parent / "manifest.json"
+            # One interpolate job writes every method of its pair, and its
+            # manifest stands in pairs/<source>/<target>/ of the version.
+            pair = (
+                file.parents[3] / "pairs" / file.parent.parent.name / file.parent.name
+            )
+            for manifest in (beside, pair / "manifest.json"):
+                if manifest.exists():
+                    paths.add(manifest)
+                    break
     jobs = []
     for path in sorted(paths):
         manifest = json.loads(path.read_text())

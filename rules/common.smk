@@ -85,6 +85,11 @@ EXPORT = config["export"]
 RENDER = config["render"]
 EVALUATE = config["evaluate"]
 TETWILD_CACHE = EVALUATE.get("cache") or str(default_cache())
+# The methods an interpolate job runs for its pair: those the queries and
+# the evaluation ask for (one job, one start-up, for all of them).
+SEQUENCE_METHODS = [
+    m for m in METHODS if m in INTERPOLATE["methods"] or m in EVALUATE["methods"]
+]
 
 
 def _chain(db, ingest, parts, segment, segment_inputs):
@@ -97,7 +102,7 @@ def _chain(db, ingest, parts, segment, segment_inputs):
     v["intersections"] = stage_version("intersections", {}, [v["align"], v["segment"]])
     v["interpolate"] = stage_version(
         "interpolate",
-        QUERY,
+        {**QUERY, "methods": SEQUENCE_METHODS},
         [v["align"], v["segment"], v["graphs"], v["intersections"]],
     )
     v["export"] = stage_version("export", EXPORT, [v["interpolate"]])
@@ -265,6 +270,21 @@ wildcard_constraints:
     method="|".join(METHODS),
     source="[^/]+",
     target="[^/]+",
+
+
+SEQUENCE = "{method}/{source}/{target}"
+PAIR = "{source}/{target}"
+
+
+def sequence_outputs():
+    """The interpolate rule's outputs: each method's frames, summary and timings."""
+    out = {}
+    for method in SEQUENCE_METHODS:
+        where = f"{ROOT}/{{db}}/interpolate/{{version}}/{method}/{PAIR}"
+        out[f"{method}_frames"] = f"{where}/frames.npz"
+        out[f"{method}_summary"] = f"{where}/summary.json"
+        out[f"{method}_timings"] = f"{where}/timings.json"
+    return out
 
 
 def expand_sequences():

@@ -1,7 +1,6 @@
-# One job per (method, source, target): the sequence, then its mesh files.
-
-SEQUENCE = "{method}/{source}/{target}"
-
+# One job per (source, target) writes every method's sequence (a job's
+# start-up costs more than most methods' frames); then one export job per
+# (method, source, target) writes its mesh files.
 
 rule interpolate:
     input:
@@ -10,17 +9,16 @@ rule interpolate:
         graphs=upstream("graphs", "interpolate", "graphs.npz"),
         intersections=upstream("intersections", "interpolate", "intersections.npz"),
     output:
-        frames=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/frames.npz",
-        summary=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/summary.json",
-        timings=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/timings.json",
-        manifest=f"{ROOT}/{{db}}/interpolate/{{version}}/{SEQUENCE}/manifest.json",
+        **sequence_outputs(),
+        manifest=f"{ROOT}/{{db}}/interpolate/{{version}}/pairs/{PAIR}/manifest.json",
     params:
         query=QUERY,
+        methods=SEQUENCE_METHODS,
         version=lambda wildcards: wildcards.version,
     log:
-        f"{ROOT}/{{db}}/logs/interpolate/{{version}}/{SEQUENCE}.log",
+        f"{ROOT}/{{db}}/logs/interpolate/{{version}}/{PAIR}.log",
     benchmark:
-        f"{ROOT}/{{db}}/logs/interpolate/{{version}}/{SEQUENCE}.benchmark.tsv"
+        f"{ROOT}/{{db}}/logs/interpolate/{{version}}/{PAIR}.benchmark.tsv"
     threads: 1
     conda:
         ENV

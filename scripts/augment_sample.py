@@ -10,6 +10,7 @@ from partmorph.workflow import run_query, stage  # noqa: E402
 
 smk = snakemake  # noqa: F821
 with stage(smk) as log:
-    _, _, sequence = run_query(smk, smk.params.alphas, "parts")
+    _, _, sequences = run_query(smk, smk.params.alphas, ["parts"])
+    sequence = sequences["parts"]
     save_npz(smk.output.samples, {"frames": sequence.frames, "alphas": sequence.alphas})
     log.info("%d samples; timings (ms): %s", len(sequence.alphas), sequence.timings_ms)

@@ -1,4 +1,4 @@
-"""Rule interpolate: one (method, source, target) sequence."""
+"""Rule interpolate: one pair's sequence by every method the run asks for."""
 
 import sys
 
@@ -13,10 +13,13 @@ from partmorph.workflow import run_query, stage  # noqa: E402
 smk = snakemake  # noqa: F821
 with stage(smk) as log:
     alphas = np.linspace(0.0, 1.0, smk.params.query["frames"])
-    db, seg, sequence = run_query(smk, alphas, smk.wildcards.method)
-    save_npz(
-        smk.output.frames, {"frames": sequence.frames, "F": db.F, "alphas": alphas}
-    )
-    write_json(smk.output.summary, sequence.summary(db.names, seg.part_names))
-    write_json(smk.output.timings, {"timings_ms": sequence.timings_ms})
-    log.info("timings (ms): %s", sequence.timings_ms)
+    db, seg, sequences = run_query(smk, alphas, smk.params.methods)
+    for method, sequence in sequences.items():
+        save_npz(
+            smk.output[f"{method}_frames"],
+            {"frames": sequence.frames, "F": db.F, "alphas": alphas},
+        )
+        summary = sequence.summary(db.names, seg.part_names)
+        write_json(smk.output[f"{method}_summary"], summary)
+        write_json(smk.output[f"{method}_timings"], {"timings_ms": sequence.timings_ms})
+        log.info("%s timings (ms): %s", method, sequence.timings_ms)

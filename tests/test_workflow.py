@@ -130,6 +130,17 @@ def test_default_run_produces_every_stage(default_run):
     # Each evaluation job's own measurement (Snakemake's benchmark:).
     benchmarks = list((results / "logs" / "evaluate").rglob("*.benchmark.tsv"))
     assert len(benchmarks) == 3
+    # One interpolate job per pair wrote every method's sequence.
+    latest = results / "interpolate" / "latest"
+    pairs = {
+        p.parent.relative_to(latest).parts[1:] for p in latest.glob("*/*/*/frames.npz")
+    }
+    jobs = list((results / "logs" / "interpolate").rglob("*.benchmark.tsv"))
+    assert len(jobs) == len(pairs) >= 3
+    for source, target in pairs:
+        assert (latest / "pairs" / source / target / "manifest.json").exists()
+        for method in METHODS:
+            assert (latest / method / source / target / "frames.npz").exists()
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
     assert table2[0] == "database,parts,method,V,V_lerp,P,pairs,signed_frames"
     names = ["Ours", "Paper", "M1", "M2", "M5"]

@@ -67,9 +67,10 @@ def stage(snakemake: Any) -> Iterator[logging.Logger]:
 
 
 def run_query(
-    snakemake: Any, alphas: Any, method: str
-) -> tuple[Database, Segmentation, Sequence]:
-    """The pair of the rule's wildcards interpolated with the rule's query.
+    snakemake: Any, alphas: Any, methods: list[str]
+) -> tuple[Database, Segmentation, dict[str, Sequence]]:
+    """The pair of the rule's wildcards interpolated with the rule's query,
+    by each of `methods` (the database and graphs loaded once for all).
 
     The rule has ``input.aligned``, ``input.segmentation``, ``input.graphs``,
     ``input.intersections`` and ``params.query`` (seam_width, blend_width,
@@ -88,15 +89,18 @@ def run_query(
         seg.part_count, db.shape_count,
         [db.index(name) for name in query.get("avoid", [])],
     )  # fmt: skip
-    sequence = interpolator.interpolate(
-        db.index(snakemake.wildcards.source),
-        db.index(snakemake.wildcards.target),
-        np.asarray(alphas, dtype=np.float64),
-        method,
-        query["prune_factor"],
-        query["taubin_passes"],
-        avoid,
-        query.get("avoid_self_intersecting"),
-        query["stretch"],
-    )
-    return db, seg, sequence
+    sequences = {
+        method: interpolator.interpolate(
+            db.index(snakemake.wildcards.source),
+            db.index(snakemake.wildcards.target),
+            np.asarray(alphas, dtype=np.float64),
+            method,
+            query["prune_factor"],
+            query["taubin_passes"],
+            avoid,
+            query.get("avoid_self_intersecting"),
+            query["stretch"],
+        )
+        for method in methods
+    }
+    return db, seg, sequences
