@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
@@ -133,6 +135,29 @@ def polar(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return R, np.swapaxes(R, -1, -2) @ J
 
 
+@functools.lru_cache(maxsize=8)
+def _boundary_fans(F_bytes: bytes, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The fans that close the holes of the triangles F (given as bytes of an
+    (f, 3) int64 array) over n vertices: the fan triangles (b, 3), whose
+    third corner indexes the holes from n, and each hole's boundary vertices'
+    loop index (for the centroids), as (members, loop) (m, 2)."""
+    F = np.frombuffer(F_bytes, dtype=np.int64).reshape(-1, 3)
+    H = half_edges(F)
+    forward = H[:, 0] * n + H[:, 1]
+    backward = H[:, 1] * n + H[:, 0]
+    boundary = H[~np.isin(backward, forward)]
+    if len(boundary) == 0:
+        return np.zeros((0, 3), dtype=np.int64), np.zeros((0, 2), dtype=np.int64)
+    _, component = vertex_components(boundary, n)
+    loops, loop_of_edge = np.unique(component[boundary[:, 0]], return_inverse=True)
+    members = np.unique(boundary)
+    fan = np.stack([boundary[:, 1], boundary[:, 0], n + loop_of_edge], axis=1)
+    member_loops = np.stack(
+        [members, np.searchsorted(loops, component[members])], axis=1
+    )
+    return fan, member_loops
+
+
 def close_boundaries(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Close every boundary loop with a fan around the loop's centroid.
 
@@ -145,27 +170,19 @@ def close_boundaries(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarr
     V : (n + h, 3) with one centroid per hole appended.
     F : (f + b, 3) with one triangle per boundary edge, oriented like its
         neighbour; unchanged when the mesh is closed. The added faces depend
-        only on the connectivity, so a sequence of meshes stays in
-        correspondence.
+        only on the connectivity (found once per connectivity), so a
+        sequence of meshes stays in correspondence.
     """
-    H = half_edges(F)
-    n = len(V)
-    forward = H[:, 0] * n + H[:, 1]
-    backward = H[:, 1] * n + H[:, 0]
-    boundary = H[~np.isin(backward, forward)]
-    if len(boundary) == 0:
+    F64 = np.ascontiguousarray(F, dtype=np.int64)
+    fan, member_loops = _boundary_fans(F64.tobytes(), len(V))
+    if len(fan) == 0:
         return V, F
-    _, component = vertex_components(boundary, n)
-    loops, loop_of_edge = np.unique(component[boundary[:, 0]], return_inverse=True)
-    members = np.unique(boundary)
-    sums = np.zeros((len(loops), 3))
-    np.add.at(sums, np.searchsorted(loops, component[members]), V[members])
-    counts = np.bincount(
-        np.searchsorted(loops, component[members]), minlength=len(loops)
-    )
-    centroids = sums / counts[:, None]
-    fan = np.stack([boundary[:, 1], boundary[:, 0], n + loop_of_edge], axis=1)
-    return np.concatenate([V, centroids]), np.concatenate([F, fan])
+    members, loop = member_loops[:, 0], member_loops[:, 1]
+    holes = int(loop.max()) + 1
+    sums = np.zeros((holes, 3))
+    np.add.at(sums, loop, V[members])
+    centroids = sums / np.bincount(loop, minlength=holes)[:, None]
+    return np.concatenate([V, centroids]), np.concatenate([F64, fan])
 
 
 def self_intersecting_pairs(

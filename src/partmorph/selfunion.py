@@ -370,14 +370,16 @@ def winding_numbers(
     """Winding numbers of the closed surface (V, F) at points Q (q, 3),
     however close to it, or None where one cannot be told.
 
-    A ray from each point runs along +x to infinity (winding number 0), and
-    the signed count of the triangles it crosses, tested in double precision,
-    is the point's winding number. A ray that grazes a triangle's edge is
-    cast again along y, then z.
+    A ray from each point runs along a coordinate axis to infinity (winding
+    number 0), and the signed count of the triangles it crosses, tested in
+    double precision, is the point's winding number. The first axis is the
+    one along which the surface is thinnest (its rays cross the fewest
+    layers); a ray that grazes a triangle's edge is cast again along the
+    others.
     """
     w = np.zeros(len(Q), dtype=np.int64)
     todo = np.arange(len(Q))
-    for axis in range(3):
+    for axis in np.argsort(V.max(axis=0) - V.min(axis=0), kind="stable"):
         if len(todo) == 0:
             break
         count, ambiguous = _ray_counts(V, F, N, Q[todo], axis)
@@ -430,12 +432,12 @@ def local_union_volume(
     """
     V = np.asarray(V, dtype=np.float64)
     V = V - V.mean(axis=0)  # small d_f: the sums cancel less
-    found = union_face_areas(V, F, pairs, neighbours)
+    F = np.asarray(F, dtype=np.int64)
+    found = _union_areas(V, F, pairs, neighbours)
     if found is None:
         return None
-    N = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    d = np.einsum("ij,ij->i", N / np.linalg.norm(N, axis=1)[:, None], V[F[:, 0]])
-    return float(np.dot(d, found)) / 3.0
+    areas, N = found
+    return float(np.dot(np.einsum("ij,ij->i", N, V[F[:, 0]]), areas)) / 3.0
 
 
 def union_face_areas(
@@ -461,8 +463,19 @@ def union_face_areas(
     configuration is degenerate (see the module notes) and the caller must
     use a global exact boolean.
     """
-    V = np.asarray(V, dtype=np.float64)
-    F = np.asarray(F, dtype=np.int64)
+    found = _union_areas(
+        np.asarray(V, dtype=np.float64),
+        np.asarray(F, dtype=np.int64),
+        pairs,
+        neighbours,
+    )
+    return None if found is None else found[0]
+
+
+def _union_areas(
+    V: np.ndarray, F: np.ndarray, pairs: np.ndarray, neighbours: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """`union_face_areas`, and the unit face normals (f, 3) it computed."""
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     neighbours = face_neighbours(F) if neighbours is None else neighbours
     cross = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
@@ -471,9 +484,14 @@ def union_face_areas(
         log.debug("degenerate: a zero-area face")
         return None
     N = cross / double_area[:, None]
-    width = double_area / np.max(
-        np.linalg.norm(V[F[:, [1, 2, 0]]] - V[F], axis=2), axis=1
-    )
+
+    def width(face: np.ndarray) -> np.ndarray:
+        # A face's smallest height.
+        longest = np.linalg.norm(V[F[face][:, [1, 2, 0]]] - V[F[face]], axis=2).max(
+            axis=1
+        )
+        return double_area[face] / longest
+
     diagonal = float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
     eps, shortest = OFFSET * diagonal, 1e-12 * diagonal
 
@@ -486,15 +504,20 @@ def union_face_areas(
     crossing[pairs.reshape(-1)] = True
     # Patches of faces that cross nothing: one winding number each.
     free = np.flatnonzero(~crossing)
-    inner = np.flatnonzero(~crossing[np.maximum(neighbours, 0)] & (neighbours >= 0))
-    i, k = np.divmod(inner, 3)
-    A = sp.coo_matrix((np.ones(len(i)), (i, neighbours[i, k])), shape=(len(F),) * 2)
-    count, patch = connected_components(A.tocsr()[free][:, free], directed=False)
+    linked = (neighbours >= 0) & ~crossing[:, None]
+    linked &= ~crossing[np.maximum(neighbours, 0)]
+    i, k = np.nonzero(linked)
+    A = sp.csr_matrix((np.ones(len(i)), (i, neighbours[i, k])), shape=(len(F),) * 2)
+    # Crossing faces are left on their own; their labels drop out here.
+    _, patch = np.unique(
+        connected_components(A, directed=False)[1][free], return_inverse=True
+    )
+    count = int(patch.max()) + 1 if len(patch) else 0
     best = np.full(count, -1)
     order = np.argsort(double_area[free], kind="stable")
     best[patch[order]] = free[order]  # the largest face of each patch
     centres = V[F[best]].mean(axis=1)
-    up = lift(centres, best, np.minimum(eps, 0.1 * width[best]))
+    up = lift(centres, best, np.minimum(eps, 0.1 * width(best)))
     queries = [centres + up, centres - up]
 
     no_cut = np.zeros(0, dtype=np.int64), np.zeros(0)
@@ -536,7 +559,7 @@ def union_face_areas(
     side /= sine[:, None]
     mid = 0.5 * (seg_start + seg_stop)
     room = _room(mid, seg_face, owner, walls_a, walls_b, walls_face)
-    reach = np.minimum(_reach(seg_start, seg_stop, width[seg_face], eps), 0.25 * room)
+    reach = np.minimum(_reach(seg_start, seg_stop, width(seg_face), eps), 0.25 * room)
     step = reach[:, None] * side
     # Off f, but on the same side of the sheet as the step along f.
     up = lift(mid, seg_face, LIFT * reach * sine)
@@ -550,7 +573,7 @@ def union_face_areas(
     mid = 0.5 * (edge_start + edge_stop)
     room = _room(mid, edge_face, len(seg_a) + edge, walls_a, walls_b, walls_face)
     reach = np.minimum(
-        _reach(edge_start, edge_stop, width[edge_face], eps), 0.25 * room
+        _reach(edge_start, edge_stop, width(edge_face), eps), 0.25 * room
     )
     foot = mid + reach[:, None] * inward
     up = lift(foot, edge_face, LIFT * reach)
@@ -604,4 +627,4 @@ def union_face_areas(
         twice, seg_face[kept], np.einsum("ij,ij->i", N[seg_face[kept]], np.cross(a, b))
     )
     area[faces] = 0.5 * twice[faces]
-    return area
+    return area, N
