@@ -281,6 +281,8 @@ def _room(
     return room
 
 
+GRID_CELL = 1.0
+"""The rays' grid cell, relative to the triangles' median extent."""
 _NEAR_EDGE = 1e-10
 """A ray passing this close to a triangle's edge (in barycentric coordinates)
 is ambiguous, and is cast again along another axis."""
@@ -290,12 +292,13 @@ def _ray_candidates(
     P: np.ndarray, F: np.ndarray, q: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """The (query, triangle) pairs whose projections may overlap: the query
-    points q (m, 2) against the triangles F over the projected vertices P
-    (n, 2), bucketed on a grid of about the triangles' size."""
+    points q (m, 2) inside the bounding boxes of the triangles F over the
+    projected vertices P (n, 2), found on a grid of about the triangles'
+    size."""
     T = P[F]
     lo, hi = T.min(axis=1), T.max(axis=1)
     origin = np.minimum(P.min(axis=0), q.min(axis=0))
-    cell = 1.5 * float(np.median(np.max(hi - lo, axis=1)))
+    cell = GRID_CELL * float(np.median(np.max(hi - lo, axis=1)))
     cell = cell if cell > 0 else 1.0
     first = np.floor((lo - origin) / cell).astype(np.int64)
     last = np.floor((hi - origin) / cell).astype(np.int64)
@@ -317,7 +320,10 @@ def _ray_candidates(
     sizes = np.searchsorted(key, box, side="right") - begin
     face = np.repeat(face, sizes)
     k = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    return order[np.repeat(begin, sizes) + k], face
+    query = order[np.repeat(begin, sizes) + k]
+    # Only the triangles whose box holds the query's point.
+    inside = np.all((lo[face] <= q[query]) & (q[query] <= hi[face]), axis=1)
+    return query[inside], face[inside]
 
 
 def _ray_counts(
