@@ -19,8 +19,8 @@ workflow ran in: run it from there.
 
 With `--benchmarks`, the jobs' own measurements instead: the
 `*.benchmark.tsv` files Snakemake's `benchmark:` directive writes below the
-given log directories (evaluate, interpolate, augment samples and scores),
-which time each job whole, interpreter start-up included. Prints, per stage,
+given log directories (`results/<db>/logs`; every rule has one), which time
+each job whole, interpreter start-up included. Prints, per stage,
 the number of jobs, their summed seconds and their peak resident memory.
 """
 
@@ -37,7 +37,9 @@ def benchmark_times(dirs: list[Path]) -> dict:
     out: dict[str, dict] = {}
     for path in sorted(p for d in dirs for p in d.rglob("*.benchmark.tsv")):
         parts = path.relative_to(next(d for d in dirs if path.is_relative_to(d))).parts
-        stage = parts[0] if parts[0] != "augment" else f"augment_{parts[2]}"
+        stage = parts[0]
+        if stage == "augment":  # augment/<version>/{pairs,samples,scores,...}
+            stage += "_" + parts[2].split(".")[0]
         header, row = path.read_text().splitlines()[:2]
         values = dict(zip(header.split("\t"), row.split("\t"), strict=True))
         entry = out.setdefault(

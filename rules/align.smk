@@ -14,6 +14,8 @@ rule align:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/align/{{version}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/align/{{version}}.benchmark.tsv"
     threads: 1
     conda:
         ENV

@@ -15,6 +15,8 @@ rule augment_pairs:
         version=V_AUGMENT,
     log:
         f"{RESULTS}/logs/augment/{V_AUGMENT}/pairs.log",
+    benchmark:
+        f"{RESULTS}/logs/augment/{V_AUGMENT}/pairs.benchmark.tsv"
     threads: 1
     conda:
         ENV
@@ -92,6 +94,8 @@ rule augment_filter:
         version=V_AUGMENT,
     log:
         f"{RESULTS}/logs/augment/{V_AUGMENT}/admitted.log",
+    benchmark:
+        f"{RESULTS}/logs/augment/{V_AUGMENT}/admitted.benchmark.tsv"
     threads: 1
     conda:
         ENV
@@ -118,6 +122,8 @@ rule augment_database:
         version=V_AUGMENT,
     log:
         f"{RESULTS}/logs/augment/{V_AUGMENT}/database.log",
+    benchmark:
+        f"{RESULTS}/logs/augment/{V_AUGMENT}/database.benchmark.tsv"
     threads: 1
     conda:
         ENV
@@ -151,6 +157,8 @@ rule augment_comparison:
         version=V_COMPARISON,
     log:
         f"{ROOT}/{AUGMENTED}/logs/comparison/{V_COMPARISON}.log",
+    benchmark:
+        f"{ROOT}/{AUGMENTED}/logs/comparison/{V_COMPARISON}.benchmark.tsv"
     threads: 1
     conda:
         ENV

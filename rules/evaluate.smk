@@ -69,6 +69,8 @@ rule tables:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/tables/{{version}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/tables/{{version}}.benchmark.tsv"
     threads: 1
     conda:
         ENV
@@ -89,6 +91,8 @@ rule provenance:
         version=V_PROVENANCE,
     log:
         f"{RESULTS}/logs/provenance/{V_PROVENANCE}.log",
+    benchmark:
+        f"{RESULTS}/logs/provenance/{V_PROVENANCE}.benchmark.tsv"
     threads: 1
     conda:
         ENV

@@ -13,6 +13,8 @@ rule graphs:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/graphs/{{version}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/graphs/{{version}}.benchmark.tsv"
     threads: 1
     conda:
         ENV

@@ -12,6 +12,8 @@ rule synthesize:
         version=lambda wildcards: wildcards.version,
     log:
         f"{RESULTS}/logs/synthesize/{{version}}.log",
+    benchmark:
+        f"{RESULTS}/logs/synthesize/{{version}}.benchmark.tsv"
     threads: 1
     conda:
         ENV
@@ -29,6 +31,8 @@ rule ingest:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/ingest/{{version}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/ingest/{{version}}.benchmark.tsv"
     threads: 1
     conda:
         ENV

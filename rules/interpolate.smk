@@ -38,6 +38,8 @@ rule export:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/export/{{version}}/{SEQUENCE}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/export/{{version}}/{SEQUENCE}.benchmark.tsv"
     threads: 1
     conda:
         ENV

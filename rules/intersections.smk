@@ -15,6 +15,8 @@ rule intersections:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/intersections/{{version}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/intersections/{{version}}.benchmark.tsv"
     threads: 1
     conda:
         ENV

@@ -20,6 +20,8 @@ rule render_segmentation:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/render/{{version}}/segmentation.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/render/{{version}}/segmentation.benchmark.tsv"
     threads: 1
     conda:
         ENV
@@ -73,6 +75,8 @@ rule render_pair:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/render/{{version}}/{{source}}/{{target}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/render/{{version}}/{{source}}/{{target}}.benchmark.tsv"
     threads: 1
     conda:
         ENV

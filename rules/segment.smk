@@ -14,6 +14,8 @@ rule segment:
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/segment/{{version}}.log",
+    benchmark:
+        f"{ROOT}/{{db}}/logs/segment/{{version}}.benchmark.tsv"
     threads: 1
     conda:
         ENV

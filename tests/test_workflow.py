@@ -141,6 +141,17 @@ def test_default_run_produces_every_stage(default_run):
         assert (latest / "pairs" / source / target / "manifest.json").exists()
         for method in METHODS:
             assert (latest / method / source / target / "frames.npz").exists()
+    # Every rule measures its jobs; stage_times sums them per stage.
+    summed = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "stage_times.py")]
+        + ["--benchmarks", str(results / "logs")],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    stages = json.loads(summed.stdout)
+    assert stages["evaluate"]["jobs"] == 3
+    assert stages["interpolate"]["jobs"] == len(pairs)
+    assert {"ingest", "segment", "align", "graphs", "tables"} <= set(stages)
+    assert all(s["job_seconds"] > 0 for s in stages.values())
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
     assert table2[0] == "database,parts,method,V,V_lerp,P,pairs,signed_frames"
     names = ["Ours", "Paper", "M1", "M2", "M5"]
