@@ -41,7 +41,6 @@ from partmorph.metrics import (
     score_sequence,
     self_intersection_percent,
 )
-from partmorph.selfunion import face_neighbours
 
 
 def evaluation_frames(results: Path, db: str, which: str) -> tuple[Path, list[Path]]:
@@ -71,7 +70,6 @@ def quantiles(x: list[float]) -> dict:
 def bench(results: Path, db: str, which: str, limit: int | None) -> dict:
     aligned, files = evaluation_frames(results, db, which)
     F = Database.load(aligned).F
-    neighbours = face_neighbours(close_boundaries(Database.load(aligned).X[0], F)[1])
     fast_ms, cgal_ms, methods = [], [], {}
     worst, p_changed, frames = {}, 0, 0
     for path in files:
@@ -80,7 +78,7 @@ def bench(results: Path, db: str, which: str, limit: int | None) -> dict:
                 break
             frames += 1
             start = time.perf_counter()
-            new = measure_frame(V, F, neighbours)
+            new = measure_frame(V, F)
             fast_ms.append(1e3 * (time.perf_counter() - start))
             start = time.perf_counter()
             old_volume = cgal_union_volume(*close_boundaries(V, F))

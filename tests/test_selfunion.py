@@ -142,6 +142,12 @@ def test_an_inside_out_surface_is_measured_reoriented():
     measured = measure_frame(V, F[:, ::-1])
     assert measured["volume"] == pytest.approx(signed_volume(V, F), rel=1e-12)
     assert "inside-out" in measured["warnings"][0]
+    # Through the local resolution too, in a sequence with upright frames.
+    V2, F2 = _two_spheres((0.5, 0.3, 0.2))
+    upright = measure_frame(V2, F2)
+    scores = metrics.score_sequence(V2, V2, [V2], F2[:, ::-1], cache=None)
+    assert scores["frames"][0]["volume_method"] == upright["volume_method"] == "local"
+    assert scores["frames"][0]["volume"] == pytest.approx(upright["volume"], rel=1e-12)
 
 
 def test_score_sequence_records_each_frames_volume_method():

@@ -53,7 +53,7 @@ from .geometry import (
     self_intersecting_pairs,
     signed_volume,
 )
-from .selfunion import face_neighbours, local_union_volume
+from .selfunion import local_union_volume
 
 log = logging.getLogger(__name__)
 
@@ -152,9 +152,7 @@ def cgal_union_volume(V: np.ndarray, F: np.ndarray) -> float | None:
     return abs(signed_volume(U, G)) if len(G) else 0.0
 
 
-def measure_frame(
-    V: np.ndarray, F: np.ndarray, neighbours: np.ndarray | None = None
-) -> dict:
+def measure_frame(V: np.ndarray, F: np.ndarray) -> dict:
     """The fast backend's volume and P of one mesh.
 
     Parameters
@@ -162,8 +160,6 @@ def measure_frame(
     V : (n, 3) vertices. F : (f, 3) consistently oriented triangles; holes
         are closed first (`geometry.close_boundaries`: the horse's hoof has
         an open slit).
-    neighbours : `selfunion.face_neighbours` of the closed triangles, when
-        already at hand (it depends only on F).
 
     Returns
     -------
@@ -175,24 +171,25 @@ def measure_frame(
     F = np.asarray(F, dtype=np.int64)
     closed_V, closed_F = close_boundaries(V, F)
     warnings = []
-    if signed_volume(closed_V, closed_F) < 0:
-        closed_F = closed_F[:, ::-1]
+    signed = float(signed_volume(closed_V, closed_F))
+    if signed < 0:
+        closed_F, signed = closed_F[:, ::-1], -signed
         warnings.append("inside-out surface: measured reoriented")
     pairs, coplanar = self_intersecting_pairs(closed_V, closed_F)
     # P counts the mesh's own triangles; the caps that close holes are not its.
     own = pairs[np.all(pairs < len(F), axis=1)]
     P = 100.0 * len(np.unique(own)) / len(F)
     if len(pairs) == 0:
-        volume, method = float(signed_volume(closed_V, closed_F)), "surface"
+        volume, method = signed, "surface"
     else:
         volume = None
         if not coplanar.any():
-            volume = local_union_volume(closed_V, closed_F, pairs, neighbours)
+            volume = local_union_volume(closed_V, closed_F, pairs)
         method = "local"
         if volume is None:
             volume, method = cgal_union_volume(closed_V, closed_F), "union"
         if volume is None:
-            volume, method = abs(signed_volume(closed_V, closed_F)), "signed"
+            volume, method = signed, "signed"
             warnings.append("CGAL refused the self-union: signed volume instead")
     return {"volume": volume, "P": P, "volume_method": method, "warnings": warnings}
 
@@ -316,15 +313,13 @@ def score_sequence(
     total, unit, _ = tetwild_volume(
         source if unit_mesh is None else unit_mesh, F, cache
     )
-    if "neighbours" not in memo and backend == "fast":
-        memo["neighbours"] = face_neighbours(close_boundaries(source, F)[1])
 
     def measure(V: np.ndarray) -> dict:
         key = hashlib.sha1(np.ascontiguousarray(V, dtype=np.float64).tobytes())
         key = (backend, key.hexdigest())
         if key not in memo:
             if backend == "fast":
-                memo[key] = measure_frame(V, F, memo["neighbours"])
+                memo[key] = measure_frame(V, F)
             else:
                 memo[key] = {
                     "volume": tetwild_volume(V, F, cache)[0],

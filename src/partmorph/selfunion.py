@@ -33,11 +33,14 @@ exact boolean.
 
 from __future__ import annotations
 
+import functools
 import logging
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
+
+from .geometry import half_edges
 
 log = logging.getLogger(__name__)
 
@@ -66,11 +69,17 @@ def face_neighbours(F: np.ndarray) -> np.ndarray:
     """(f, 3) the face across each face's edge k (corner k to k + 1), or -1
     where that edge is a boundary or non-manifold (not exactly two faces).
 
-    Depends only on the connectivity, so one array serves every frame of a
-    sequence.
+    It depends only on the connectivity, so it is found once for the frames
+    of a sequence (cached by F's content); the array is read-only.
     """
+    return _face_neighbours(np.ascontiguousarray(F, dtype=np.int64).tobytes())
+
+
+@functools.lru_cache(maxsize=8)
+def _face_neighbours(F_bytes: bytes) -> np.ndarray:
+    F = np.frombuffer(F_bytes, dtype=np.int64).reshape(-1, 3)
     f = len(F)
-    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    E = np.sort(half_edges(F), axis=1)
     slot = np.arange(3 * f)  # slot k * f + i: edge k of face i
     _, edge, count = np.unique(E, axis=0, return_inverse=True, return_counts=True)
     edge = edge.reshape(-1)
@@ -79,7 +88,9 @@ def face_neighbours(F: np.ndarray) -> np.ndarray:
     neighbours = np.full(3 * f, -1)
     neighbours[order[:, 0]] = slot[order[:, 1]] % f
     neighbours[order[:, 1]] = slot[order[:, 0]] % f
-    return neighbours.reshape(3, f).T
+    neighbours = np.ascontiguousarray(neighbours.reshape(3, f).T)
+    neighbours.setflags(write=False)
+    return neighbours
 
 
 def _clearance(
@@ -148,7 +159,7 @@ def _plane_crossings(
 
 def _segments(
     V: np.ndarray, F: np.ndarray, N: np.ndarray, pairs: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+) -> tuple[np.ndarray, np.ndarray] | None:
     """The intersection segment of each intersecting pair (f, g).
 
     Returns
@@ -425,12 +436,7 @@ def _edge_cuts(
     return slot[keep], t[keep]
 
 
-def local_union_volume(
-    V: np.ndarray,
-    F: np.ndarray,
-    pairs: np.ndarray,
-    neighbours: np.ndarray | None = None,
-) -> float | None:
+def local_union_volume(V: np.ndarray, F: np.ndarray, pairs: np.ndarray) -> float | None:
     """Volume of the self-union of a closed surface, given its intersecting pairs.
 
     Parameters and the None case as `union_face_areas`; the volume is
@@ -439,7 +445,7 @@ def local_union_volume(
     V = np.asarray(V, dtype=np.float64)
     V = V - V.mean(axis=0)  # small d_f: the sums cancel less
     F = np.asarray(F, dtype=np.int64)
-    found = _union_areas(V, F, pairs, neighbours)
+    found = _union_areas(V, F, pairs)
     if found is None:
         return None
     areas, N = found
@@ -447,10 +453,7 @@ def local_union_volume(
 
 
 def union_face_areas(
-    V: np.ndarray,
-    F: np.ndarray,
-    pairs: np.ndarray,
-    neighbours: np.ndarray | None = None,
+    V: np.ndarray, F: np.ndarray, pairs: np.ndarray
 ) -> np.ndarray | None:
     """Each face's area on the boundary of the surface's self-union.
 
@@ -460,7 +463,6 @@ def union_face_areas(
         oriented surface.
     pairs : (p, 2) the pairs of faces that intersect (libigl's exact search),
         none of them coplanar.
-    neighbours : `face_neighbours(F)`, when already at hand.
 
     Returns
     -------
@@ -470,20 +472,17 @@ def union_face_areas(
     use a global exact boolean.
     """
     found = _union_areas(
-        np.asarray(V, dtype=np.float64),
-        np.asarray(F, dtype=np.int64),
-        pairs,
-        neighbours,
+        np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64), pairs
     )
     return None if found is None else found[0]
 
 
 def _union_areas(
-    V: np.ndarray, F: np.ndarray, pairs: np.ndarray, neighbours: np.ndarray | None
+    V: np.ndarray, F: np.ndarray, pairs: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """`union_face_areas`, and the unit face normals (f, 3) it computed."""
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    neighbours = face_neighbours(F) if neighbours is None else neighbours
+    neighbours = face_neighbours(F)
     cross = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
     double_area = np.linalg.norm(cross, axis=1)
     if np.any(double_area == 0):
@@ -526,11 +525,10 @@ def _union_areas(
     up = lift(centres, best, np.minimum(eps, 0.1 * width(best)))
     queries = [centres + up, centres - up]
 
-    no_cut = np.zeros(0, dtype=np.int64), np.zeros(0)
     seg_a = seg_b = seg_start = seg_stop = np.zeros((0, 3))
     on = by = owner = np.zeros(0, dtype=np.int64)
     faces = np.flatnonzero(crossing)
-    cuts = no_cut
+    cuts = np.zeros(0, dtype=np.int64), np.zeros(0)
     if len(pairs):
         found = _segments(V, F, N, pairs)
         if found is None:
@@ -585,9 +583,10 @@ def _union_areas(
     up = lift(foot, edge_face, LIFT * reach)
     queries += [foot + up, foot - up]
 
+    # A query and its mirror must be told apart.
     if any(
-        np.any(np.linalg.norm(q[: len(q) // 2] - q[len(q) // 2 :], axis=1) < shortest)
-        for q in [np.concatenate(queries[i : i + 2]) for i in (0, 2, 4)]
+        np.any(np.linalg.norm(queries[i] - queries[i + 1], axis=1) < shortest)
+        for i in (0, 2, 4)
     ):
         log.debug("degenerate: a neighbour folded flat onto a face")
         return None
