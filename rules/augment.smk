@@ -26,7 +26,7 @@ rule augment_pairs:
 
 rule augment_sample:
     input:
-        pairs=rules.augment_pairs.output.pairs,
+        pairs=settled(rules.augment_pairs.output.pairs),
         aligned=artifact("align", MAIN, "aligned.npz"),
         segmentation=artifact("segment", MAIN, "segmentation.npz"),
         graphs=artifact("graphs", MAIN, "graphs.npz"),
@@ -51,7 +51,7 @@ rule augment_sample:
 
 rule augment_score:
     input:
-        samples=rules.augment_sample.output.samples,
+        samples=settled(rules.augment_sample.output.samples),
         aligned=artifact("align", MAIN, "aligned.npz"),
     output:
         scores=f"{AUGMENT_DIR}/scores/{{source}}/{{target}}/scores.json",
@@ -78,11 +78,13 @@ rule augment_score:
 
 rule augment_filter:
     input:
-        scores=expand(
-            rules.augment_score.output.scores,
-            zip,
-            source=[s for s, _ in AUGMENT_PAIRS],
-            target=[t for _, t in AUGMENT_PAIRS],
+        scores=settled(
+            expand(
+                rules.augment_score.output.scores,
+                zip,
+                source=[s for s, _ in AUGMENT_PAIRS],
+                target=[t for _, t in AUGMENT_PAIRS],
+            )
         ),
     output:
         admitted=f"{AUGMENT_DIR}/admitted/admitted.json",
@@ -105,13 +107,15 @@ rule augment_filter:
 
 rule augment_database:
     input:
-        admitted=rules.augment_filter.output.admitted,
+        admitted=settled(rules.augment_filter.output.admitted),
         aligned=artifact("align", MAIN, "aligned.npz"),
-        samples=expand(
-            rules.augment_sample.output.samples,
-            zip,
-            source=[s for s, _ in AUGMENT_PAIRS],
-            target=[t for _, t in AUGMENT_PAIRS],
+        samples=settled(
+            expand(
+                rules.augment_sample.output.samples,
+                zip,
+                source=[s for s, _ in AUGMENT_PAIRS],
+                target=[t for _, t in AUGMENT_PAIRS],
+            )
         ),
     output:
         meshes=directory(f"{AUGMENT_DIR}/database/meshes"),
@@ -141,7 +145,7 @@ rule augment_comparison:
             artifact("evaluate", AUGMENTED_CHAIN, f"{source}/{target}/scores.json")
             for source, target in EVALUATION_PAIRS
         ],
-        shapes=rules.augment_database.output.shapes,
+        shapes=settled(rules.augment_database.output.shapes),
     output:
         csv=report(
             f"{ROOT}/{AUGMENTED}/comparison/{V_COMPARISON}/comparison.csv",

@@ -19,10 +19,12 @@ from partmorph.augment import (
 )
 from partmorph.database import mesh_files, random_pairs, shape_name
 from partmorph.errors import PartmorphError
+from partmorph.meshio import read_mesh
 from partmorph.interpolate import METHODS, PATH_METHODS
 from partmorph.metrics import default_cache
-from partmorph.provenance import files_digest, stage_version
-from partmorph.synthetic import shape_names
+from partmorph.provenance import files_digest, source_digest, stage_version, verify_outputs
+from partmorph.synthetic import GENERATED_VERTICES_AT_LEAST, shape_names, vertex_count
+from partmorph.viewer import bundle_path
 
 
 validate(config, Path(workflow.basedir) / "config/schema.yaml")
@@ -38,13 +40,45 @@ def _fail(message):
     raise PartmorphError(f"config: {message}")
 
 
+# Each stage's scripts (their code, with the library modules they
+# import, is part of the stage's version: changed code, new version).
+STAGE_SCRIPTS = {
+    "synthesize": ["synthesize"],
+    "ingest": ["ingest"],
+    "segment": ["segment"],
+    "align": ["align"],
+    "graphs": ["graphs"],
+    "intersections": ["intersections"],
+    "interpolate": ["interpolate"],
+    "export": ["export"],
+    "render": ["render_segmentation", "render_pair"],
+    "evaluate": ["evaluate"],
+    "tables": ["tables"],
+    "provenance": ["provenance"],
+    "augment": [
+        "augment_pairs", "augment_sample", "augment_score", "augment_filter",
+        "augment_database",
+    ],
+    "comparison": ["augment_comparison"],
+}
+_CODE = {}
+
+
+def _version(stage, params, upstream=(), inputs=None):
+    """`stage_version` with the digest of the stage's code."""
+    if stage not in _CODE:
+        scripts = [Path(workflow.basedir) / "scripts" / f"{s}.py" for s in STAGE_SCRIPTS[stage]]
+        _CODE[stage] = source_digest(scripts)
+    return stage_version(stage, params, upstream, inputs, _CODE[stage])
+
+
 if GENERATE is not None:
-    V_SYNTHESIZE = stage_version("synthesize", GENERATE)
+    V_SYNTHESIZE = _version("synthesize", GENERATE)
     SYNTHESIZED = f"{RESULTS}/synthesize/{V_SYNTHESIZE}"
     MESH_DIR = f"{SYNTHESIZED}/meshes"
     MESH_INPUTS = [MESH_DIR]
     NAMES = list(shape_names(GENERATE["shapes"]))
-    V_INGEST = stage_version("ingest", {}, [V_SYNTHESIZE])
+    V_INGEST = _version("ingest", {}, [V_SYNTHESIZE])
     TRUTH = [f"{SYNTHESIZED}/truth_labels.json"]
 else:
     MESH_DIR = config["database"]["path"]
@@ -53,7 +87,15 @@ else:
     except PartmorphError as error:
         _fail(f"database.path: {error}")
     NAMES = [shape_name(Path(p)) for p in MESH_INPUTS]
-    V_INGEST = stage_version("ingest", {}, [], files_digest(MESH_INPUTS))
+    # Shape names become wildcard values in file patterns, where braces are
+    # wildcards themselves (the CLI takes any name).
+    _braced = [p for p, name in zip(MESH_INPUTS, NAMES) if "{" in name or "}" in name]
+    if _braced:
+        _fail(
+            f"database.path: the workflow cannot use shape names with {{ or }}: "
+            f"{', '.join(_braced)}; rename the file(s)"
+        )
+    V_INGEST = _version("ingest", {}, [], files_digest(MESH_INPUTS))
     TRUTH = []
 
 SEGMENT = config["segment"]
@@ -96,21 +138,21 @@ def _chain(db, ingest, parts, segment, segment_inputs):
     """The versions of every stage downstream of ingest for one database and
     part count; `segment_inputs` are the files the segmentation reads."""
     v = {"db": db, "ingest": ingest, "parts": parts, "segment_params": segment}
-    v["segment"] = stage_version("segment", segment, [ingest], segment_inputs)
-    v["align"] = stage_version("align", ALIGN, [ingest, v["segment"]])
-    v["graphs"] = stage_version("graphs", {}, [v["align"], v["segment"]])
-    v["intersections"] = stage_version("intersections", {}, [v["align"], v["segment"]])
-    v["interpolate"] = stage_version(
+    v["segment"] = _version("segment", segment, [ingest], segment_inputs)
+    v["align"] = _version("align", ALIGN, [ingest, v["segment"]])
+    v["graphs"] = _version("graphs", {}, [v["align"], v["segment"]])
+    v["intersections"] = _version("intersections", {}, [v["align"], v["segment"]])
+    v["interpolate"] = _version(
         "interpolate",
         {**QUERY, "methods": SEQUENCE_METHODS},
         [v["align"], v["segment"], v["graphs"], v["intersections"]],
     )
-    v["export"] = stage_version("export", EXPORT, [v["interpolate"]])
+    v["export"] = _version("export", EXPORT, [v["interpolate"]])
     # Which pairs are rendered is not the pictures' content: not in the version.
     pictures = {**{k: RENDER[k] for k in RENDER if k != "pairs"}, "methods": INTERPOLATE["methods"]}
-    v["render"] = stage_version("render", pictures, [v["export"], v["graphs"]])
+    v["render"] = _version("render", pictures, [v["export"], v["graphs"]])
     scoring = {k: EVALUATE[k] for k in ("backend", "methods")}
-    v["evaluate"] = stage_version("evaluate", scoring, [v["interpolate"]])
+    v["evaluate"] = _version("evaluate", scoring, [v["interpolate"]])
     return v
 
 
@@ -119,6 +161,21 @@ def _chain(db, ingest, parts, segment, segment_inputs):
 PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
     dict.fromkeys([SEGMENT["parts"], *EVALUATE["parts"]])
 )
+# More parts than vertices is found here, not in the segment job. Every
+# generated family has far more vertices than any sensible part count, so
+# its mesh is only built to check a large count.
+if not LABELS:
+    if GENERATE is None:
+        _vertices = len(read_mesh(MESH_INPUTS[0])[0])
+    elif max(PART_COUNTS) > GENERATED_VERTICES_AT_LEAST:
+        _vertices = vertex_count(GENERATE["kind"], GENERATE.get("resolution"))
+    else:
+        _vertices = GENERATED_VERTICES_AT_LEAST
+    if max(PART_COUNTS) > _vertices:
+        _fail(
+            f"segment.parts / evaluate.parts: {max(PART_COUNTS)} parts for meshes of "
+            f"{_vertices} vertices"
+        )
 CHAINS = {
     parts: _chain(DB, V_INGEST, parts, {**SEGMENT, "parts": parts}, files_digest(LABELS))
     for parts in PART_COUNTS
@@ -132,15 +189,14 @@ SEGMENT_INPUTS = {
 TABLE_SETS = {}
 
 
+CHAIN_STAGES = (
+    "segment", "align", "graphs", "intersections", "interpolate", "export", "render",
+    "evaluate",
+)
+
+
 def _index_chains(chains):
-    return {
-        (stage, chain[stage]): chain
-        for chain in chains
-        for stage in (
-            "segment", "align", "graphs", "intersections", "interpolate", "export",
-            "render", "evaluate",
-        )
-    }
+    return {(stage, chain[stage]): chain for chain in chains for stage in CHAIN_STAGES}
 
 
 _BY_VERSION = _index_chains(CHAINS.values())
@@ -156,9 +212,21 @@ def chain_of(stage, version):
         ) from None
 
 
+def settled(files):
+    """`files` (a path, or a list or dict of them) flagged ancient: a version
+    names what made it, so a newer file upstream is no reason to redo it in
+    place (a changed one is reported at parse time, below)."""
+    if isinstance(files, dict):
+        return {key: settled(value) for key, value in files.items()}
+    if isinstance(files, (list, tuple)):
+        return [settled(f) for f in files]
+    # A copy: flagging a rule's output object would flag that output too.
+    return ancient(str(files))
+
+
 def artifact(stage, chain, name):
-    """Path of an artifact of `stage` in `chain`."""
-    return f"{ROOT}/{chain['db']}/{stage}/{chain[stage]}/{name}"
+    """Path of an artifact of `stage` in `chain` (an input: `settled`)."""
+    return settled(f"{ROOT}/{chain['db']}/{stage}/{chain[stage]}/{name}")
 
 
 def upstream(stage, of, name):
@@ -213,11 +281,11 @@ if AUGMENTS:
     AUGMENTED = AUGMENT["name"] or f"{DB}-A"
     if AUGMENTED == DB:
         _fail(f"augment.name: the augmented database cannot be called {DB!r} too")
-    V_AUGMENT = stage_version(
+    V_AUGMENT = _version(
         "augment", {**AUGMENT, "name": AUGMENTED}, [MAIN["interpolate"]]
     )
     AUGMENT_DIR = f"{RESULTS}/augment/{V_AUGMENT}"
-    V_INGEST_AUGMENTED = stage_version("ingest", {}, [V_AUGMENT])
+    V_INGEST_AUGMENTED = _version("ingest", {}, [V_AUGMENT])
     INGEST_INPUTS[V_INGEST_AUGMENTED] = [f"{AUGMENT_DIR}/database/meshes"]
     INHERITED = artifact("segment", MAIN, "segmentation.npz")
     AUGMENTED_CHAIN = _chain(
@@ -246,17 +314,17 @@ EVALUATION_PAIRS = [
     )
 ]
 # The tables' version names their pairs: other pairs are other tables.
-V_TABLES = stage_version(
+V_TABLES = _version(
     "tables", {"pairs": EVALUATION_PAIRS}, [c["evaluate"] for c in CHAINS.values()]
 )
 TABLE_SETS[V_TABLES] = (DB, list(CHAINS.values()))
 DATABASES = [DB]
 if AUGMENTS:
-    V_TABLES_AUGMENTED = stage_version(
+    V_TABLES_AUGMENTED = _version(
         "tables", {"pairs": EVALUATION_PAIRS}, [AUGMENTED_CHAIN["evaluate"]]
     )
     TABLE_SETS[V_TABLES_AUGMENTED] = (AUGMENTED, [AUGMENTED_CHAIN])
-    V_COMPARISON = stage_version(
+    V_COMPARISON = _version(
         "comparison",
         {"pairs": EVALUATION_PAIRS},
         [MAIN["evaluate"], AUGMENTED_CHAIN["evaluate"]],
@@ -299,7 +367,7 @@ def expand_sequences():
 
 
 # The run's provenance, versioned by the whole config: another config, another file.
-V_PROVENANCE = stage_version("provenance", config)
+V_PROVENANCE = _version("provenance", config)
 
 
 def expand_pictures():
@@ -308,6 +376,12 @@ def expand_pictures():
     for source, target in PAIRS[: RENDER["pairs"]]:
         out.append(artifact("render", MAIN, f"{source}/{target}/viewer"))
     return out
+
+
+def viewer_script(wildcards):
+    """Input function of render_pair: the built viewer script, so that a
+    missing one stops the run before any job (at the DAG), not at the render."""
+    return settled(str(bundle_path()))
 
 
 def render_inputs(wildcards):
@@ -333,7 +407,7 @@ def expand_tables(version=V_TABLES):
 
 def ingest_inputs(wildcards):
     """Input function of ingest: the mesh files (or directory) of the database."""
-    return INGEST_INPUTS[wildcards.version]
+    return settled(INGEST_INPUTS[wildcards.version])
 
 
 def segment_inputs(wildcards):
@@ -341,7 +415,7 @@ def segment_inputs(wildcards):
     chain = chain_of("segment", wildcards.version)
     return {
         "database": artifact("ingest", chain, "database.npz"),
-        **SEGMENT_INPUTS[chain["segment"]],
+        **settled(SEGMENT_INPUTS[chain["segment"]]),
     }
 
 
@@ -372,3 +446,34 @@ def evaluation_sequences(wildcards):
         method: artifact("interpolate", chain, f"{method}/{pair}/frames.npz")
         for method in EVALUATE["methods"]
     }
+
+
+def _version_directories():
+    """The folders of every stage version this config reads or writes."""
+    dirs = [SYNTHESIZED] if GENERATE is not None else []
+    chains = [*CHAINS.values(), *([AUGMENTED_CHAIN] if AUGMENTS else [])]
+    for chain in chains:
+        dirs.append(f"{ROOT}/{chain['db']}/ingest/{chain['ingest']}")
+        dirs += [artifact(stage, chain, "") for stage in CHAIN_STAGES]
+    dirs += [f"{ROOT}/{db}/tables/{version}" for version, (db, _) in TABLE_SETS.items()]
+    dirs.append(f"{RESULTS}/provenance/{V_PROVENANCE}")
+    if AUGMENTS:
+        dirs += [AUGMENT_DIR, f"{ROOT}/{AUGMENTED}/comparison/{V_COMPARISON}"]
+    return list(dict.fromkeys(d.rstrip("/") for d in dirs))
+
+
+# A finished version is never rerun in place (the profile's rerun triggers
+# leave out mtime): a file it holds that no longer matches its manifest is
+# reported before any job runs, and nothing downstream of it is touched.
+# Checked once, by the main process (cluster jobs parse the workflow too).
+if workflow.is_main_process:
+    # The check's cache sits with Snakemake's own state, not among the results.
+    _problems = verify_outputs(_version_directories(), ".snakemake/partmorph/verified.json")
+    if _problems:
+        shown = "\n  ".join(_problems[:10])
+        more = f"\n  ... and {len(_problems) - 10} more" if len(_problems) > 10 else ""
+        raise PartmorphError(
+            f"finished artifacts changed since their stage wrote them:\n  {shown}{more}\n"
+            "Restore the file, or remove its version folder: it is made again when a "
+            "job needs it, or when named as a target (what was made from it is kept)."
+        )

@@ -32,6 +32,7 @@ rule render_segmentation:
 rule render_pair:
     input:
         unpack(render_inputs),
+        viewer_script=viewer_script,
         aligned=upstream("align", "render", "aligned.npz"),
         graphs=upstream("graphs", "render", "graphs.npz"),
         segmentation=upstream("segment", "render", "segmentation.npz"),

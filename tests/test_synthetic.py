@@ -9,7 +9,12 @@ import trimesh
 from scipy.sparse.csgraph import connected_components
 
 from partmorph import synthetic
-from partmorph.synthetic import SyntheticFamily, articulated_family
+from partmorph.synthetic import (
+    GENERATED_VERTICES_AT_LEAST,
+    SyntheticFamily,
+    articulated_family,
+    vertex_count,
+)
 
 KINDS = ("humanoid", "hand")
 N_PARTS = {"humanoid": 10, "hand": 15}
@@ -274,3 +279,10 @@ def test_global_motion_flag_keeps_joint_angles():
 def test_invalid_arguments_raise_value_error(kwargs, match):
     with pytest.raises(ValueError, match=match):
         articulated_family(**kwargs)
+
+
+def test_no_generated_mesh_has_fewer_vertices_than_the_workflow_assumes():
+    for kind in KINDS:
+        counts = [vertex_count(kind, r) for r in (24, 25, 26, 28)]
+        assert min(counts) == counts[0] >= GENERATED_VERTICES_AT_LEAST
+        assert counts == sorted(counts)

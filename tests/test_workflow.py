@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -244,6 +246,93 @@ def test_rerun_does_no_work(default_run):
     assert after == before
 
 
+def test_newer_files_upstream_rerun_nothing_in_place(default_run, tmp_path):
+    workdir = tmp_path / "w"
+    subprocess.run(["cp", "-a", str(default_run), str(workdir)], check=True)
+    # Rewritten with the same bytes: newer than everything downstream.
+    for path in sorted((workdir / "results").rglob("*")):
+        if path.is_file() and not path.is_symlink() and "logs" not in path.parts:
+            path.write_bytes(path.read_bytes())
+    result = snakemake(workdir, "-n")
+    assert "Nothing to be done" in result.stdout + result.stderr
+
+
+def test_a_corrupt_artifact_is_named_and_nothing_downstream_is_lost(
+    default_run, tmp_path
+):
+    workdir = tmp_path / "w"
+    subprocess.run(["cp", "-a", str(default_run), str(workdir)], check=True)
+    before = data_artifacts(workdir)
+    align = (workdir / "results/humanoid/align/latest").resolve()
+    aligned = align / "aligned.npz"
+    original = aligned.read_bytes()
+    aligned.write_bytes(original[:-100] + bytes(100))  # same size, other bytes
+    result = snakemake(workdir, check=False)
+    assert result.returncode != 0
+    relative = str(aligned.relative_to(workdir))
+    assert f"{relative}: corrupt" in result.stderr
+    assert data_artifacts(workdir) == {
+        **before,
+        str(aligned.relative_to(workdir / "results")): aligned.read_bytes(),
+    }
+    # Removed, the corrupt version is made again alone, to the same bytes.
+    downstream = {
+        p: p.stat().st_mtime_ns
+        for p in (workdir / "results").rglob("*")
+        if p.is_file() and align not in p.parents and "logs" not in p.parts
+    }
+    subprocess.run(["rm", "-r", str(align)], check=True)
+    assert "Nothing to be done" in snakemake(workdir).stderr  # nothing needs it
+    snakemake(workdir, relative)
+    assert aligned.read_bytes() == original
+    assert data_artifacts(workdir) == before
+    assert all(p.stat().st_mtime_ns == t for p, t in downstream.items())
+
+
+def test_changed_code_is_a_new_version_beside_the_old(tmp_path):
+    checkout = tmp_path / "checkout"
+    for part in (
+        "Snakefile",
+        "rules",
+        "scripts",
+        "src",
+        "config",
+        "profiles",
+        "envs",
+        "report",
+    ):
+        source = ROOT / part
+        if source.is_dir():
+            shutil.copytree(
+                source, checkout / part, ignore=shutil.ignore_patterns("__pycache__")
+            )
+        else:
+            (checkout / part).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, checkout / part)
+    workdir = tmp_path / "w"
+    command = [
+        *(sys.executable, "-m", "snakemake", "-s", str(checkout / "Snakefile")),
+        *("--directory", str(workdir), "--cores", "2"),
+    ]
+    subprocess.run([*command, "--until", "graphs"], check=True, capture_output=True)
+    old = versions(workdir, "graphs")
+    segment = versions(workdir, "segment")
+    script = checkout / "scripts" / "graphs.py"
+    script.write_text(script.read_text() + "# a comment\n")
+    result = subprocess.run(
+        [*command, "--until", "graphs", "-n"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    planned = re.findall(r"graphs/([0-9a-f]{10})/graphs.npz", result.stdout)
+    assert planned and set(planned).isdisjoint(old)  # a new version, not a rerun
+    assert (
+        versions(workdir, "graphs") == old and versions(workdir, "segment") == segment
+    )
+    assert "rule segment:" not in result.stdout and "rule align:" not in result.stdout
+
+
 def test_two_fresh_runs_give_byte_identical_artifacts(default_run, tmp_path):
     snakemake(tmp_path)
     assert data_artifacts(tmp_path) == data_artifacts(default_run)
@@ -313,6 +402,24 @@ def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
     assert data_artifacts(workdir) == data_artifacts(default_run)
 
 
+def test_after_a_hard_kill_unlock_and_resume(default_run, tmp_path):
+    workdir = tmp_path / "k"
+    workdir.mkdir()
+    proc = subprocess.Popen(
+        snakemake_command(workdir, cores=1),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    assert _kill_job(proc, "align.py"), "never saw the align job running"
+    proc.kill()  # Snakemake itself, as kill -9 or a crash would
+    proc.wait(timeout=120)
+    result = snakemake(workdir, check=False)
+    assert result.returncode != 0 and "--unlock" in result.stderr  # its hint
+    snakemake(workdir, "--unlock")
+    snakemake(workdir)
+    assert data_artifacts(workdir) == data_artifacts(default_run)
+
+
 def _kill_job(proc: subprocess.Popen, script: str) -> bool:
     deadline = time.time() + 120
     while proc.poll() is None and time.time() < deadline:
@@ -351,6 +458,41 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
     result = snakemake(tmp_path, "--configfile", bad, check=False)
     assert result.returncode != 0 and "prune_factor: must be finite" in result.stderr
     assert not (tmp_path / "results").exists()
+
+
+def test_what_would_fail_late_fails_before_any_job(tmp_path):
+    hand = real_database("hand")
+    db = tmp_path / "db"
+    db.mkdir()
+    for name in ("0", "1", "2"):
+        shutil.copy(hand / f"{name}.off", db / f"{name}.off")
+    config = {
+        "database": {"name": "hand", "path": str(db)},
+        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
+        "evaluate": {"pairs": 1, "parts": []},
+    }
+    parts = override(tmp_path, "parts", {**config, "segment": {"parts": 2000}})
+    result = snakemake(tmp_path, "--configfile", parts, check=False)
+    assert result.returncode != 0
+    assert "2000 parts for meshes of 1515 vertices" in result.stderr
+    # Braces in a shape name would be wildcards in the workflow's patterns.
+    shutil.move(db / "2.off", db / "a{2}.off")
+    result = snakemake(
+        tmp_path, "--configfile", override(tmp_path, "c", config), check=False
+    )
+    assert result.returncode != 0 and "WildcardError" not in result.stderr
+    assert f"shape names with {{ or }}: {db / 'a{2}.off'}" in result.stderr
+    assert not (tmp_path / "results").exists()
+    # No viewer script: the DAG says so, no job runs.
+    result = subprocess.run(
+        snakemake_command(tmp_path / "w"),
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PARTMORPH_VIEWER_JS": str(tmp_path / "absent.js")},
+    )
+    assert result.returncode != 0
+    assert f"the viewer script {tmp_path / 'absent.js'} is missing" in result.stderr
+    assert not (tmp_path / "w" / "results").exists()
 
 
 def test_report_gathers_the_tables_and_plot(default_run):

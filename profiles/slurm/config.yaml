@@ -8,6 +8,11 @@
 executor: slurm
 jobs: 100
 rerun-incomplete: true
+# A finished version folder is never redone in place: its version already
+# names its parameters, code and inputs, so recorded params, code or
+# software env are no reason to rerun it (nor a newer input: inputs are
+# ancient(), and a changed one is reported; see rules/common.smk).
+rerun-triggers: [input]
 printshellcmds: true
 # Shared file systems can show a finished job's files late.
 latency-wait: 60

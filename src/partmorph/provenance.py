@@ -8,6 +8,9 @@ results are never overwritten.
 
 from __future__ import annotations
 
+import ast
+import contextlib
+import functools
 import hashlib
 import json
 import os
@@ -54,11 +57,96 @@ def files_digest(paths: Iterable[str | os.PathLike]) -> dict[str, str]:
     return {Path(p).name: sha256_file(p) for p in sorted(paths, key=str)}
 
 
+PACKAGE = Path(__file__).resolve().parent
+
+
+def _module_file(name: str) -> Path | None:
+    """The source file of the partmorph module `name` ("partmorph.x.y")."""
+    parts = name.split(".")
+    if parts[0] != "partmorph":
+        return None
+    base = PACKAGE.joinpath(*parts[1:])
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _imported_modules(path: Path) -> tuple[Path, ...]:
+    """The partmorph source files that the Python file `path` imports,
+    anywhere in it (imports inside functions too)."""
+    info = path.stat()
+    return _imports_of(path, info.st_size, info.st_mtime_ns)
+
+
+@functools.cache
+def _imports_of(path: Path, size: int, mtime_ns: int) -> tuple[Path, ...]:
+    """`_imported_modules` of one state of the file (size and mtime)."""
+    module = None
+    if path.is_relative_to(PACKAGE):
+        relative = path.relative_to(PACKAGE.parent).with_suffix("")
+        module = ".".join(
+            relative.parts[:-1] if path.name == "__init__.py" else relative.parts
+        )
+    found = []
+    for node in ast.walk(ast.parse(path.read_bytes(), filename=str(path))):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                if module is None:
+                    continue
+                package = module.split(".")
+                package = package[
+                    : len(package) - node.level + (path.name == "__init__.py")
+                ]
+                base = ".".join([*package, *([base] if base else [])])
+            # `from partmorph import x` may name a module x or an attribute.
+            names = [base, *(f"{base}.{alias.name}" for alias in node.names)]
+        else:
+            continue
+        for name in names:
+            # Importing a module imports the packages that hold it.
+            prefixes = name.split(".")
+            for end in range(1, len(prefixes) + 1):
+                file = _module_file(".".join(prefixes[:end]))
+                if file is not None:
+                    found.append(file)
+    return tuple(dict.fromkeys(found))
+
+
+def source_digest(scripts: Iterable[str | os.PathLike]) -> str:
+    """sha256 of the code a stage runs: its rule scripts and every partmorph
+    module they import, directly or through each other.
+
+    Part of a stage's version, so that changed code makes a new version
+    instead of rerunning a finished one in place. Only the files' bytes
+    count, not where the checkout is.
+    """
+    todo = [Path(s).resolve() for s in scripts]
+    seen: dict[Path, None] = {}
+    while todo:
+        path = todo.pop()
+        if path not in seen:
+            seen[path] = None
+            todo += _imported_modules(path)
+    digest = hashlib.sha256()
+    # Scripts by name, library modules by their path in the package.
+    for name, path in sorted(
+        (str(p.relative_to(PACKAGE)) if p.is_relative_to(PACKAGE) else p.name, p)
+        for p in seen
+    ):
+        digest.update(f"{name}\0{sha256_file(path)}\0".encode())
+    return digest.hexdigest()
+
+
 def stage_version(
     stage: str,
     params: Mapping[str, Any],
     upstream: Iterable[str] = (),
     inputs: Mapping[str, str] | None = None,
+    code: str = "",
 ) -> str:
     """A 10-character version for a stage from what determines its output.
 
@@ -68,6 +156,7 @@ def stage_version(
     params : the stage's parameters (JSON-serialisable).
     upstream : versions of the artifacts the stage reads.
     inputs : sha256 of input files that are not artifacts (name -> hash).
+    code : digest of the code that makes it (`source_digest`).
     """
     key = {
         "stage": stage,
@@ -75,6 +164,7 @@ def stage_version(
         "upstream": list(upstream),
         "inputs": dict(inputs or {}),
         "partmorph": __version__,
+        "code": code,
     }
     text = json.dumps(key, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:10]
@@ -151,6 +241,63 @@ def write_manifest(
             "finished": now(),
         },
     )
+
+
+def verify_outputs(
+    directories: Iterable[str | os.PathLike], cache: str | os.PathLike | None = None
+) -> list[str]:
+    """Check finished artifacts against their manifests.
+
+    Every output that a `manifest.json` under `directories` lists must still
+    exist with the sha256 the manifest records. A file whose size and mtime
+    are those of its last check is not read again (`cache`, a JSON file of
+    path -> [size, mtime_ns, sha256], kept up to date when writable).
+
+    Parameters
+    ----------
+    directories : version directories (missing ones are skipped).
+    cache : the check's cache file; None reads every file.
+
+    Returns
+    -------
+    One line per missing or changed file, naming it and its manifest.
+    """
+    known: dict[str, list] = {}
+    if cache is not None:
+        with contextlib.suppress(OSError, ValueError):
+            known = json.loads(Path(cache).read_text())
+    checked: dict[str, list] = {}
+    problems = []
+    manifests = (
+        m
+        for d in directories
+        if Path(d).is_dir()
+        for m in sorted(Path(d).rglob("manifest.json"))
+    )
+    for manifest in manifests:
+        try:
+            outputs = json.loads(manifest.read_text())["outputs"]
+        except (OSError, ValueError, KeyError, TypeError):
+            problems.append(f"{manifest}: not a readable manifest")
+            continue
+        for name, recorded in outputs.items():
+            try:
+                info = os.stat(name)
+            except OSError:
+                problems.append(f"{name}: missing, though {manifest} lists it")
+                continue
+            entry = known.get(name)
+            if entry is None or entry[:2] != [info.st_size, info.st_mtime_ns]:
+                entry = [info.st_size, info.st_mtime_ns, sha256_file(name)]
+            checked[name] = entry
+            if entry[2] != recorded:
+                problems.append(
+                    f"{name}: corrupt (its sha256 is not the one {manifest} records)"
+                )
+    if cache is not None and checked != known:
+        with contextlib.suppress(OSError):  # a read-only results folder
+            write_json(cache, checked)
+    return problems
 
 
 def point_latest(version_dir: str | os.PathLike) -> None:

@@ -738,3 +738,19 @@ _CHARACTERS = {"humanoid": _humanoid, "hand": _hand}
 def shape_names(shapes: int) -> tuple[str, ...]:
     """The names of a generated family's shapes: "pose_000", "pose_001", ..."""
     return tuple(f"pose_{k:03d}" for k in range(shapes))
+
+
+GENERATED_VERTICES_AT_LEAST = 300
+"""No generated mesh has fewer vertices (the humanoid at the lowest
+resolution has 310; finer grids have more)."""
+
+
+def vertex_count(kind: str, resolution: int | None = None) -> int:
+    """Number of vertices of the `kind` family's meshes at `resolution`
+    (default the kind's own)."""
+    if kind not in _CHARACTERS:
+        msg = f"unknown kind {kind!r}; expected one of {KINDS}"
+        raise ValueError(msg)
+    if resolution is None:
+        resolution = DEFAULT_RESOLUTIONS[kind]
+    return len(_rest_model(kind, resolution).V)

@@ -1,0 +1,92 @@
+"""Stage versions from code, and finished artifacts checked against manifests."""
+
+from __future__ import annotations
+
+import json
+import os
+
+from conftest import ROOT
+
+from partmorph import provenance
+from partmorph.provenance import (
+    PACKAGE,
+    _imported_modules,
+    source_digest,
+    stage_version,
+    verify_outputs,
+)
+
+
+def closure(script):
+    todo, seen = [script.resolve()], set()
+    while todo:
+        path = todo.pop()
+        if path not in seen:
+            seen.add(path)
+            todo += _imported_modules(path)
+    return {str(p.relative_to(PACKAGE)) for p in seen if p.is_relative_to(PACKAGE)}
+
+
+def test_a_script_depends_on_what_it_imports_and_their_imports():
+    found = closure(ROOT / "scripts" / "graphs.py")
+    # graphs.py imports partmorph.graphs and partmorph.workflow, which imports
+    # partmorph.interpolate, which imports partmorph.merge...
+    assert {"__init__.py", "graphs.py", "workflow.py", "merge.py"} <= found
+    assert "render.py" not in found and "cli.py" not in found
+
+
+def test_imports_inside_functions_and_relative_imports_count(tmp_path):
+    script = tmp_path / "stage.py"
+    script.write_text("def main():\n    from partmorph import metrics\n")
+    found = closure(script)
+    assert {"__init__.py", "metrics.py", "selfunion.py", "geometry.py"} <= found
+
+
+def test_a_changed_script_changes_the_digest_and_the_version(tmp_path):
+    script = tmp_path / "stage.py"
+    script.write_text("from partmorph.bezier import bezier_frames\n")
+    before = source_digest([script])
+    assert source_digest([script]) == before
+    script.write_text(script.read_text() + "# a comment\n")
+    after = source_digest([script])
+    assert after != before
+    assert stage_version("s", {}, code=before) != stage_version("s", {}, code=after)
+
+
+def write_stage(directory, files):
+    directory.mkdir(parents=True)
+    outputs = {}
+    for name, data in files.items():
+        (directory / name).write_bytes(data)
+        outputs[str(directory / name)] = provenance.sha256_file(directory / name)
+    (directory / "manifest.json").write_text(json.dumps({"outputs": outputs}))
+
+
+def test_verify_outputs_names_corrupt_and_missing_files(tmp_path):
+    stage = tmp_path / "align" / "v1"
+    write_stage(stage, {"a.npz": b"aaaa", "b.json": b"{}", "c.npz": b"cc"})
+    assert verify_outputs([stage, tmp_path / "absent"]) == []
+    (stage / "a.npz").write_bytes(b"aaab")
+    (stage / "b.json").unlink()
+    (stage / "c.npz").write_bytes(b"cc")  # rewritten, same bytes: fine
+    problems = verify_outputs([stage])
+    assert len(problems) == 2
+    assert problems[0].startswith(f"{stage / 'a.npz'}: corrupt")
+    assert problems[1].startswith(f"{stage / 'b.json'}: missing")
+
+
+def test_unchanged_files_are_not_read_again(tmp_path, monkeypatch):
+    stage = tmp_path / "graphs" / "v1"
+    write_stage(stage, {"g.npz": b"g" * 1000})
+    cache = tmp_path / "state" / "verified.json"
+    assert verify_outputs([stage], cache) == []
+    reads = []
+    real = provenance.sha256_file
+    monkeypatch.setattr(provenance, "sha256_file", lambda p: reads.append(p) or real(p))
+    assert verify_outputs([stage], cache) == []
+    assert reads == []
+    # A new mtime is read again, and caught.
+    (stage / "g.npz").write_bytes(b"h" * 1000)
+    os.utime(stage / "g.npz", ns=(1, 1))
+    assert len(verify_outputs([stage], cache)) == 1
+    assert reads == [str(stage / "g.npz")]
