@@ -25,6 +25,8 @@ with stage(smk) as log:
         )  # fmt: skip
         result["frame_count"] = len(frames)
         scores[method] = result
+        for warning in result["warnings"]:
+            log.warning("%s: %s", method, warning)
         log.info(
             "%s: V %.3f V_lerp %.3f P %.3f",
             method, result["V"], result["V_lerp"], result["P"],

@@ -275,6 +275,32 @@ def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
     assert "Traceback" not in bad.stderr
 
 
+def test_metrics_reorients_inside_out_meshes_and_warns(hand_dir, tmp_path):
+    upright, flipped = [], []
+    for name in ("0", "1", "2"):
+        V, F = read_mesh(hand_dir / f"{name}.off")
+        upright.append(tmp_path / f"up{name}.ply")
+        flipped.append(tmp_path / f"flip{name}.ply")
+        write_mesh(upright[-1], V, F)
+        write_mesh(flipped[-1], V, F[:, ::-1])
+    runs = [
+        run_cli("metrics", "--source", source, "--target", target, frame,
+                "--cache", tmp_path / "cache")
+        for source, frame, target in (upright, flipped)
+    ]  # fmt: skip
+    assert all(run.returncode == 0 for run in runs), runs[1].stderr
+    up, flip = (json.loads(run.stdout) for run in runs)
+    assert flip["unit"] == up["unit"] and flip["V"] == pytest.approx(up["V"])
+    assert up["warnings"] == [] and runs[0].stderr == ""
+    assert flip["warnings"] == [
+        f"{where}: inside-out surface: measured reoriented"
+        for where in ("source", "target", "frame 1 (alpha 0.5)")
+    ]
+    assert runs[1].stderr.splitlines() == [
+        f"partmorph: warning: {warning}" for warning in flip["warnings"]
+    ]
+
+
 def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
     from PIL import Image
 

@@ -1,9 +1,14 @@
+import re
+
 import numpy as np
 import pytest
 import trimesh
 
+from partmorph.geometry import close_boundaries, face_areas
 from partmorph.metrics import (
+    MAX_FAN_AREA,
     enclosed_volume,
+    measure_frame,
     score_sequence,
     self_intersection_percent,
     tetwild_volume,
@@ -78,8 +83,6 @@ def test_self_intersection_is_zero_on_a_sphere_and_positive_on_two():
 def test_an_open_mesh_is_closed_before_measuring():
     V, F = _box()
     open_faces = F[1:]  # remove one triangle: a hole with 3 boundary edges
-    from partmorph.geometry import close_boundaries
-
     closed_V, closed_F = close_boundaries(V, open_faces)
     assert len(closed_V) == len(V) + 1 and len(closed_F) == len(F) - 1 + 3
     assert trimesh.Trimesh(closed_V, closed_F, process=False).is_watertight
@@ -99,3 +102,57 @@ def test_v_lerp_measures_against_the_interpolated_volume():
     assert volume_changes(
         np.array([2.0]), 2.0, 4.0, 0.5, np.array([0.25])
     ) == pytest.approx([1.0])
+
+
+def _ellipsoid():
+    # Unlike a sphere or a box, fTetWild keeps almost nothing of it inside out.
+    V, F = _sphere()
+    return V * [1.0, 0.3, 0.2], F
+
+
+@pytest.mark.parametrize("backend", ["fast", "tetwild"])
+def test_an_inside_out_sequence_scores_like_the_upright_one(tmp_path, backend):
+    V, F = _ellipsoid()
+    frames = np.stack([1.1 * V, 1.05 * V])
+    upright = score_sequence(V, 1.2 * V, frames, F, backend, tmp_path)
+    flipped = score_sequence(V, 1.2 * V, frames, F[:, ::-1], backend, tmp_path)
+    # fTetWild sees the same outward surface: the same (cached) tetrahedra.
+    assert flipped["unit"] == upright["unit"]
+    assert flipped["V"] == pytest.approx(upright["V"], rel=1e-12)
+    assert flipped["V_lerp"] == pytest.approx(upright["V_lerp"], rel=1e-12)
+    assert upright["warnings"] == []
+    inside_out = "inside-out surface: measured reoriented"
+    assert flipped["source_warnings"] == flipped["target_warnings"] == [inside_out]
+    assert flipped["warnings"][:2] == [f"source: {inside_out}", f"target: {inside_out}"]
+    assert flipped["warnings"][2] == f"frame 1 (alpha 0.333): {inside_out}"
+    assert all(f["warnings"] == [inside_out] for f in flipped["frames"])
+
+
+def test_holes_beyond_small_simple_ones_are_warned_about():
+    V, F = _sphere()
+    # One triangle missing: a small simple hole, as the horse's hoof.
+    assert measure_frame(V, F[1:])["warnings"] == []
+    # Two triangles that share only a vertex: the boundary touches itself.
+    shared = np.flatnonzero(np.any(F == F[0, 0], axis=1))
+    apart = [f for f in shared[1:] if len(np.intersect1d(F[f], F[0])) == 1]
+    touching = measure_frame(V, np.delete(F, [0, apart[0]], axis=0))["warnings"]
+    # ... which is warned about though its fans are small (under 1 %).
+    assert len(touching) == 1 and re.fullmatch(
+        r"open surface: 1 hole closed by fans of 0\.\d\d% of its area, "
+        r"its boundary touching itself at 1 vertex",
+        touching[0],
+    )
+    # A large hole: beyond MAX_FAN_AREA of the surface.
+    cap = V[:, 2] > 0.8  # the vertices of a cap
+    big = F[~np.any(cap[F], axis=1)]
+    closed_V, closed_F = close_boundaries(V, big)
+    fans = face_areas(closed_V, closed_F[len(big) :]).sum()
+    fraction = fans / face_areas(V, big).sum()
+    assert fraction > MAX_FAN_AREA
+    (warning,) = measure_frame(V, big)["warnings"]
+    assert (
+        warning == f"open surface: 1 hole closed by fans of {fraction:.2%} of its area"
+    )
+    scores = score_sequence(V, V, [V], big, cache=None)
+    assert scores["source_warnings"] == scores["frames"][0]["warnings"] == [warning]
+    assert f"frame 1 (alpha 0.5): {warning}" in scores["warnings"]

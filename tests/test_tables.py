@@ -42,9 +42,10 @@ def test_table2_averages_over_the_pairs_and_prints_the_paper_beside_its_method()
         "P",
         "pairs",
         "signed_frames",
+        "warned_frames",
     )
     assert (
-        csv_text(rows, TABLE2_COLUMNS).splitlines()[1] == "scape,9,Ours,5,2.5,0.1,2,0"
+        csv_text(rows, TABLE2_COLUMNS).splitlines()[1] == "scape,9,Ours,5,2.5,0.1,2,0,0"
     )
     markdown = table2_markdown(rows)
     # The paper's own figures stand beside the paper's method, not beside ours.
@@ -66,6 +67,31 @@ def test_table2_counts_the_frames_measured_by_their_signed_volume():
     assert "signed" not in table2_markdown(
         table2_rows("scape", {9: pairs[:1]}, METHODS)
     )
+
+
+def test_table2_counts_the_frames_measured_with_warnings():
+    pairs = [_pair(4.0, 8.0, 200.0), _pair(6.0, 10.0, 300.0)]
+    inside_out = ["inside-out surface: measured reoriented"]
+    frames = [{"volume_method": "local", "warnings": w} for w in ([], inside_out)]
+    pairs[0]["paper"] = {**pairs[0]["paper"], "frames": frames}
+    pairs[1]["paper"] = {**pairs[1]["paper"], "frames": frames[::-1]}
+    rows = table2_rows("scape", {9: pairs}, METHODS)
+    assert [(r["warned_frames"], r["signed_frames"]) for r in rows] == [
+        (0, 0),
+        (2, 0),
+        (0, 0),
+    ]
+    header, _, _, paper, _ = table2_markdown(rows).splitlines()
+    assert header.endswith("| pairs | frames with warnings |")
+    assert paper == "| scape | 9 | Paper | 9 (9) | 9 | 0.2 (0.4) | 2 | 2 |"
+    # With signed-volume frames too, both columns, in the CSV's order.
+    signed = [{"volume_method": "signed", "warnings": ["CGAL refused"]}]
+    pairs[0]["parts"] = {**pairs[0]["parts"], "frames": signed}
+    header, _, ours, _, _ = table2_markdown(
+        table2_rows("scape", {9: pairs}, METHODS)
+    ).splitlines()
+    assert header.endswith("| signed-volume frames | frames with warnings |")
+    assert ours == "| scape | 9 | Ours | 5 | 2.5 | 0.1 | 2 | 1 | 1 |"
 
 
 def test_table1_takes_medians_and_per_frame_times():

@@ -153,7 +153,9 @@ def test_default_run_produces_every_stage(default_run):
     assert {"ingest", "segment", "align", "graphs", "tables"} <= set(stages)
     assert all(s["job_seconds"] > 0 for s in stages.values())
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
-    assert table2[0] == "database,parts,method,V,V_lerp,P,pairs,signed_frames"
+    assert table2[0] == (
+        "database,parts,method,V,V_lerp,P,pairs,signed_frames,warned_frames"
+    )
     names = ["Ours", "Paper", "M1", "M2", "M5"]
     assert [row.split(",")[2] for row in table2[1:]] == names
     table1 = (results / "tables" / "latest" / "table1.csv").read_text().splitlines()

@@ -157,7 +157,8 @@ def _parser() -> argparse.ArgumentParser:
         description=(
             "Score the in-between FRAME files of a sequence from SOURCE to TARGET "
             "(all with the same faces) and print one JSON object with V, P, "
-            "source_P, target_P and per frame its volume and P."
+            "source_P, target_P, warnings and per frame its volume and P; the "
+            "warnings (an inside-out mesh, large holes) go to stderr as well."
         ),
     )
     m.add_argument("--source", required=True, type=Path, help="source mesh file")
@@ -186,6 +187,9 @@ def metrics_command(args: argparse.Namespace) -> None:
     scores = score_sequence(
         source, target, np.stack(frames), F, args.backend, args.cache
     )
+    # Frame i of the warnings is the i-th FRAME_FILE.
+    for warning in scores["warnings"]:
+        print(f"partmorph: warning: {warning}", file=sys.stderr)
     print(json.dumps(scores, indent=2))
 
 

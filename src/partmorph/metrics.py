@@ -28,8 +28,11 @@ self-union's volume, and records which (`volume_method`):
   overlaps by their winding number, is a different measure, and the tables
   count such frames.
 
-An inside-out surface (negative signed volume once closed) is measured
-reoriented, with a warning.
+Every mesh is measured as a closed, outward surface (`closed_surface`): an
+inside-out one (negative signed volume once closed) is reoriented, for the
+fast volume and for fTetWild alike (the unit `a` included), with a warning;
+holes beyond small simple ones are warned about too. `score_sequence`
+gathers the warnings of its meshes.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ import os
 import tempfile
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +53,7 @@ from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
 from .geometry import (
     close_boundaries,
+    face_areas,
     self_intersecting_faces,
     self_intersecting_pairs,
     signed_volume,
@@ -152,14 +157,80 @@ def cgal_union_volume(V: np.ndarray, F: np.ndarray) -> float | None:
     return abs(signed_volume(U, G)) if len(G) else 0.0
 
 
+MAX_FAN_AREA = 0.01
+"""Holes whose fans cover more than this fraction of the surface's area are
+warned about: `close_boundaries` is meant for small simple holes (the
+horse's open hoof slit: 2 holes, fans of 0.11 % of its surface); beyond
+that the fans are a guess at missing surface, and the volume counts it."""
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedSurface:
+    """A mesh with its holes closed and its triangles facing outward.
+
+    Attributes
+    ----------
+    V : (n + h, 3) vertices, one centroid per hole appended.
+    F : (f + b, 3) the mesh's triangles, then the fans, all facing outward.
+    volume : the closed surface's signed volume (>= 0).
+    inside_out : whether the mesh's triangles faced inward (and were reversed).
+    warnings : what the measures of the mesh should be read with.
+    """
+
+    V: np.ndarray
+    F: np.ndarray
+    volume: float
+    inside_out: bool
+    warnings: tuple[str, ...]
+
+
+def closed_surface(V: np.ndarray, F: np.ndarray) -> ClosedSurface:
+    """Close the holes of a mesh (`geometry.close_boundaries`) and orient it
+    outward by the sign of its volume, with warnings for an inside-out mesh
+    and for holes beyond small simple ones (fans over MAX_FAN_AREA of the
+    surface, or a boundary that passes a vertex twice).
+
+    Parameters
+    ----------
+    V : (n, 3) vertices. F : (f, 3) consistently oriented triangles.
+
+    Returns
+    -------
+    The closed outward surface (`ClosedSurface`); its first f triangles are
+    F's, reversed where F is inside out.
+    """
+    closed_V, closed_F = close_boundaries(V, F)
+    warnings = []
+    fans = closed_F[len(F) :]
+    if len(fans):
+        holes = len(closed_V) - len(V)
+        fraction = face_areas(closed_V, fans).sum() / face_areas(V, F).sum()
+        # A fan (b1, b0, centre) closes the boundary half-edge (b0, b1): a
+        # vertex that starts two of them is where the boundary touches itself.
+        touching = int(np.count_nonzero(np.bincount(fans[:, 1]) > 1))
+        if fraction > MAX_FAN_AREA or touching:
+            text = f"open surface: {holes} hole{'s' * (holes > 1)} closed by fans "
+            text += f"of {fraction:.2%} of its area"
+            if touching:
+                text += f", its boundary touching itself at {touching} "
+                text += f"vert{'ices' if touching > 1 else 'ex'}"
+            warnings.append(text)
+    signed = float(signed_volume(closed_V, closed_F))
+    inside_out = signed < 0
+    if inside_out:
+        closed_F, signed = closed_F[:, ::-1], -signed
+        warnings.append("inside-out surface: measured reoriented")
+    return ClosedSurface(closed_V, closed_F, signed, inside_out, tuple(warnings))
+
+
 def measure_frame(V: np.ndarray, F: np.ndarray) -> dict:
     """The fast backend's volume and P of one mesh.
 
     Parameters
     ----------
     V : (n, 3) vertices. F : (f, 3) consistently oriented triangles; holes
-        are closed first (`geometry.close_boundaries`: the horse's hoof has
-        an open slit).
+        are closed first and an inside-out mesh is reoriented
+        (`closed_surface`: the horse's hoof has an open slit).
 
     Returns
     -------
@@ -169,12 +240,9 @@ def measure_frame(V: np.ndarray, F: np.ndarray) -> dict:
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
-    closed_V, closed_F = close_boundaries(V, F)
-    warnings = []
-    signed = float(signed_volume(closed_V, closed_F))
-    if signed < 0:
-        closed_F, signed = closed_F[:, ::-1], -signed
-        warnings.append("inside-out surface: measured reoriented")
+    surface = closed_surface(V, F)
+    closed_V, closed_F, signed = surface.V, surface.F, surface.volume
+    warnings = list(surface.warnings)
     pairs, coplanar = self_intersecting_pairs(closed_V, closed_F)
     # P counts the mesh's own triangles; the caps that close holes are not its.
     own = pairs[np.all(pairs < len(F), axis=1)]
@@ -192,6 +260,33 @@ def measure_frame(V: np.ndarray, F: np.ndarray) -> dict:
             volume, method = signed, "signed"
             warnings.append("CGAL refused the self-union: signed volume instead")
     return {"volume": volume, "P": P, "volume_method": method, "warnings": warnings}
+
+
+def outward_tetwild_volume(
+    V: np.ndarray, F: np.ndarray, cache: str | os.PathLike | None = None
+) -> tuple[tuple[float, float, int], list[str]]:
+    """`tetwild_volume` of a mesh with its triangles facing outward.
+
+    Parameters
+    ----------
+    V : (n, 3) vertices. F : (f, 3) consistently oriented triangles.
+    cache : as for `tetwild_volume`.
+
+    Returns
+    -------
+    (total, mean, count) of `tetwild_volume`, and the mesh's warnings
+    (`closed_surface`).
+
+    Notes
+    -----
+    fTetWild keeps the tetrahedra of positive winding number: of an
+    inside-out surface it keeps almost none (the hand's `a` came out 9e-11
+    instead of 1.4e-5). The reversed triangles of an inside-out copy are
+    exactly the upright mesh's, so both share one cached tetrahedralization.
+    """
+    surface = closed_surface(V, F)
+    outward = F[:, ::-1] if surface.inside_out else F
+    return tetwild_volume(V, outward, cache), list(surface.warnings)
 
 
 def enclosed_volume(V: np.ndarray, F: np.ndarray) -> float:
@@ -297,7 +392,11 @@ def score_sequence(
     -------
     {"V", "V_lerp", "P", "source_P", "target_P", "unit", "source_volume",
     "target_volume", "source_volume_method", "target_volume_method",
-    "frames": [{"alpha", "volume", "P", "volume_method", "warnings"}, ...]}.
+    "source_warnings", "target_warnings", "warnings",
+    "frames": [{"alpha", "volume", "P", "volume_method", "warnings"}, ...]};
+    "warnings" gathers every mesh's (`closed_surface`, `measure_frame`),
+    each prefixed by its mesh: "source: ", "target: ", "unit mesh: " (a
+    given `unit_mesh`) or "frame i (alpha ...): " (i from 1).
     """
     if backend not in BACKENDS:
         raise PartmorphError(
@@ -310,7 +409,7 @@ def score_sequence(
     if len(alphas) != len(frames):
         raise PartmorphError(f"{len(alphas)} times for {len(frames)} frames")
     memo = {} if memo is None else memo
-    total, unit, _ = tetwild_volume(
+    (total, unit, _), unit_warnings = outward_tetwild_volume(
         source if unit_mesh is None else unit_mesh, F, cache
     )
 
@@ -321,11 +420,12 @@ def score_sequence(
             if backend == "fast":
                 memo[key] = measure_frame(V, F)
             else:
+                (volume, _, _), warnings = outward_tetwild_volume(V, F, cache)
                 memo[key] = {
-                    "volume": tetwild_volume(V, F, cache)[0],
+                    "volume": volume,
                     "P": self_intersection_percent(V, F),
                     "volume_method": "tetwild",
-                    "warnings": [],
+                    "warnings": warnings,
                 }
         return memo[key]
 
@@ -339,6 +439,16 @@ def score_sequence(
         measured.append(measure(V))
         log.info("scored frame %d of %d", i, len(frames))
     volumes = np.array([m["volume"] for m in measured])
+    # Where each warning comes from; the source's cover the unit mesh's then.
+    warnings = [f"source: {w}" for w in ends[0]["warnings"]]
+    warnings += [f"target: {w}" for w in ends[1]["warnings"]]
+    if unit_mesh is not None:
+        warnings += [f"unit mesh: {w}" for w in unit_warnings]
+    warnings += [
+        f"frame {i} (alpha {a:.3g}): {w}"
+        for i, (a, m) in enumerate(zip(alphas, measured, strict=True), start=1)
+        for w in m["warnings"]
+    ]
     return {
         "V": volume_change(volumes, source_volume, target_volume, unit),
         "V_lerp": volume_change(volumes, source_volume, target_volume, unit, alphas),
@@ -350,6 +460,9 @@ def score_sequence(
         "target_volume": target_volume,
         "source_volume_method": ends[0]["volume_method"],
         "target_volume_method": ends[1]["volume_method"],
+        "source_warnings": ends[0]["warnings"],
+        "target_warnings": ends[1]["warnings"],
+        "warnings": warnings,
         "frames": [
             {"alpha": float(a), **m} for a, m in zip(alphas, measured, strict=True)
         ],

@@ -12,7 +12,7 @@ from .paper import METHOD_NAMES, TABLE1_FRAME, TABLE1_STEPS, TABLE2
 TABLE1_COLUMNS = ("database", "parts", "method")
 TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "setup_ms", "frame_ms")
 TABLE2_COLUMNS = ("database", "parts", "method", "V", "V_lerp", "P", "pairs")
-TABLE2_COLUMNS += ("signed_frames",)
+TABLE2_COLUMNS += ("signed_frames", "warned_frames")
 
 
 def table2_rows(
@@ -29,16 +29,16 @@ def table2_rows(
 
     Each row also counts its frames whose volume is the signed volume
     because CGAL refused the self-union (`metrics`, "volume_method"), a
-    different measure from the other frames'.
+    different measure from the other frames', and its frames measured with
+    warnings (an inside-out surface, large holes, the signed volume:
+    `metrics.measure_frame`).
     """
     rows = []
     for parts, pairs in scores.items():
         for method in methods:
-            signed = sum(
-                f.get("volume_method") == "signed"
-                for p in pairs
-                for f in p[method].get("frames", ())
-            )
+            frames = [f for p in pairs for f in p[method].get("frames", ())]
+            signed = sum(f.get("volume_method") == "signed" for f in frames)
+            warned = sum(bool(f.get("warnings")) for f in frames)
             rows.append(
                 {
                     "database": database,
@@ -49,6 +49,7 @@ def table2_rows(
                     "P": statistics.fmean(p[method]["P"] for p in pairs),
                     "pairs": len(pairs),
                     "signed_frames": signed,
+                    "warned_frames": warned,
                 }
             )
     return rows
@@ -152,13 +153,21 @@ def table1_markdown(rows: Sequence[Mapping]) -> str:
 
 
 def table2_markdown(rows: Sequence[Mapping]) -> str:
-    """Table 2 with the paper's figures in brackets; a last column counts the
-    frames measured by their signed volume, when there are any."""
-    signed = any(row.get("signed_frames") for row in rows)
+    """Table 2 with the paper's figures in brackets; last columns count the
+    frames measured by their signed volume and those measured with warnings,
+    each when there are any."""
+    counts = [
+        (key, title)
+        for key, title in (
+            ("signed_frames", "signed-volume frames"),
+            ("warned_frames", "frames with warnings"),
+        )
+        if any(row.get(key) for row in rows)
+    ]
     lines = [
         "| database | parts | method | V (paper) | V_lerp | P % (paper) | pairs |"
-        + (" signed-volume frames |" if signed else ""),
-        "|---|---|---|---|---|---|---|" + ("---|" if signed else ""),
+        + "".join(f" {title} |" for _, title in counts),
+        "|---|---|---|---|---|---|---|" + "---|" * len(counts),
     ]
     for row in rows:
         paper = TABLE2.get(row["database"], {}).get(_code(row["method"]))
@@ -171,7 +180,7 @@ def table2_markdown(rows: Sequence[Mapping]) -> str:
             f"| {row['database']} | {row['parts']} | {row['method']} | "
             + " | ".join(cells)
             + f" | {row['pairs']} |"
-            + (f" {row['signed_frames']} |" if signed else "")
+            + "".join(f" {row[key]} |" for key, _ in counts)
         )
     return "\n".join(lines) + "\n"
 
