@@ -8,6 +8,7 @@ from partmorph.merge import (
     interface_translations,
     merge_parts,
     part_tree,
+    seam_blend,
     seam_smoother,
     taubin_seams,
 )
@@ -108,8 +109,6 @@ def test_merge_returns_the_source_and_target_exactly():
 
 def test_blending_across_seams_keeps_the_endpoints_and_closes_the_seams():
     X, F, seg, smoother = _setup()
-    from partmorph.merge import seam_blend
-
     blend = seam_blend(F, seg.labels, 3)
     # Three rings on each side of both seams, weights 1/2, 1/3, 1/6.
     assert len(blend.vertices) == 2 * 2 * 3 * 12
@@ -122,3 +121,44 @@ def test_blending_across_seams_keeps_the_endpoints_and_closes_the_seams():
     assert np.abs(blended[2] - X[6]).max() < 1e-12
     longest_seam_edge = _longest_seam_edge(F, seg.labels)
     assert longest_seam_edge(blended[1]) < longest_seam_edge(plain[1])
+
+
+def _last_growing_width(prepare, same):
+    """The smallest width w whose preparation `same` judges equal to w + 1's."""
+    width = 1
+    while not same(prepare(width), prepare(width + 1)):
+        width += 1
+    return width
+
+
+def test_a_huge_seam_width_stops_where_the_rings_stop_growing():
+    X, F, labels = bent_tubes()
+
+    def same(a, b):
+        return np.array_equal(a.region, b.region)
+
+    stop = _last_growing_width(lambda w: seam_smoother(X[0], F, labels, w), same)
+    # A width of 10**9 returns at all: the rings are not grown 10**9 times.
+    huge = seam_smoother(X[0], F, labels, 10**9)
+    expected = seam_smoother(X[0], F, labels, stop)
+    assert len(huge.region) == X.shape[1]  # one tube: the rings reach it all
+    assert np.array_equal(huge.region, expected.region)
+    assert np.array_equal(huge.ring, expected.ring)
+    assert (huge.inner != expected.inner).nnz == 0
+    assert (huge.outer != expected.outer).nnz == 0
+
+
+def test_a_huge_blend_width_stops_where_the_rings_stop_growing():
+    _, F, labels = bent_tubes()
+
+    def same(a, b):
+        return np.array_equal(a.vertices, b.vertices)
+
+    stop = _last_growing_width(lambda w: seam_blend(F, labels, w), same)
+    huge, expected = seam_blend(F, labels, 10**9), seam_blend(F, labels, stop)
+    assert len(huge.vertices) == len(labels)
+    assert np.array_equal(huge.vertices, expected.vertices)
+    assert np.array_equal(huge.other, expected.other)
+    # The weights still fall over the asked width: ring r has 1/2 (1 - (r-1)/w).
+    ring = 1 + np.rint((1 - 2 * expected.weight) * stop)
+    np.testing.assert_allclose(huge.weight, 0.5 * (1 - (ring - 1) / 10**9))

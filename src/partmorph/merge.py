@@ -167,7 +167,10 @@ def seam_smoother(
     if width > 0:
         inside[cut.reshape(-1)] = True
         for _ in range(width - 1):
-            inside |= (A @ inside.astype(np.float64)) > 0
+            grown = inside | ((A @ inside.astype(np.float64)) > 0)
+            if np.array_equal(grown, inside):
+                break  # the rings cover the seams' components: wider is the same
+            inside = grown
     region = np.flatnonzero(inside)
     ring = np.flatnonzero(((A @ inside.astype(np.float64)) > 0) & ~inside)
     rows = A[region]
@@ -276,6 +279,8 @@ def seam_blend(F: np.ndarray, labels: np.ndarray, width: int) -> SeamBlend:
             grow = inside[
                 (ring[inside[:, 0]] == step - 1) & (ring[inside[:, 1]] > step)
             ]
+            if len(grow) == 0:
+                break  # the rings cover the parts: no later step adds any
             ring[grow[:, 1]], other[grow[:, 1]] = step, other[grow[:, 0]]
     vertices = np.flatnonzero(other >= 0)
     weight = 0.5 * (1.0 - (ring[vertices] - 1) / max(width, 1))
