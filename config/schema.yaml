@@ -49,6 +49,7 @@ properties:
           seed:
             type: integer
             minimum: 0
+            maximum: 4294967295
             default: 0
             description: Seed of the random poses.
           resolution:
@@ -70,6 +71,7 @@ properties:
       parts:
         type: integer
         minimum: 1
+        maximum: 1000
         default: 6
         description: Number of automatic near-rigid parts (ignored when labels is set).
       labels:
@@ -83,6 +85,7 @@ properties:
       max_shapes:
         type: integer
         minimum: 1
+        maximum: 1000
         default: 64
         description: At most this many shapes (evenly spaced) feed the automatic segmentation.
   align:
@@ -111,16 +114,19 @@ properties:
       random_pairs:
         type: integer
         minimum: 0
+        maximum: 10000
         default: 0
         description: Number of extra random distinct pairs (seeded by pairs_seed).
       pairs_seed:
         type: integer
         minimum: 0
+        maximum: 4294967295
         default: 0
         description: Seed of the random pairs.
       frames:
         type: integer
         minimum: 2
+        maximum: 10000
         default: 7
         description: Frames per sequence, alpha = i / (frames - 1).
       methods:
@@ -142,11 +148,13 @@ properties:
       seam_width:
         type: integer
         minimum: 0
+        maximum: 1000
         default: 2
         description: Vertex rings on each side of a seam that are smoothed (method paper).
       blend_width:
         type: integer
         minimum: 0
+        maximum: 1000
         default: 0
         description: >
           Method paper: rings on each side of a seam whose vertices blend their
@@ -155,6 +163,7 @@ properties:
       taubin_passes:
         type: integer
         minimum: 0
+        maximum: 1000
         default: 20
         description: At most this many Taubin smoothing passes on the seams (method paper).
       avoid:
@@ -192,16 +201,18 @@ properties:
       parts:
         type: array
         default: []
-        items: {type: integer, minimum: 1}
+        items: {type: integer, minimum: 1, maximum: 1000}
         description: Part counts to evaluate besides segment.parts (the paper's, e.g. [2, 5, 9]).
       pairs:
         type: integer
         minimum: 1
+        maximum: 10000
         default: 20
         description: Number of random evaluation pairs (capped at all ordered pairs).
       seed:
         type: integer
         minimum: 0
+        maximum: 4294967295
         default: 0
         description: Seed of the evaluation pairs.
       methods:
@@ -249,21 +260,25 @@ properties:
       pairs:
         type: integer
         minimum: 0
+        maximum: 10000
         default: 0
         description: Number of random unordered pairs (the paper's 100); 0 disables augmentation.
       seed:
         type: integer
         minimum: 0
+        maximum: 4294967295
         default: 0
         description: Seed of the augmentation pairs; a new seed makes a new version.
       samples:
         type: integer
         minimum: 1
+        maximum: 10000
         default: 10
         description: Samples per pair, at alpha = i / (samples + 1), i = 1..samples.
       admit_count:
         type: [integer, "null"]
         minimum: 1
+        maximum: 100000000
         default: null
         description: Number of samples admitted (lowest V first).
       admit_fraction:
@@ -297,6 +312,7 @@ properties:
       pairs:
         type: integer
         minimum: 0
+        maximum: 10000
         default: 1
         description: How many of the interpolation pairs (in order) are rendered.
       up:
@@ -324,10 +340,12 @@ properties:
       height:
         type: integer
         minimum: 64
+        maximum: 4096
         default: 360
         description: Height in pixels of one rendered shape.
       gif_steps:
         type: integer
         minimum: 1
+        maximum: 100
         default: 4
         description: GIF pictures per step between consecutive frames (linear between them, as the .glb plays).

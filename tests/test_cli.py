@@ -163,8 +163,11 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("nan", "1.off: has non-finite coordinates"),
         ("unreadable", "2.off"),
         ("unknown", "unknown shape name 'nope'"),
-        ("parts", "cannot segment into 99999 parts"),
+        ("parts", "--parts must be between 1 and 1000, got 99999"),
         ("frames", "--frames must be between 2 and"),
+        ("seam width", "--seam-width must be between 0 and 1000, got 1000000000"),
+        ("blend width", "--blend-width must be between 0 and 1000, got 1000000000"),
+        ("taubin passes", "--taubin-passes must be between 0 and 1000, got -1"),
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
@@ -195,6 +198,10 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
         extra = ["--parts", 99999]
     elif case == "frames":
         frames = 1
+    elif case in ("seam width", "blend width"):
+        extra = ["--method", "paper", f"--{case.replace(' ', '-')}", 10**9]
+    elif case == "taubin passes":
+        extra = ["--method", "paper", "--taubin-passes", -1]
     elif case == "labels":
         (tmp_path / "labels.txt").write_text("0 1 2")
         extra = ["--labels", tmp_path / "labels.txt"]

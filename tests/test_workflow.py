@@ -11,6 +11,7 @@ import time
 import zipfile
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 import pytest
 import trimesh
@@ -18,11 +19,18 @@ import yaml
 from conftest import ROOT, real_database
 from PIL import Image
 
-from partmorph.database import Database, ingest
-from partmorph.interpolate import METHODS
+from partmorph.database import MAX_PAIRS, MAX_SEED, Database, ingest
+from partmorph.interpolate import MAX_FRAMES, METHODS
+from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from partmorph.metrics import VOLUME_METHODS
 from partmorph.provenance import sha256_file
-from partmorph.segmentation import label_agreement, read_label_file
+from partmorph.render import MAX_GIF_STEPS, MAX_HEIGHT
+from partmorph.segmentation import (
+    MAX_PARTS,
+    MAX_SEGMENTATION_SHAPES,
+    label_agreement,
+    read_label_file,
+)
 
 SNAKEFILE = ROOT / "Snakefile"
 
@@ -353,6 +361,53 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
     result = snakemake(tmp_path, "--configfile", bad, check=False)
     assert result.returncode != 0 and "prune_factor: must be finite" in result.stderr
     assert not (tmp_path / "results").exists()
+
+
+def _integer_keys(node, path=""):
+    """(dotted key, schema) of every integer key of a schema; "[]" for items."""
+    if "integer" in np.atleast_1d(node.get("type", [])):
+        yield path, node
+    for key, child in node.get("properties", {}).items():
+        yield from _integer_keys(child, f"{path}.{key}".lstrip("."))
+    if isinstance(node.get("items"), dict):
+        yield from _integer_keys(node["items"], f"{path}[]")
+
+
+def test_every_integer_key_is_capped_as_the_library_caps_it():
+    schema = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
+    maxima = {key: node.get("maximum") for key, node in _integer_keys(schema)}
+    assert None not in maxima.values(), maxima
+    library = {
+        "database.generate.seed": MAX_SEED,
+        "segment.parts": MAX_PARTS,
+        "segment.max_shapes": MAX_SEGMENTATION_SHAPES,
+        "interpolate.random_pairs": MAX_PAIRS,
+        "interpolate.pairs_seed": MAX_SEED,
+        "interpolate.frames": MAX_FRAMES,
+        "interpolate.seam_width": MAX_SEAM_WIDTH,
+        "interpolate.blend_width": MAX_BLEND_WIDTH,
+        "interpolate.taubin_passes": MAX_TAUBIN_PASSES,
+        "evaluate.parts[]": MAX_PARTS,
+        "evaluate.pairs": MAX_PAIRS,
+        "evaluate.seed": MAX_SEED,
+        "augment.pairs": MAX_PAIRS,
+        "augment.seed": MAX_SEED,
+        "augment.samples": MAX_FRAMES,
+        "augment.admit_count": MAX_PAIRS * MAX_FRAMES,  # all the samples there are
+        "render.pairs": MAX_PAIRS,
+        "render.height": MAX_HEIGHT,
+        "render.gif_steps": MAX_GIF_STEPS,
+    }
+    assert {key: maxima[key] for key in library} == library
+    # The generated family's own ranges (`synthetic.articulated_family`).
+    assert set(maxima) - set(library) == {
+        "database.generate.shapes",
+        "database.generate.resolution",
+    }
+    # What used to pass and end in a 3.31 TiB MemoryError.
+    config = {"database": {"name": "x", "path": "x"}, "interpolate": {"frames": 10**8}}
+    with pytest.raises(jsonschema.ValidationError, match="is greater than the maximum"):
+        jsonschema.validate(config, schema)
 
 
 def test_report_gathers_the_tables_and_plot(default_run):

@@ -24,10 +24,16 @@ from .database import ingest
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
 from .graphs import avoided_shapes, edge_weights
-from .interpolate import METHODS, PATH_METHODS, STRETCHES, Interpolator
+from .interpolate import MAX_FRAMES, METHODS, PATH_METHODS, STRETCHES, Interpolator
+from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from .meshio import read_mesh
 from .metrics import BACKENDS, default_cache, score_sequence
-from .segmentation import read_label_file, rigid_segmentation, segmentation_from_labels
+from .segmentation import (
+    MAX_PARTS,
+    read_label_file,
+    rigid_segmentation,
+    segmentation_from_labels,
+)
 
 DEFAULT_PARTS = 6
 
@@ -65,7 +71,8 @@ def _parser() -> argparse.ArgumentParser:
     parts.add_argument(
         "--parts",
         type=int,
-        help=f"number of automatic near-rigid parts (default {DEFAULT_PARTS})",
+        help=f"number of automatic near-rigid parts, 1..{MAX_PARTS} "
+        f"(default {DEFAULT_PARTS})",
     )
     p.add_argument(
         "--dominant", help="name of the dominant part (default: largest part)"
@@ -81,7 +88,7 @@ def _parser() -> argparse.ArgumentParser:
         "--frames",
         type=int,
         required=True,
-        help="number of frames N (alpha = i / (N - 1))",
+        help=f"number of frames N, 2..{MAX_FRAMES} (alpha = i / (N - 1))",
     )
     p.add_argument(
         "--out",
@@ -124,20 +131,23 @@ def _parser() -> argparse.ArgumentParser:
         "--seam-width",
         type=int,
         default=2,
-        help="method paper: vertex rings smoothed on each side of a seam (default 2)",
+        help=f"method paper: vertex rings smoothed on each side of a seam, "
+        f"0..{MAX_SEAM_WIDTH} (default 2)",
     )
     p.add_argument(
         "--blend-width",
         type=int,
         default=0,
-        help="method paper: rings on each side of a seam that blend the "
-        "neighbouring parts' motions (default 0, the paper's merge)",
+        help=f"method paper: rings on each side of a seam that blend the "
+        f"neighbouring parts' motions, 0..{MAX_BLEND_WIDTH} (default 0, the "
+        "paper's merge)",
     )
     p.add_argument(
         "--taubin-passes",
         type=int,
         default=20,
-        help="method paper: at most this many Taubin passes (default 20)",
+        help=f"method paper: at most this many Taubin passes, "
+        f"0..{MAX_TAUBIN_PASSES} (default 20)",
     )
     p.add_argument(
         "--export",
@@ -203,7 +213,6 @@ def _same_faces(path: Path, F: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarr
 
 
 EXPORTS = ("glb", "png", "gif", "viewer")
-MAX_FRAMES = 10_000
 
 
 def _exports(text: str) -> list[str]:
@@ -272,19 +281,22 @@ def interpolate_command(args: argparse.Namespace) -> None:
         view_direction(up, view)
     if "viewer" in kinds:
         bundle_path()
-    if not 2 <= args.frames <= MAX_FRAMES:
-        raise PartmorphError(
-            f"--frames must be between 2 and {MAX_FRAMES}, got {args.frames}"
-        )
+    # The caps are the config schema's maxima too (the library's constants).
+    for option, value, low, high in (
+        ("--frames", args.frames, 2, MAX_FRAMES),
+        ("--parts", args.parts, 1, MAX_PARTS),
+        ("--seam-width", args.seam_width, 0, MAX_SEAM_WIDTH),
+        ("--blend-width", args.blend_width, 0, MAX_BLEND_WIDTH),
+        ("--taubin-passes", args.taubin_passes, 0, MAX_TAUBIN_PASSES),
+    ):
+        if value is not None and not low <= value <= high:
+            raise PartmorphError(
+                f"{option} must be between {low} and {high}, got {value}"
+            )
     if not (math.isfinite(args.prune_factor) and args.prune_factor > 0):
         raise PartmorphError(
             f"--prune-factor must be a positive finite number, got {args.prune_factor}"
         )
-    for option, value in (("--seam-width", args.seam_width),
-                          ("--blend-width", args.blend_width),
-                          ("--taubin-passes", args.taubin_passes)):  # fmt: skip
-        if value < 0:
-            raise PartmorphError(f"{option} must be >= 0, got {value}")
     db = ingest(args.db_dir)
     source, target = db.index(args.source), db.index(args.target)
     if source == target:

@@ -14,6 +14,14 @@ from .artifacts import atomic_directory, load_npz, save_npz
 from .errors import PartmorphError
 from .meshio import MESH_SUFFIXES, read_mesh, write_mesh
 
+MAX_PAIRS = 10_000
+"""Most pairs a config draws or renders (`interpolate.random_pairs`,
+`evaluate.pairs`, `augment.pairs`, `render.pairs`): every pair is jobs of
+its own."""
+MAX_SEED = 2**32 - 1
+"""Largest seed of a config (`database.generate.seed`, `interpolate.pairs_seed`,
+`evaluate.seed`, `augment.seed`): NumPy's classic seed range."""
+
 
 @dataclass(frozen=True, eq=False)
 class Database:

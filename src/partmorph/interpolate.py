@@ -36,6 +36,9 @@ PART_METHODS = ("parts", "paper")
 """The methods with one path per part (the others treat the shape as one)."""
 STRETCHES = ("ends", "path")
 """Where the method "parts" takes each face's stretch from (`gradient`)."""
+MAX_FRAMES = 10_000
+"""Most frames of a sequence (`--frames`, `interpolate.frames`); also the
+most samples per augmentation pair (`augment.samples`)."""
 
 
 @dataclass(frozen=True, eq=False)

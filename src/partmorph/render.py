@@ -23,6 +23,11 @@ AXES = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
 AXES.update({f"-{k}": tuple(-c for c in v) for k, v in list(AXES.items())})
 SURFACE = (0.78, 0.72, 0.66)
 BACKGROUND = (255, 255, 255)
+MAX_HEIGHT = 4096
+"""Tallest picture of one shape in pixels (`render.height`)."""
+MAX_GIF_STEPS = 100
+"""Most GIF pictures per step between frames (`render.gif_steps`): each one
+is rendered and held in memory."""
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,14 @@ from .geometry import (
     vertex_components,
 )
 
+MAX_PARTS = 1000
+"""Most automatic parts (`--parts`, `segment.parts`, `evaluate.parts`): the
+paper's databases take 2 to 11, and every part has a path and a graph of
+its own."""
+MAX_SEGMENTATION_SHAPES = 1000
+"""Most shapes that feed the automatic segmentation (`segment.max_shapes`):
+its features hold nine numbers per face and shape."""
+
 
 @dataclass(frozen=True, eq=False)
 class Segmentation:
