@@ -15,18 +15,19 @@ from partmorph.meshio import read_mesh, write_mesh
 from partmorph.segmentation import rigid_segmentation
 
 
-def run_cli(*args):
+def run_cli(*args, python=()):
+    """The CLI in a fresh interpreter started with the options `python`."""
     return subprocess.run(
-        [sys.executable, "-m", "partmorph.cli", *map(str, args)],
+        [sys.executable, *python, "-m", "partmorph.cli", *map(str, args)],
         capture_output=True,
         text=True,
     )
 
 
-def interpolate(db, out, *extra, source="0", target="20", frames=5):
+def interpolate(db, out, *extra, source="0", target="20", frames=5, python=()):
     return run_cli(
         "interpolate", db, "--source", source, "--target", target,
-        "--frames", frames, "--out", out, *extra,
+        "--frames", frames, "--out", out, *extra, python=python,
     )  # fmt: skip
 
 
@@ -229,6 +230,20 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     assert "Traceback" not in result.stderr
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")] == []
+
+
+@pytest.mark.parametrize("method", ["parts", "paper", "whole", "linear", "arap"])
+def test_zero_area_faces_leak_no_runtime_warning(hand_dir, tmp_path, method):
+    db = _copy_hand(hand_dir, tmp_path)
+    for path in db.iterdir():
+        V, F = read_mesh(path)
+        V[F[0, 1]] = V[F[0, 0]]  # the two faces on this edge lose their area
+        write_mesh(path, V, F)
+    out = tmp_path / "out"
+    warnings_fail = ("-W", "error::RuntimeWarning")
+    result = interpolate(db, out, "--method", method, frames=3, python=warnings_fail)
+    assert result.returncode == 0, result.stderr
+    assert np.isfinite(np.load(out / "frames.npz")["frames"]).all()
 
 
 def _with_nan(path):

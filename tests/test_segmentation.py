@@ -1,4 +1,5 @@
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -6,6 +7,7 @@ import yaml
 from conftest import bent_tubes
 
 from partmorph.errors import PartmorphError
+from partmorph.geometry import face_areas
 from partmorph.segmentation import (
     Segmentation,
     face_parts,
@@ -25,6 +27,21 @@ def test_rigid_segmentation_recovers_rigid_segments():
     assert np.array_equal(labels, rigid_segmentation(X, F, 3))
     sizes = np.bincount(labels)
     assert len(sizes) == 3 and sizes.argmax() == 0
+
+
+def test_zero_area_faces_weigh_nothing_and_raise_no_warning():
+    X, F, truth = bent_tubes(m=10, seed=1)
+    # One vertex on its neighbour in every shape: the two faces on their
+    # edge have no area, and Ward's cost of joining them was 0 / 0.
+    a, b = F[len(F) // 2, :2]
+    X = X.copy()
+    X[:, b] = X[:, a]
+    assert (face_areas(X[0], F) == 0).sum() == 2
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        labels = rigid_segmentation(X, F, 3)
+    assert agreement(labels, truth) > 0.95
+    assert agreement(truth, labels) > 0.95
 
 
 def test_rigid_segmentation_ignores_global_motion():

@@ -248,7 +248,8 @@ def _face_adjacency(F: np.ndarray) -> np.ndarray:
 def _ward_regions(
     features: np.ndarray, pairs: np.ndarray, K: int, weight: np.ndarray
 ) -> np.ndarray:
-    """Merge neighbouring items bottom-up (Ward linkage) until K regions remain."""
+    """Merge neighbouring items bottom-up (Ward linkage) until K regions remain;
+    items of zero weight (zero-area faces) join their neighbours at no cost."""
     count = len(features)
     mean = features.copy()
     size = weight.astype(np.float64).copy()
@@ -262,12 +263,12 @@ def _ward_regions(
 
     def cost(a: int, others: np.ndarray) -> np.ndarray:
         diff = mean[others] - mean[a]
-        return (
-            size[a]
-            * size[others]
-            / (size[a] + size[others])
-            * np.einsum("ij,ij->i", diff, diff)
+        total = size[a] + size[others]
+        # Weightless regions (zero-area faces) join at no cost: 0 / 0 is 0.
+        factor = np.divide(
+            size[a] * size[others], total, out=np.zeros_like(total), where=total > 0
         )
+        return factor * np.einsum("ij,ij->i", diff, diff)
 
     heap: list[tuple[float, int, int, int, int]] = []
     for a in range(count):
@@ -283,7 +284,10 @@ def _ward_regions(
             continue
         # Merge b into a.
         total = size[a] + size[b]
-        mean[a] = (size[a] * mean[a] + size[b] * mean[b]) / total
+        if total > 0:
+            mean[a] = (size[a] * mean[a] + size[b] * mean[b]) / total
+        else:  # two weightless regions: their plain mean, not 0 / 0
+            mean[a] = 0.5 * (mean[a] + mean[b])
         size[a] = total
         parent[b] = a
         version[a] += 1
