@@ -15,18 +15,19 @@ from partmorph.meshio import read_mesh, write_mesh
 from partmorph.segmentation import rigid_segmentation
 
 
-def run_cli(*args):
+def run_cli(*args, python=()):
+    """The CLI in a fresh interpreter started with the options `python`."""
     return subprocess.run(
-        [sys.executable, "-m", "partmorph.cli", *map(str, args)],
+        [sys.executable, *python, "-m", "partmorph.cli", *map(str, args)],
         capture_output=True,
         text=True,
     )
 
 
-def interpolate(db, out, *extra, source="0", target="20", frames=5):
+def interpolate(db, out, *extra, source="0", target="20", frames=5, python=()):
     return run_cli(
         "interpolate", db, "--source", source, "--target", target,
-        "--frames", frames, "--out", out, *extra,
+        "--frames", frames, "--out", out, *extra, python=python,
     )  # fmt: skip
 
 
@@ -163,8 +164,11 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("nan", "1.off: has non-finite coordinates"),
         ("unreadable", "2.off"),
         ("unknown", "unknown shape name 'nope'"),
-        ("parts", "cannot segment into 99999 parts"),
+        ("parts", "--parts must be between 1 and 1000, got 99999"),
         ("frames", "--frames must be between 2 and"),
+        ("seam width", "--seam-width must be between 0 and 1000, got 1000000000"),
+        ("blend width", "--blend-width must be between 0 and 1000, got 1000000000"),
+        ("taubin passes", "--taubin-passes must be between 0 and 1000, got -1"),
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
@@ -195,6 +199,10 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
         extra = ["--parts", 99999]
     elif case == "frames":
         frames = 1
+    elif case in ("seam width", "blend width"):
+        extra = ["--method", "paper", f"--{case.replace(' ', '-')}", 10**9]
+    elif case == "taubin passes":
+        extra = ["--method", "paper", "--taubin-passes", -1]
     elif case == "labels":
         (tmp_path / "labels.txt").write_text("0 1 2")
         extra = ["--labels", tmp_path / "labels.txt"]
@@ -222,6 +230,20 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     assert "Traceback" not in result.stderr
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")] == []
+
+
+@pytest.mark.parametrize("method", ["parts", "paper", "whole", "linear", "arap"])
+def test_zero_area_faces_leak_no_runtime_warning(hand_dir, tmp_path, method):
+    db = _copy_hand(hand_dir, tmp_path)
+    for path in db.iterdir():
+        V, F = read_mesh(path)
+        V[F[0, 1]] = V[F[0, 0]]  # the two faces on this edge lose their area
+        write_mesh(path, V, F)
+    out = tmp_path / "out"
+    warnings_fail = ("-W", "error::RuntimeWarning")
+    result = interpolate(db, out, "--method", method, frames=3, python=warnings_fail)
+    assert result.returncode == 0, result.stderr
+    assert np.isfinite(np.load(out / "frames.npz")["frames"]).all()
 
 
 def _with_nan(path):
@@ -273,6 +295,32 @@ def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
     )  # fmt: skip
     assert bad.returncode == 1 and "a_file is not a directory" in bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+def test_metrics_reorients_inside_out_meshes_and_warns(hand_dir, tmp_path):
+    upright, flipped = [], []
+    for name in ("0", "1", "2"):
+        V, F = read_mesh(hand_dir / f"{name}.off")
+        upright.append(tmp_path / f"up{name}.ply")
+        flipped.append(tmp_path / f"flip{name}.ply")
+        write_mesh(upright[-1], V, F)
+        write_mesh(flipped[-1], V, F[:, ::-1])
+    runs = [
+        run_cli("metrics", "--source", source, "--target", target, frame,
+                "--cache", tmp_path / "cache")
+        for source, frame, target in (upright, flipped)
+    ]  # fmt: skip
+    assert all(run.returncode == 0 for run in runs), runs[1].stderr
+    up, flip = (json.loads(run.stdout) for run in runs)
+    assert flip["unit"] == up["unit"] and flip["V"] == pytest.approx(up["V"])
+    assert up["warnings"] == [] and runs[0].stderr == ""
+    assert flip["warnings"] == [
+        f"{where}: inside-out surface: measured reoriented"
+        for where in ("source", "target", "frame 1 (alpha 0.5)")
+    ]
+    assert runs[1].stderr.splitlines() == [
+        f"partmorph: warning: {warning}" for warning in flip["warnings"]
+    ]
 
 
 def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):

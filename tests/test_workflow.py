@@ -13,6 +13,7 @@ import time
 import zipfile
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 import pytest
 import trimesh
@@ -20,11 +21,19 @@ import yaml
 from conftest import ROOT, real_database
 from PIL import Image
 
-from partmorph.database import Database, ingest
-from partmorph.interpolate import METHODS
+from partmorph.database import MAX_PAIRS, MAX_SEED, Database, ingest
+from partmorph.interpolate import MAX_FRAMES, METHODS
+from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
+from partmorph.meshio import write_mesh
 from partmorph.metrics import VOLUME_METHODS
 from partmorph.provenance import sha256_file
-from partmorph.segmentation import label_agreement, read_label_file
+from partmorph.render import MAX_GIF_STEPS, MAX_HEIGHT
+from partmorph.segmentation import (
+    MAX_PARTS,
+    MAX_SEGMENTATION_SHAPES,
+    label_agreement,
+    read_label_file,
+)
 
 SNAKEFILE = ROOT / "Snakefile"
 
@@ -155,7 +164,9 @@ def test_default_run_produces_every_stage(default_run):
     assert {"ingest", "segment", "align", "graphs", "tables"} <= set(stages)
     assert all(s["job_seconds"] > 0 for s in stages.values())
     table2 = (results / "tables" / "latest" / "table2.csv").read_text().splitlines()
-    assert table2[0] == "database,parts,method,V,V_lerp,P,pairs,signed_frames"
+    assert table2[0] == (
+        "database,parts,method,V,V_lerp,P,pairs,signed_frames,warned_frames"
+    )
     names = ["Ours", "Paper", "M1", "M2", "M5"]
     assert [row.split(",")[2] for row in table2[1:]] == names
     table1 = (results / "tables" / "latest" / "table1.csv").read_text().splitlines()
@@ -471,10 +482,24 @@ def test_what_would_fail_late_fails_before_any_job(tmp_path):
         "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
         "evaluate": {"pairs": 1, "parts": []},
     }
-    parts = override(tmp_path, "parts", {**config, "segment": {"parts": 2000}})
+    # More parts than vertices (within the schema's cap).
+    small = tmp_path / "small"
+    small.mkdir()
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    for i in range(3):
+        write_mesh(small / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    parts = override(
+        tmp_path,
+        "parts",
+        {
+            **config,
+            "database": {"name": "s", "path": str(small)},
+            "segment": {"parts": 50},
+        },
+    )
     result = snakemake(tmp_path, "--configfile", parts, check=False)
     assert result.returncode != 0
-    assert "2000 parts for meshes of 1515 vertices" in result.stderr
+    assert "50 parts for meshes of 42 vertices" in result.stderr
     # Braces in a shape name would be wildcards in the workflow's patterns.
     shutil.move(db / "2.off", db / "a{2}.off")
     result = snakemake(
@@ -493,6 +518,53 @@ def test_what_would_fail_late_fails_before_any_job(tmp_path):
     assert result.returncode != 0
     assert f"the viewer script {tmp_path / 'absent.js'} is missing" in result.stderr
     assert not (tmp_path / "w" / "results").exists()
+
+
+def _integer_keys(node, path=""):
+    """(dotted key, schema) of every integer key of a schema; "[]" for items."""
+    if "integer" in np.atleast_1d(node.get("type", [])):
+        yield path, node
+    for key, child in node.get("properties", {}).items():
+        yield from _integer_keys(child, f"{path}.{key}".lstrip("."))
+    if isinstance(node.get("items"), dict):
+        yield from _integer_keys(node["items"], f"{path}[]")
+
+
+def test_every_integer_key_is_capped_as_the_library_caps_it():
+    schema = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
+    maxima = {key: node.get("maximum") for key, node in _integer_keys(schema)}
+    assert None not in maxima.values(), maxima
+    library = {
+        "database.generate.seed": MAX_SEED,
+        "segment.parts": MAX_PARTS,
+        "segment.max_shapes": MAX_SEGMENTATION_SHAPES,
+        "interpolate.random_pairs": MAX_PAIRS,
+        "interpolate.pairs_seed": MAX_SEED,
+        "interpolate.frames": MAX_FRAMES,
+        "interpolate.seam_width": MAX_SEAM_WIDTH,
+        "interpolate.blend_width": MAX_BLEND_WIDTH,
+        "interpolate.taubin_passes": MAX_TAUBIN_PASSES,
+        "evaluate.parts[]": MAX_PARTS,
+        "evaluate.pairs": MAX_PAIRS,
+        "evaluate.seed": MAX_SEED,
+        "augment.pairs": MAX_PAIRS,
+        "augment.seed": MAX_SEED,
+        "augment.samples": MAX_FRAMES,
+        "augment.admit_count": MAX_PAIRS * MAX_FRAMES,  # all the samples there are
+        "render.pairs": MAX_PAIRS,
+        "render.height": MAX_HEIGHT,
+        "render.gif_steps": MAX_GIF_STEPS,
+    }
+    assert {key: maxima[key] for key in library} == library
+    # The generated family's own ranges (`synthetic.articulated_family`).
+    assert set(maxima) - set(library) == {
+        "database.generate.shapes",
+        "database.generate.resolution",
+    }
+    # What used to pass and end in a 3.31 TiB MemoryError.
+    config = {"database": {"name": "x", "path": "x"}, "interpolate": {"frames": 10**8}}
+    with pytest.raises(jsonschema.ValidationError, match="is greater than the maximum"):
+        jsonschema.validate(config, schema)
 
 
 def test_report_gathers_the_tables_and_plot(default_run):

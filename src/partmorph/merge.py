@@ -14,6 +14,20 @@ from .segmentation import Segmentation
 
 TAUBIN_LAMBDA = 0.6307
 TAUBIN_MU = -0.6732
+MAX_SEAM_WIDTH = 1000
+"""Most vertex rings on each side of a seam that `seam_smoother` smooths
+(`--seam-width`, `interpolate.seam_width`); the rings stop growing once they
+cover the mesh, so the cap bounds the option only."""
+MAX_BLEND_WIDTH = 1000
+"""Most rings on each side of a seam that `seam_blend` blends
+(`--blend-width`, `interpolate.blend_width`)."""
+MAX_TAUBIN_PASSES = 1000
+"""Most Taubin pass pairs of `taubin_seams` (`--taubin-passes`,
+`interpolate.taubin_passes`). A lambda/mu pair amplifies the frequencies
+under its pass band by up to 1.0011 per pair (at k = 0.05 of the uniform
+Laplacian), so a deviation that never settles under `tol` grows: at most
+x2.9 after 1000 pairs, while the hand's paper sequence was 0.016 from its
+20-pass one at 1000 and 0.8 (diverging) at 5000."""
 
 
 def part_tree(segmentation: Segmentation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -167,7 +181,10 @@ def seam_smoother(
     if width > 0:
         inside[cut.reshape(-1)] = True
         for _ in range(width - 1):
-            inside |= (A @ inside.astype(np.float64)) > 0
+            grown = inside | ((A @ inside.astype(np.float64)) > 0)
+            if np.array_equal(grown, inside):
+                break  # the rings cover the seams' components: wider is the same
+            inside = grown
     region = np.flatnonzero(inside)
     ring = np.flatnonzero(((A @ inside.astype(np.float64)) > 0) & ~inside)
     rows = A[region]
@@ -276,6 +293,8 @@ def seam_blend(F: np.ndarray, labels: np.ndarray, width: int) -> SeamBlend:
             grow = inside[
                 (ring[inside[:, 0]] == step - 1) & (ring[inside[:, 1]] > step)
             ]
+            if len(grow) == 0:
+                break  # the rings cover the parts: no later step adds any
             ring[grow[:, 1]], other[grow[:, 1]] = step, other[grow[:, 0]]
     vertices = np.flatnonzero(other >= 0)
     weight = 0.5 * (1.0 - (ring[vertices] - 1) / max(width, 1))
