@@ -394,7 +394,8 @@ def test_avoided_shapes_version_the_query_and_stay_off_the_paths(default_run, tm
     assert not {s for p in summary["paths"] for s in p["shapes"][1:-1]} & used
 
 
-def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
+def _start_run(tmp_path: Path) -> tuple[Path, subprocess.Popen]:
+    """The default workflow started on one core in a new folder."""
     workdir = tmp_path / "k"
     workdir.mkdir()
     proc = subprocess.Popen(
@@ -402,6 +403,11 @@ def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
+    return workdir, proc
+
+
+def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
+    workdir, proc = _start_run(tmp_path)
     killed = _kill_job(proc, "segment.py")
     proc.wait(timeout=120)
     assert killed, "never saw the segment job running"
@@ -414,13 +420,7 @@ def test_a_killed_job_resumes_to_the_same_artifacts(default_run, tmp_path):
 
 
 def test_after_a_hard_kill_unlock_and_resume(default_run, tmp_path):
-    workdir = tmp_path / "k"
-    workdir.mkdir()
-    proc = subprocess.Popen(
-        snakemake_command(workdir, cores=1),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    workdir, proc = _start_run(tmp_path)
     assert _kill_job(proc, "align.py"), "never saw the align job running"
     proc.kill()  # Snakemake itself, as kill -9 or a crash would
     proc.wait(timeout=120)
