@@ -104,6 +104,48 @@ def test_bad_label_files_are_refused(tmp_path, content, suffix, message):
         read_label_file(path, 6)
 
 
+# Nine levels of nine aliases: 378 bytes that stand for 9**9 indices.
+ALIAS_BOMB = "a: &a [0, 0, 0, 0, 0, 0, 0, 0, 0]\n" + "".join(
+    f"{chr(c + 1)}: &{chr(c + 1)} [{', '.join(['*' + chr(c)] * 9)}]\n"
+    for c in range(ord("a"), ord("i"))
+)
+HOSTILE_LABELS = {
+    "non-utf8": (b"0 1 \xff\xfe 1 1", ".txt", r"labels.txt: not UTF-8 text \(byte 4\)"),
+    "20-digit": (
+        b"12345678901234567890\n" * 6,
+        ".txt",
+        "one integer label per vertex",
+    ),
+    "ragged": (b'{"a": [0, [1, 2]], "b": [3, 4, 5]}', ".json", "'a' needs a non-empty"),
+    "float": (b'{"a": [0, 1.5, 2], "b": [3, 4, 5]}', ".json", "list of integer vertex"),
+    "bool": (b'{"a": [true, 0, 2, 3, 4, 5]}', ".json", "part 'a' needs a non-empty"),
+    "json-twice": (
+        b'{"a": [0, 1, 2], "a": [3, 4, 5]}',
+        ".json",
+        "two parts are named 'a'",
+    ),
+    "yaml-1-'1'": (
+        b"1: [0, 1, 2]\n'1': [3, 4, 5]\n",
+        ".yaml",
+        "two parts are named '1'",
+    ),
+    "alias": (b"a: [&z 0, *z, 1, 2]\nb: [3, 4, 5]\n", ".yaml", "line 1: YAML aliases"),
+    "alias-bomb": (ALIAS_BOMB.encode(), ".yaml", "line 2: YAML aliases .* not allowed"),
+    "one-line": (b"a: [0, 1\nb: 2", ".yaml", r"not valid JSON/YAML \([^\n]*\)$"),
+    "deep": (b"[" * 100_000, ".json", "nested too deeply"),
+}
+
+
+@pytest.mark.parametrize(
+    "content, suffix, message", HOSTILE_LABELS.values(), ids=HOSTILE_LABELS
+)
+def test_hostile_label_files_are_refused(tmp_path, content, suffix, message):
+    path = tmp_path / f"labels{suffix}"
+    path.write_bytes(content)
+    with pytest.raises(PartmorphError, match=message):
+        read_label_file(path, 6)
+
+
 @pytest.mark.parametrize("kind", ["humanoid", "hand"])
 def test_rigid_segmentation_recovers_the_synthetic_ground_truth(kind):
     from partmorph.synthetic import articulated_family
