@@ -1,6 +1,9 @@
 import numpy as np
+import pytest
 import trimesh
+from conftest import tube
 
+from partmorph.errors import PartmorphError
 from partmorph.geometry import deformation_gradients
 from partmorph.poisson import PoissonSolver, place_components, target_gradients
 
@@ -48,3 +51,12 @@ def test_a_mesh_of_only_degenerate_faces_is_left_at_its_goal():
     goal = V[None] + 1.0
     placed = place_components(solved, solver.components, np.ones(3, bool), goal)
     np.testing.assert_array_equal(placed, goal)
+
+
+def test_a_numerically_singular_rest_mesh_is_refused():
+    # One vertex 1e20 away turns its faces into needles whose Laplacian rows
+    # SuperLU finds exactly singular.
+    V, F = tube()
+    V[0] = 1e20
+    with pytest.raises(PartmorphError, match="the source shape's Laplacian is"):
+        PoissonSolver.prepare(V, F)

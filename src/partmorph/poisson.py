@@ -16,6 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
+from .errors import PartmorphError
 from .geometry import face_areas, vertex_components
 
 DEGENERATE_AREA = 1e-12
@@ -142,12 +143,21 @@ class PoissonSolver:
             # so no pivoting either.
             order = unknowns[ordering.order]
             L = (divergence[order] @ G[:, order]).tocsc()
-            factor = splu(
-                L,
-                permc_spec="NATURAL",
-                diag_pivot_thresh=0.0,
-                options={"SymmetricMode": True},
-            )
+            try:
+                factor = splu(
+                    L,
+                    permc_spec="NATURAL",
+                    diag_pivot_thresh=0.0,
+                    options={"SymmetricMode": True},
+                )
+            except RuntimeError:  # "Factor is exactly singular"
+                # Positive definite in exact arithmetic, not in floats when
+                # faces are needles (a vertex very far from its neighbours).
+                raise PartmorphError(
+                    "the source shape's Laplacian is numerically singular: its "
+                    "triangles are too degenerate (a vertex far away from its "
+                    "neighbours?) for the gradient-domain solve"
+                ) from None
             unknowns = order
         return cls(faces, ordering.components, unknowns, divergence[unknowns], factor)
 
