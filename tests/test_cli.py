@@ -224,6 +224,34 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")] == []
 
 
+@pytest.mark.parametrize("parts", ["automatic", "labels"])
+def test_huge_coordinates_are_refused_or_harmless(hand_dir, tmp_path, parts):
+    from partmorph.meshio import coordinate_limit
+
+    db = _copy_hand(hand_dir, tmp_path)
+    V, F = read_mesh(db / "0.off")
+    extra = []
+    if parts == "labels":
+        (tmp_path / "labels.txt").write_text(
+            " ".join(str(i % 5) for i in range(len(V)))
+        )
+        extra = ["--labels", tmp_path / "labels.txt"]
+    V[0] = 1e300
+    write_mesh(db / "0.off", V, F)
+    result = interpolate(db, tmp_path / "out", *extra)
+    assert "0.off: has a coordinate of magnitude 1e+300 at vertex 0" in result.stderr
+    # Just within the limit: a result, or a one-line refusal and no output.
+    V[0] = 0.999 * coordinate_limit(len(V))
+    write_mesh(db / "0.off", V, F)
+    result = interpolate(db, tmp_path / "out", *extra)
+    assert "Traceback" not in result.stderr
+    if result.returncode:
+        assert result.stderr.count("partmorph: error:") == 1
+        assert not (tmp_path / "out").exists()
+    else:
+        assert np.isfinite(np.load(tmp_path / "out" / "frames.npz")["frames"]).all()
+
+
 def _with_nan(path):
     lines = path.read_text().splitlines()
     lines[2] = "nan 0.0 0.0"  # first vertex line after the OFF header lines

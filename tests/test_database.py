@@ -2,9 +2,11 @@ import numpy as np
 import pytest
 from conftest import tube
 
+from partmorph.artifacts import save_npz
 from partmorph.database import Database, ingest
 from partmorph.errors import PartmorphError
-from partmorph.meshio import read_mesh, write_mesh
+from partmorph.graphs import edge_weights
+from partmorph.meshio import coordinate_limit, read_mesh, write_mesh
 
 
 def _write_db(directory, count=3, suffixes=("ply", "obj", "off")):
@@ -84,3 +86,34 @@ def test_ply_frames_keep_double_precision(tmp_path):
     write_mesh(tmp_path / "m.ply", V, F)
     back, faces = read_mesh(tmp_path / "m.ply")
     assert np.array_equal(back, V) and np.array_equal(faces, F)
+
+
+def test_coordinates_beyond_the_limit_are_refused_naming_file_and_vertex(tmp_path):
+    V, F = tube(rings=5, sections=6)
+    W = V.copy()
+    W[7, 2] = 1e300  # finite, but its square is not
+    write_mesh(tmp_path / "m.ply", W, F)
+    with pytest.raises(PartmorphError, match=r"m.ply: has a coordinate of magnitude "
+                       r"1e\+300 at vertex 7, beyond the"):  # fmt: skip
+        read_mesh(tmp_path / "m.ply")
+    W[7, 2] = -0.999 * coordinate_limit(len(V))
+    write_mesh(tmp_path / "m.ply", W, F)
+    assert np.array_equal(read_mesh(tmp_path / "m.ply")[0], W)
+    W[7, 2] = -1.001 * coordinate_limit(len(V))
+    X = np.stack([V, V + 1, W])
+    with pytest.raises(PartmorphError, match="shape 'c' has a coordinate .* vertex 7"):
+        Database(X, F, ("a", "b", "c"))
+    save_npz(tmp_path / "db.npz", {"X": X, "F": F, "names": np.array(["a", "b", "c"])})
+    with pytest.raises(PartmorphError, match=r"db.npz: shape 'c' has a coordinate"):
+        Database.load(tmp_path / "db.npz")
+
+
+def test_eq2_weights_stay_finite_at_the_coordinate_limit():
+    n = 30
+    limit = coordinate_limit(n)
+    # The extremes: centring moves the lone positive shape to 4/3 of the limit.
+    X = np.stack([np.full((n, 3), sign * limit) for sign in (1, -1, -1)])
+    W = edge_weights(X, np.zeros(n, dtype=np.int64), 1)
+    brute = ((X[:, None] - X[None, :]) ** 2).sum(axis=(2, 3))  # 12 n limit**2 at most
+    assert np.isfinite(W).all()
+    np.testing.assert_allclose(W[0], brute, rtol=1e-12)

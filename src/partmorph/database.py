@@ -12,7 +12,7 @@ import numpy as np
 
 from .artifacts import atomic_directory, load_npz, save_npz
 from .errors import PartmorphError
-from .meshio import MESH_SUFFIXES, read_mesh, write_mesh
+from .meshio import MESH_SUFFIXES, coordinate_problem, read_mesh, write_mesh
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +64,8 @@ class Database:
             raise PartmorphError(
                 f"{path}: not a database artifact (no {key})"
             ) from None
+        except PartmorphError as error:
+            raise PartmorphError(f"{path}: {error}") from None
 
 
 def validate_database(X: np.ndarray, F: np.ndarray, names: tuple[str, ...]) -> None:
@@ -83,11 +85,10 @@ def validate_database(X: np.ndarray, F: np.ndarray, names: tuple[str, ...]) -> N
             f"face indices must lie in [0, {X.shape[1] - 1}], "
             f"found [{F.min()}, {F.max()}]"
         )
-    bad = ~np.isfinite(X).all(axis=(1, 2))
-    if bad.any():
-        raise PartmorphError(
-            f"shape {names[int(np.argmax(bad))]!r} has non-finite coordinates (NaN/inf)"
-        )
+    problem = coordinate_problem(X)
+    if problem is not None:
+        (shape, _), what = problem
+        raise PartmorphError(f"shape {names[shape]!r} has {what}")
 
 
 def _natural_key(name: str) -> list:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -14,6 +15,50 @@ from .errors import PartmorphError
 MESH_SUFFIXES = (".off", ".obj", ".ply")
 
 
+def coordinate_limit(n: int) -> float:
+    """The largest coordinate magnitude accepted in meshes of `n` vertices.
+
+    Notes
+    -----
+    Eq. 2's graph weights sum the squared distances of n vertices between two
+    shapes. `graphs.edge_weights` gets them from Gram matrices of coordinates
+    centred over the shapes, each then within twice the limit L: a Gram entry
+    is at most 3 n (2 L)**2 and ``g_ii + g_jj - 2 g_ij`` at most four of
+    them, 48 n L**2, the largest float for this L. Beyond it they can be inf
+    and the weights NaN.
+    """
+    return math.sqrt(np.finfo(np.float64).max / (48 * n))
+
+
+def coordinate_problem(X: np.ndarray) -> tuple[tuple[int, ...], str] | None:
+    """The first vertex whose coordinates are unusable, and what is wrong.
+
+    Parameters
+    ----------
+    X : (..., n, 3) vertex positions: one mesh (n, 3) or a database (m, n, 3).
+
+    Returns
+    -------
+    None when every coordinate is finite and within `coordinate_limit(n)`;
+    else the index of the vertex in X (its last entry the vertex, the others
+    the shape) and a description, "... at vertex <v>".
+    """
+    n = X.shape[-2]
+    limit = coordinate_limit(n)
+    bad = ~(np.abs(X) <= limit).all(axis=-1)  # NaN compares false too
+    if not bad.any():
+        return None
+    where = tuple(int(i) for i in np.unravel_index(np.argmax(bad), bad.shape))
+    V = X[where]
+    if not np.isfinite(V).all():
+        return where, f"non-finite coordinates (NaN or inf) at vertex {where[-1]}"
+    return where, (
+        f"a coordinate of magnitude {np.abs(V).max():.3g} at vertex {where[-1]}, "
+        f"beyond the {limit:.3g} allowed with {n} vertices (the squared vertex "
+        "distances of Eq. 2 must sum to a finite number); rescale the shapes"
+    )
+
+
 def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle mesh file (OFF, OBJ or PLY) without reordering anything.
 
@@ -23,7 +68,8 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
 
     Returns
     -------
-    V : (n, 3) float64 vertex positions, all finite.
+    V : (n, 3) float64 vertex positions, all finite and within
+        `coordinate_limit(n)`.
     F : (f, 3) int64 triangle indices, all within 0..n-1.
     """
     path = Path(path)
@@ -43,8 +89,9 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         raise PartmorphError(f"{path}: no vertices could be read")
     if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
         raise PartmorphError(f"{path}: no triangle faces could be read")
-    if not np.isfinite(V).all():
-        raise PartmorphError(f"{path}: has non-finite coordinates (NaN or inf)")
+    problem = coordinate_problem(V)
+    if problem is not None:
+        raise PartmorphError(f"{path}: has {problem[1]}")
     if F.min() < 0 or F.max() >= len(V):
         raise PartmorphError(f"{path}: face indices out of range")
     return V, F
