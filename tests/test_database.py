@@ -66,6 +66,40 @@ def test_bad_databases_name_the_file_and_the_problem(tmp_path, damage, message):
     assert "s1.obj" in str(info.value)
 
 
+@pytest.mark.parametrize(
+    "count, damaged, message",
+    [
+        (4, {0: "flip"}, r"db/s0.ply: its faces differ from those of the other 3 "
+         r"shapes \(s1.obj, s2.off, s3.ply\); all shapes must share the same face "
+         r"array$"),
+        (4, {0: "truncate"}, r"db/s0.ply: its faces differ .* other 3 shapes"),
+        (4, {0: "vertices"}, r"db/s0.ply: has 29 vertices but the other 3 shapes "
+         r"\(s1.obj, s2.off, s3.ply\) have 30; all shapes must be in one-to-one"),
+        (5, {1: "flip", 3: "truncate"}, r"db/s1.obj, .*db/s3.ply: their faces "
+         r"differ from those of the other 3 shapes \(s0.ply, s2.off, s4.obj\)"),
+        (2, {0: "flip"}, r"db: no face array is shared by most shapes "
+         r"\(same faces: s0.ply \| s1.obj\)"),
+        (2, {1: "vertices"}, r"db: no vertex count is shared by most shapes "
+         r"\(30 vertices: s0.ply \| 29 vertices: s1.obj\)"),
+        (4, {0: "flip", 1: "flip"}, r"same faces: s0.ply, s1.obj \| s2.off, s3.ply"),
+    ],
+)  # fmt: skip
+def test_the_files_that_differ_from_the_majority_are_named(
+    tmp_path, count, damaged, message
+):
+    V, F = _write_db(tmp_path / "db", count)
+    files = sorted((tmp_path / "db").iterdir(), key=lambda p: p.name)
+    for i, damage in damaged.items():
+        if damage == "flip":
+            write_mesh(files[i], V, np.concatenate([F[:1, ::-1], F[1:]]))
+        elif damage == "truncate":
+            write_mesh(files[i], V, F[:-1])
+        else:
+            write_mesh(files[i], V[:-1], F[(F < len(V) - 1).all(axis=1)])
+    with pytest.raises(PartmorphError, match=message):
+        ingest(tmp_path / "db")
+
+
 def test_a_missing_or_empty_directory_is_refused(tmp_path):
     with pytest.raises(PartmorphError, match="not a directory"):
         ingest(tmp_path / "nothing")

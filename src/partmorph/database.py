@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 from collections.abc import Iterable
@@ -121,6 +122,55 @@ def mesh_files(directory: str | os.PathLike) -> list[Path]:
     return sorted(files, key=lambda p: _natural_key(shape_name(p)))
 
 
+def _shown(paths: list[Path], full: bool = False, most: int = 5) -> str:
+    """Up to `most` of the paths (their names unless `full`), then "..."."""
+    shown = [str(p) if full else p.name for p in paths[:most]]
+    return ", ".join(shown) + (", ..." if len(paths) > most else "")
+
+
+def _disagreement(
+    directory: Path, files: list[Path], keys: list, vertex_counts: bool
+) -> PartmorphError:
+    """The error for shapes whose vertex counts (`keys`, when `vertex_counts`)
+    or face hashes differ.
+
+    It names the files that differ from the majority, and how many shapes
+    agree; with no majority (two files, groups of equal size) every group.
+    """
+    groups: dict = {}
+    for path, key in zip(files, keys, strict=True):
+        groups.setdefault(key, []).append(path)
+    ranked = sorted(groups.items(), key=lambda item: len(item[1]), reverse=True)
+    if vertex_counts:
+        what, rule = "vertex count", "be in one-to-one vertex correspondence"
+    else:
+        what, rule = "face array", "share the same face array"
+    if len(ranked[0][1]) == len(ranked[1][1]):
+        listed = " | ".join(
+            f"{key} vertices: {_shown(group)}" if vertex_counts else _shown(group)
+            for key, group in ranked
+        )
+        prefix = "" if vertex_counts else "same faces: "
+        return PartmorphError(
+            f"{directory}: no {what} is shared by most shapes ({prefix}{listed}); "
+            f"all shapes must {rule}"
+        )
+    key, majority = ranked[0]
+    usual = set(majority)
+    odd = [p for p in files if p not in usual]
+    others = f"the other {len(majority)} shapes ({_shown(majority)})"
+    if vertex_counts:
+        found = ", ".join(str(k) for k in sorted(set(keys) - {key}))
+        verb = "has" if len(odd) == 1 else "have"
+        problem = f"{verb} {found} vertices but {others} have {key}"
+    else:
+        whose = "its" if len(odd) == 1 else "their"
+        problem = f"{whose} faces differ from those of {others}"
+    return PartmorphError(
+        f"{_shown(odd, full=True)}: {problem}; all shapes must {rule}"
+    )
+
+
 def ingest(directory: str | os.PathLike) -> Database:
     """Read and validate a directory of meshes in one-to-one correspondence.
 
@@ -131,7 +181,15 @@ def ingest(directory: str | os.PathLike) -> Database:
     Returns
     -------
     Database with shapes in natural name order ("2" before "10").
+
+    Notes
+    -----
+    Every file is read before the shapes are compared, so that the files
+    named in an error are those that differ from most of the others (not
+    every file but the first when the first is the odd one). Only the
+    vertices are kept, and a hash of each face array.
     """
+    directory = Path(directory)
     files = mesh_files(directory)
     names = [shape_name(p) for p in files]
     seen: dict[str, Path] = {}
@@ -141,22 +199,20 @@ def ingest(directory: str | os.PathLike) -> Database:
                 f"{path} and {seen[name]} both give the shape name {name!r}"
             )
         seen[name] = path
-    V0, F0 = read_mesh(files[0])
-    X = np.empty((len(files), *V0.shape))
-    X[0] = V0
-    for i, path in enumerate(files[1:], start=1):
+    X = F0 = None
+    counts, faces = [], []
+    for i, path in enumerate(files):
         V, F = read_mesh(path)
-        if V.shape != V0.shape:
-            raise PartmorphError(
-                f"{path}: has {len(V)} vertices but {files[0].name} has {len(V0)}; "
-                "all shapes must be in one-to-one vertex correspondence"
-            )
-        if F.shape != F0.shape or not np.array_equal(F, F0):
-            raise PartmorphError(
-                f"{path}: its faces differ from those of {files[0].name}; "
-                "all shapes must share the same face array"
-            )
-        X[i] = V
+        if X is None:
+            X, F0 = np.empty((len(files), *V.shape)), F
+        if len(V) == X.shape[1]:
+            X[i] = V
+        counts.append(len(V))
+        faces.append(hashlib.blake2b(F.tobytes(), digest_size=16).digest())
+    if len(set(counts)) > 1:
+        raise _disagreement(directory, files, counts, vertex_counts=True)
+    if len(set(faces)) > 1:
+        raise _disagreement(directory, files, faces, vertex_counts=False)
     return Database(X, F0, tuple(names))
 
 
