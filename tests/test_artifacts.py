@@ -1,6 +1,8 @@
+import errno
 import os
 import signal
 import stat
+from pathlib import Path
 
 import pytest
 
@@ -65,6 +67,34 @@ def test_nothing_is_overwritten(tmp_path):
             pass
     assert (tmp_path / "out" / "mine.txt").read_text() == "precious"
     ensure_new_directory(tmp_path / "empty")  # missing or empty is fine
+
+
+def test_a_file_given_as_the_output_folder_is_called_a_file(tmp_path):
+    (tmp_path / "out").write_text("mine")
+    with pytest.raises(PartmorphError, match="out is a file, not a directory"):
+        ensure_new_directory(tmp_path / "out")
+    assert (tmp_path / "out").read_text() == "mine"
+
+
+def _disk_full(self, data):
+    raise OSError(errno.ENOSPC, "No space left on device")  # as write(2): no name
+
+
+def test_errors_while_writing_name_the_output_not_its_temporary(tmp_path, monkeypatch):
+    monkeypatch.setattr(Path, "write_bytes", _disk_full)
+    out = tmp_path / "out"
+    with pytest.raises(OSError) as info, atomic_path(out / "a.ply") as tmp:
+        tmp.write_bytes(b"x")
+    assert info.value.errno == errno.ENOSPC
+    assert info.value.filename == str(out / "a.ply")
+    with pytest.raises(OSError) as info, atomic_directory(out) as tmp:
+        with atomic_path(tmp / "b.ply") as inner:
+            inner.write_bytes(b"x")
+    assert info.value.filename == str(out / "b.ply")
+    with pytest.raises(PermissionError) as info, atomic_directory(out) as tmp:
+        raise PermissionError(errno.EACCES, "Permission denied", str(tmp / "c.txt"))
+    assert info.value.filename == str(out / "c.txt")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_an_output_under_a_file_is_refused_before_any_work(tmp_path):

@@ -328,6 +328,28 @@ def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
     assert embedded in (out / "viewer" / "sequences.js").read_text()
 
 
+def test_a_full_disk_names_the_output_file(hand_dir, tmp_path, monkeypatch, capsys):
+    import errno
+    from pathlib import Path
+
+    from partmorph import cli
+
+    def disk_full(self, data):
+        raise OSError(errno.ENOSPC, "No space left on device")  # as write(2)
+
+    db = _copy_hand(hand_dir, tmp_path)
+    monkeypatch.setattr(Path, "write_bytes", disk_full)
+    out = tmp_path / "out"
+    argv = ["interpolate", str(db), "--source", "0", "--target", "20", "--quiet"]
+    assert cli.main([*argv, "--frames", "3", "--out", str(out)]) == 1
+    error = capsys.readouterr().err
+    assert error == (
+        f"partmorph: error: [Errno 28] No space left on device: "
+        f"'{out / 'frame_000.ply'}'\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["db"]
+
+
 def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):
     import signal
 

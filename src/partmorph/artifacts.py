@@ -139,17 +139,38 @@ def _staging(parent: Path, name: str) -> Iterator[Path]:
 
 
 @contextlib.contextmanager
+def _named_as(staged: Path, final: Path) -> Iterator[None]:
+    """An `OSError` in the block names the output, `final`, where it names
+    what is staged for it (or something inside) or nothing at all (a full
+    disk's ENOSPC comes from write(2) without a name): a user looks for the
+    output, not for its hidden temporary."""
+    try:
+        yield
+    except OSError as error:
+        name = error.filename
+        if name is None:
+            named = final
+        elif isinstance(name, str | os.PathLike) and Path(name).is_relative_to(staged):
+            named = final / Path(name).relative_to(staged)
+        else:
+            raise
+        # OSError(errno, ...) gives the errno's subclass (FileExistsError, ...).
+        raise OSError(error.errno, error.strerror, str(named)) from None
+
+
+@contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside `path`; rename it onto `path` on success.
 
     On an exception the temporary file or directory is removed and `path` is
-    left untouched.
+    left untouched; an `OSError` names `path`, not the temporary.
     """
     path = absolute_path(path)
     with _staging(path.parent, path.name) as tmp:
         target = tmp / path.name
-        yield target
-        os.replace(target, path)
+        with _named_as(target, path):
+            yield target
+            os.replace(target, path)
 
 
 def ensure_new_directory(path: str | os.PathLike) -> None:
@@ -163,7 +184,12 @@ def ensure_new_directory(path: str | os.PathLike) -> None:
         raise PartmorphError(
             f"{path} is a symbolic link; name a folder (new or empty) instead"
         )
-    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+    if path.exists() and not path.is_dir():
+        raise PartmorphError(
+            f"{path} is a file, not a directory; name a folder (new or empty) "
+            "for the output (nothing is overwritten)"
+        )
+    if path.exists() and any(path.iterdir()):
         raise PartmorphError(
             f"{path} already exists and is not empty; choose a new output "
             "directory (nothing is overwritten)"
@@ -180,12 +206,13 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary directory that is renamed onto `path` on success.
 
     `path` must not exist, or be an empty directory: nothing is overwritten.
-    On an exception the temporary directory is removed. A replaced empty
-    directory's permission bits are kept; a new one gets the umask's.
+    On an exception the temporary directory is removed; an `OSError` names
+    the file in `path`, not in the temporary. A replaced empty directory's
+    permission bits are kept; a new one gets the umask's.
     """
     path = absolute_path(path)
     ensure_new_directory(path)
-    with _staging(path.parent, path.name) as tmp:
+    with _staging(path.parent, path.name) as tmp, _named_as(tmp, path):
         yield tmp
         mode = stat.S_IMODE(path.stat().st_mode) if path.exists() else None
         with _signals_held():  # never the empty folder gone and the output not there
