@@ -108,6 +108,16 @@ def test_a_missing_or_empty_directory_is_refused(tmp_path):
         ingest(tmp_path / "empty")
 
 
+def test_broken_symbolic_links_among_the_meshes_are_refused(tmp_path):
+    _write_db(tmp_path / "db")
+    (tmp_path / "db" / "s3.off").symlink_to(tmp_path / "gone.off")
+    (tmp_path / "db" / "loop.ply").symlink_to(tmp_path / "db" / "loop.ply")
+    (tmp_path / "db" / "notes.txt").symlink_to(tmp_path / "gone.txt")  # not a mesh
+    message = r"db: broken symbolic links \(dangling or looping\) among the mesh "
+    with pytest.raises(PartmorphError, match=message + "files: loop.ply, s3.off;"):
+        ingest(tmp_path / "db")
+
+
 def test_unknown_shape_names_list_the_known_ones(tmp_path):
     _write_db(tmp_path / "db")
     with pytest.raises(PartmorphError, match="unknown shape name 'nope'.*s0, s1, s2"):

@@ -109,11 +109,15 @@ def mesh_files(directory: str | os.PathLike) -> list[Path]:
     directory = Path(directory)
     if not directory.is_dir():
         raise PartmorphError(f"{directory}: not a directory of mesh files")
-    files = [
-        p
-        for p in directory.iterdir()
-        if p.is_file() and p.suffix.lower() in MESH_SUFFIXES
-    ]
+    candidates = [p for p in directory.iterdir() if p.suffix.lower() in MESH_SUFFIXES]
+    # is_file() is False for a dangling or looping link: not to be skipped.
+    broken = sorted(p.name for p in candidates if p.is_symlink() and not p.exists())
+    if broken:
+        raise PartmorphError(
+            f"{directory}: broken symbolic links (dangling or looping) among the "
+            f"mesh files: {', '.join(broken)}; fix or remove them"
+        )
+    files = [p for p in candidates if p.is_file()]
     if len(files) < 2:
         raise PartmorphError(
             f"{directory}: needs at least two mesh files "
