@@ -161,3 +161,48 @@ def test_eq2_weights_stay_finite_at_the_coordinate_limit():
     brute = ((X[:, None] - X[None, :]) ** 2).sum(axis=(2, 3))  # 12 n limit**2 at most
     assert np.isfinite(W).all()
     np.testing.assert_allclose(W[0], brute, rtol=1e-12)
+
+
+def _off(V, F, counts=None, faces=None):
+    n, f = counts or (len(V), len(F))
+    lines = [f"{x!r} {y!r} {z!r}" for x, y, z in V.tolist()]
+    lines += faces or [f"3 {a} {b} {c}" for a, b, c in F.tolist()]
+    return f"OFF\n{n} {f} 0\n" + "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    "name, text, message",
+    [
+        ("truncated.off", lambda V, F: _off(V, F)[:-400],
+         r"48 triangles but 30 and 10 were read \(a truncated"),
+        ("dropped.off", lambda V, F: _off(V, F).replace("\n3 0 1 7\n", "\n3 0 1\n"),
+         "48 triangles but 30 and 47 were read"),
+        ("quad.off", lambda V, F: _off(V, F, faces=["4 0 1 7 6"] * 48),
+         "48 triangles but 30 and 96 were read .*not triangles"),
+        ("more.off", lambda V, F: _off(V, F, counts=(30, 49)), "49 triangles but"),
+        ("huge.off", lambda V, F: _off(V, F, counts=(10**12, 48)),
+         r"announces 1000000000000 vertices and 48 faces, more than its \d+ bytes"),
+        ("negative.off", lambda V, F: _off(V, F, counts=(30, -1)),
+         r"its header's vertex and face counts \('30', '-1'\) are not counts"),
+        ("huge.ply", lambda V, F: _ascii_ply(V, F).replace("face 48", "face 10000000"),
+         "announces 30 vertices and 10000000 faces, more than its"),
+        ("dropped.obj", lambda V, F: "v 1 0 0\n" * 30 + "f 1 2 3\nf 1 2\n",
+         "has 30 vertex lines and 2 face lines but 30 and 1 were read"),
+    ],
+)  # fmt: skip
+def test_files_that_do_not_hold_what_they_announce_are_refused(
+    tmp_path, name, text, message
+):
+    V, F = tube(rings=5, sections=6)
+    (tmp_path / name).write_text(text(V, F))
+    with pytest.raises(PartmorphError, match=f"{name}: .*{message}"):
+        read_mesh(tmp_path / name)
+
+
+def _ascii_ply(V, F):
+    header = (
+        f"ply\nformat ascii 1.0\nelement vertex {len(V)}\nproperty double x\n"
+        f"property double y\nproperty double z\nelement face {len(F)}\n"
+        "property list uchar int vertex_indices\nend_header\n"
+    )
+    return header + _off(V, F).split("\n", 2)[2]

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import io
 import math
 import os
+import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -59,8 +62,44 @@ def coordinate_problem(X: np.ndarray) -> tuple[tuple[int, ...], str] | None:
     )
 
 
+def _declared_counts(path: Path, data: bytes) -> tuple[int, int] | None:
+    """The vertex and face counts a mesh file announces, or None when it has
+    no readable header (trimesh then says what is wrong).
+
+    OFF and PLY headers give them; an OBJ file has a "v" line per vertex and
+    an "f" line per face.
+    """
+    kind = path.suffix.lower()
+    if kind == ".obj":
+        lines = (rb"^[ \t]*%s[ \t]" % key for key in (b"v", b"f"))
+        return tuple(len(re.findall(line, data, re.MULTILINE)) for line in lines)
+    if kind == ".ply":
+        header = data[: data.find(b"end_header")]
+        elements = (rb"^element %s (\S+)" % key for key in (b"vertex", b"face"))
+        found = [re.search(element, header, re.MULTILINE) for element in elements]
+        if not all(found):
+            return None
+        words = [m.group(1) for m in found]
+    else:
+        # "OFF" or "COFF", then the counts "n f e"; "#" starts a comment.
+        words = re.sub(rb"#[^\n]*", b"", data[:65536]).split(maxsplit=3)[:3]
+        if len(words) < 3 or words[0] not in (b"OFF", b"COFF"):
+            return None
+        words = words[1:]
+    text = tuple(w.decode("latin-1") for w in words)
+    if not all(t.isascii() and t.isdigit() for t in text):
+        raise PartmorphError(
+            f"{path}: its header's vertex and face counts {text} are not counts"
+        )
+    return int(text[0]), int(text[1])
+
+
 def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle mesh file (OFF, OBJ or PLY) without reordering anything.
+
+    The file must hold exactly the vertices and triangles that its header
+    announces (OFF, PLY) or that its "v" and "f" lines do (OBJ); polygons
+    with more sides are refused, not split.
 
     Parameters
     ----------
@@ -80,9 +119,32 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     if not path.is_file():
         raise PartmorphError(f"{path}: no such file")
     try:
-        mesh = trimesh.load(path, process=False, force="mesh", maintain_order=True)
+        data = path.read_bytes()
+    except OSError as error:
+        raise PartmorphError(f"{path}: cannot read the mesh ({error})") from None
+    counts = _declared_counts(path, data)
+    # Every vertex and face takes a few bytes even in binary PLY: a header
+    # that announces more is damaged, and must not size any array.
+    if counts is not None and 3 * counts[0] + 4 * counts[1] > len(data):
+        raise PartmorphError(
+            f"{path}: its header announces {counts[0]} vertices and {counts[1]} "
+            f"faces, more than its {len(data)} bytes can hold"
+        )
+    try:
+        # Warnings about what is damaged (NaN casts, ...): refused below.
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            mesh = trimesh.load(
+                io.BytesIO(data),
+                file_type=path.suffix[1:].lower(),
+                process=False,
+                force="mesh",
+                maintain_order=True,
+            )
         V = np.asarray(mesh.vertices, dtype=np.float64)
         F = np.asarray(mesh.faces, dtype=np.int64)
+    except MemoryError:  # the machine's limit, not the file's fault
+        raise
     except Exception as error:  # trimesh raises many types for bad files
         raise PartmorphError(f"{path}: cannot read the mesh ({error})") from None
     if V.ndim != 2 or V.shape[1] != 3 or len(V) == 0:
@@ -94,6 +156,18 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         raise PartmorphError(f"{path}: has {problem[1]}")
     if F.min() < 0 or F.max() >= len(V):
         raise PartmorphError(f"{path}: face indices out of range")
+    # trimesh skips face lines it cannot read, ignores missing ones and splits
+    # polygons into triangles: what was read must be what the file announces.
+    if counts is not None and counts != (len(V), len(F)):
+        announced = (
+            f"has {counts[0]} vertex lines and {counts[1]} face lines"
+            if path.suffix.lower() == ".obj"
+            else f"announces {counts[0]} vertices and {counts[1]} triangles"
+        )
+        raise PartmorphError(
+            f"{path}: {announced} but {len(V)} and {len(F)} were read (a truncated "
+            "or damaged file, or faces that are not triangles)"
+        )
     return V, F
 
 
