@@ -5,6 +5,8 @@ import re
 import sys
 from pathlib import Path
 
+import yaml
+from jsonschema import Draft202012Validator, validators
 from snakemake.utils import validate
 
 # The library of this checkout, also when partmorph is not installed (rule
@@ -25,7 +27,8 @@ from partmorph.provenance import files_digest, stage_version
 from partmorph.synthetic import shape_names
 
 
-validate(config, Path(workflow.basedir) / "config/schema.yaml")
+SCHEMA = Path(workflow.basedir) / "config/schema.yaml"
+validate(config, SCHEMA)
 
 ENV = "../envs/partmorph.yaml"
 ROOT = config["results"]
@@ -37,6 +40,20 @@ GENERATE = None if config["database"].get("path") else config["database"]["gener
 def _fail(message):
     raise PartmorphError(f"config: {message}")
 
+
+def _whole_integers():
+    """Refuse floats where the schema wants integers: JSON Schema's "integer"
+    admits 7.0 and 1e308, which range() and numpy's counts do not."""
+    ints = Draft202012Validator.TYPE_CHECKER.redefine(
+        "integer", lambda checker, value: type(value) is int
+    )
+    strict = validators.extend(Draft202012Validator, type_checker=ints)
+    for error in strict(yaml.safe_load(SCHEMA.read_text())).iter_errors(config):
+        path = (f"[{k}]" if isinstance(k, int) else f".{k}" for k in error.absolute_path)
+        _fail(f"{''.join(path).lstrip('.')}: {error.message}")
+
+
+_whole_integers()
 
 if GENERATE is not None:
     V_SYNTHESIZE = stage_version("synthesize", GENERATE)

@@ -353,6 +353,21 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+@pytest.mark.parametrize(
+    "values, key",
+    [({"interpolate": {"frames": 7.0}}, "interpolate.frames: 7.0"),
+     ({"evaluate": {"parts": [6, 1e308]}}, "evaluate.parts[1]: 1e+308")],
+)  # fmt: skip
+def test_a_float_where_the_schema_wants_an_integer_is_refused(tmp_path, values, key):
+    # JSON Schema's "integer" admits 7.0 and 1e308; range() and numpy do not.
+    bad = override(tmp_path, "float", values)
+    result = snakemake(tmp_path, "--configfile", bad, "-n", check=False)
+    output = result.stdout + result.stderr  # a dry run logs to stdout
+    assert result.returncode != 0
+    assert f"config: {key} is not of type 'integer'" in output
+    assert "Traceback" not in output
+
+
 def test_report_gathers_the_tables_and_plot(default_run):
     # A zip: the viewer is a folder, which a single-file report cannot hold.
     snakemake(default_run, "--report", "report.zip")
