@@ -5,6 +5,8 @@ import re
 import sys
 from pathlib import Path
 
+import yaml
+from jsonschema import Draft202012Validator, validators
 from snakemake.utils import validate
 
 # The library of this checkout, also when partmorph is not installed (rule
@@ -27,7 +29,8 @@ from partmorph.synthetic import GENERATED_VERTICES_AT_LEAST, shape_names, vertex
 from partmorph.viewer import bundle_path
 
 
-validate(config, Path(workflow.basedir) / "config/schema.yaml")
+SCHEMA = Path(workflow.basedir) / "config/schema.yaml"
+validate(config, SCHEMA)
 
 ENV = "../envs/partmorph.yaml"
 ROOT = config["results"]
@@ -40,6 +43,7 @@ def _fail(message):
     raise PartmorphError(f"config: {message}")
 
 
+<<<<<<< HEAD
 # Each stage's scripts (their code, with the library modules they
 # import, is part of the stage's version: changed code, new version).
 STAGE_SCRIPTS = {
@@ -71,6 +75,21 @@ def _version(stage, params, upstream=(), inputs=None):
         _CODE[stage] = source_digest(scripts)
     return stage_version(stage, params, upstream, inputs, _CODE[stage])
 
+=======
+def _whole_integers():
+    """Refuse floats where the schema wants integers: JSON Schema's "integer"
+    admits 7.0 and 1e308, which range() and numpy's counts do not."""
+    ints = Draft202012Validator.TYPE_CHECKER.redefine(
+        "integer", lambda checker, value: type(value) is int
+    )
+    strict = validators.extend(Draft202012Validator, type_checker=ints)
+    for error in strict(yaml.safe_load(SCHEMA.read_text())).iter_errors(config):
+        path = (f"[{k}]" if isinstance(k, int) else f".{k}" for k in error.absolute_path)
+        _fail(f"{''.join(path).lstrip('.')}: {error.message}")
+
+
+_whole_integers()
+>>>>>>> h16-inputs
 
 if GENERATE is not None:
     V_SYNTHESIZE = _version("synthesize", GENERATE)

@@ -246,6 +246,34 @@ def test_zero_area_faces_leak_no_runtime_warning(hand_dir, tmp_path, method):
     assert np.isfinite(np.load(out / "frames.npz")["frames"]).all()
 
 
+@pytest.mark.parametrize("parts", ["automatic", "labels"])
+def test_huge_coordinates_are_refused_or_harmless(hand_dir, tmp_path, parts):
+    from partmorph.meshio import coordinate_limit
+
+    db = _copy_hand(hand_dir, tmp_path)
+    V, F = read_mesh(db / "0.off")
+    extra = []
+    if parts == "labels":
+        (tmp_path / "labels.txt").write_text(
+            " ".join(str(i % 5) for i in range(len(V)))
+        )
+        extra = ["--labels", tmp_path / "labels.txt"]
+    V[0] = 1e300
+    write_mesh(db / "0.off", V, F)
+    result = interpolate(db, tmp_path / "out", *extra)
+    assert "0.off: has a coordinate of magnitude 1e+300 at vertex 0" in result.stderr
+    # Just within the limit: a result, or a one-line refusal and no output.
+    V[0] = 0.999 * coordinate_limit(len(V))
+    write_mesh(db / "0.off", V, F)
+    result = interpolate(db, tmp_path / "out", *extra)
+    assert "Traceback" not in result.stderr
+    if result.returncode:
+        assert result.stderr.count("partmorph: error:") == 1
+        assert not (tmp_path / "out").exists()
+    else:
+        assert np.isfinite(np.load(tmp_path / "out" / "frames.npz")["frames"]).all()
+
+
 def _with_nan(path):
     lines = path.read_text().splitlines()
     lines[2] = "nan 0.0 0.0"  # first vertex line after the OFF header lines
@@ -346,6 +374,28 @@ def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
     assert (out / "viewer" / "index.html").is_file()
     embedded = base64.b64encode((out / "sequence.glb").read_bytes()).decode()
     assert embedded in (out / "viewer" / "sequences.js").read_text()
+
+
+def test_a_full_disk_names_the_output_file(hand_dir, tmp_path, monkeypatch, capsys):
+    import errno
+    from pathlib import Path
+
+    from partmorph import cli
+
+    def disk_full(self, data):
+        raise OSError(errno.ENOSPC, "No space left on device")  # as write(2)
+
+    db = _copy_hand(hand_dir, tmp_path)
+    monkeypatch.setattr(Path, "write_bytes", disk_full)
+    out = tmp_path / "out"
+    argv = ["interpolate", str(db), "--source", "0", "--target", "20", "--quiet"]
+    assert cli.main([*argv, "--frames", "3", "--out", str(out)]) == 1
+    error = capsys.readouterr().err
+    assert error == (
+        f"partmorph: error: [Errno 28] No space left on device: "
+        f"'{out / 'frame_000.ply'}'\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["db"]
 
 
 def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):

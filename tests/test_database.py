@@ -2,9 +2,11 @@ import numpy as np
 import pytest
 from conftest import tube
 
+from partmorph.artifacts import save_npz
 from partmorph.database import Database, ingest
 from partmorph.errors import PartmorphError
-from partmorph.meshio import read_mesh, write_mesh
+from partmorph.graphs import edge_weights
+from partmorph.meshio import coordinate_limit, read_mesh, write_mesh
 
 
 def _write_db(directory, count=3, suffixes=("ply", "obj", "off")):
@@ -64,12 +66,56 @@ def test_bad_databases_name_the_file_and_the_problem(tmp_path, damage, message):
     assert "s1.obj" in str(info.value)
 
 
+@pytest.mark.parametrize(
+    "count, damaged, message",
+    [
+        (4, {0: "flip"}, r"db/s0.ply: its faces differ from those of the other 3 "
+         r"shapes \(s1.obj, s2.off, s3.ply\); all shapes must share the same face "
+         r"array$"),
+        (4, {0: "truncate"}, r"db/s0.ply: its faces differ .* other 3 shapes"),
+        (4, {0: "vertices"}, r"db/s0.ply: has 29 vertices but the other 3 shapes "
+         r"\(s1.obj, s2.off, s3.ply\) have 30; all shapes must be in one-to-one"),
+        (5, {1: "flip", 3: "truncate"}, r"db/s1.obj, .*db/s3.ply: their faces "
+         r"differ from those of the other 3 shapes \(s0.ply, s2.off, s4.obj\)"),
+        (2, {0: "flip"}, r"db: no face array is shared by most shapes "
+         r"\(same faces: s0.ply \| s1.obj\)"),
+        (2, {1: "vertices"}, r"db: no vertex count is shared by most shapes "
+         r"\(30 vertices: s0.ply \| 29 vertices: s1.obj\)"),
+        (4, {0: "flip", 1: "flip"}, r"same faces: s0.ply, s1.obj \| s2.off, s3.ply"),
+    ],
+)  # fmt: skip
+def test_the_files_that_differ_from_the_majority_are_named(
+    tmp_path, count, damaged, message
+):
+    V, F = _write_db(tmp_path / "db", count)
+    files = sorted((tmp_path / "db").iterdir(), key=lambda p: p.name)
+    for i, damage in damaged.items():
+        if damage == "flip":
+            write_mesh(files[i], V, np.concatenate([F[:1, ::-1], F[1:]]))
+        elif damage == "truncate":
+            write_mesh(files[i], V, F[:-1])
+        else:
+            write_mesh(files[i], V[:-1], F[(F < len(V) - 1).all(axis=1)])
+    with pytest.raises(PartmorphError, match=message):
+        ingest(tmp_path / "db")
+
+
 def test_a_missing_or_empty_directory_is_refused(tmp_path):
     with pytest.raises(PartmorphError, match="not a directory"):
         ingest(tmp_path / "nothing")
     (tmp_path / "empty").mkdir()
     with pytest.raises(PartmorphError, match="at least two mesh files"):
         ingest(tmp_path / "empty")
+
+
+def test_broken_symbolic_links_among_the_meshes_are_refused(tmp_path):
+    _write_db(tmp_path / "db")
+    (tmp_path / "db" / "s3.off").symlink_to(tmp_path / "gone.off")
+    (tmp_path / "db" / "loop.ply").symlink_to(tmp_path / "db" / "loop.ply")
+    (tmp_path / "db" / "notes.txt").symlink_to(tmp_path / "gone.txt")  # not a mesh
+    message = r"db: broken symbolic links \(dangling or looping\) among the mesh "
+    with pytest.raises(PartmorphError, match=message + "files: loop.ply, s3.off;"):
+        ingest(tmp_path / "db")
 
 
 def test_unknown_shape_names_list_the_known_ones(tmp_path):
@@ -84,3 +130,79 @@ def test_ply_frames_keep_double_precision(tmp_path):
     write_mesh(tmp_path / "m.ply", V, F)
     back, faces = read_mesh(tmp_path / "m.ply")
     assert np.array_equal(back, V) and np.array_equal(faces, F)
+
+
+def test_coordinates_beyond_the_limit_are_refused_naming_file_and_vertex(tmp_path):
+    V, F = tube(rings=5, sections=6)
+    W = V.copy()
+    W[7, 2] = 1e300  # finite, but its square is not
+    write_mesh(tmp_path / "m.ply", W, F)
+    with pytest.raises(PartmorphError, match=r"m.ply: has a coordinate of magnitude "
+                       r"1e\+300 at vertex 7, beyond the"):  # fmt: skip
+        read_mesh(tmp_path / "m.ply")
+    W[7, 2] = -0.999 * coordinate_limit(len(V))
+    write_mesh(tmp_path / "m.ply", W, F)
+    assert np.array_equal(read_mesh(tmp_path / "m.ply")[0], W)
+    W[7, 2] = -1.001 * coordinate_limit(len(V))
+    X = np.stack([V, V + 1, W])
+    with pytest.raises(PartmorphError, match="shape 'c' has a coordinate .* vertex 7"):
+        Database(X, F, ("a", "b", "c"))
+    save_npz(tmp_path / "db.npz", {"X": X, "F": F, "names": np.array(["a", "b", "c"])})
+    with pytest.raises(PartmorphError, match=r"db.npz: shape 'c' has a coordinate"):
+        Database.load(tmp_path / "db.npz")
+
+
+def test_eq2_weights_stay_finite_at_the_coordinate_limit():
+    n = 30
+    limit = coordinate_limit(n)
+    # The extremes: centring moves the lone positive shape to 4/3 of the limit.
+    X = np.stack([np.full((n, 3), sign * limit) for sign in (1, -1, -1)])
+    W = edge_weights(X, np.zeros(n, dtype=np.int64), 1)
+    brute = ((X[:, None] - X[None, :]) ** 2).sum(axis=(2, 3))  # 12 n limit**2 at most
+    assert np.isfinite(W).all()
+    np.testing.assert_allclose(W[0], brute, rtol=1e-12)
+
+
+def _off(V, F, counts=None, faces=None):
+    n, f = counts or (len(V), len(F))
+    lines = [f"{x!r} {y!r} {z!r}" for x, y, z in V.tolist()]
+    lines += faces or [f"3 {a} {b} {c}" for a, b, c in F.tolist()]
+    return f"OFF\n{n} {f} 0\n" + "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    "name, text, message",
+    [
+        ("truncated.off", lambda V, F: _off(V, F)[:-400],
+         r"48 triangles but 30 and 10 were read \(a truncated"),
+        ("dropped.off", lambda V, F: _off(V, F).replace("\n3 0 1 7\n", "\n3 0 1\n"),
+         "48 triangles but 30 and 47 were read"),
+        ("quad.off", lambda V, F: _off(V, F, faces=["4 0 1 7 6"] * 48),
+         "48 triangles but 30 and 96 were read .*not triangles"),
+        ("more.off", lambda V, F: _off(V, F, counts=(30, 49)), "49 triangles but"),
+        ("huge.off", lambda V, F: _off(V, F, counts=(10**12, 48)),
+         r"announces 1000000000000 vertices and 48 faces, more than its \d+ bytes"),
+        ("negative.off", lambda V, F: _off(V, F, counts=(30, -1)),
+         r"its header's vertex and face counts \('30', '-1'\) are not counts"),
+        ("huge.ply", lambda V, F: _ascii_ply(V, F).replace("face 48", "face 10000000"),
+         "announces 30 vertices and 10000000 faces, more than its"),
+        ("dropped.obj", lambda V, F: "v 1 0 0\n" * 30 + "f 1 2 3\nf 1 2\n",
+         "has 30 vertex lines and 2 face lines but 30 and 1 were read"),
+    ],
+)  # fmt: skip
+def test_files_that_do_not_hold_what_they_announce_are_refused(
+    tmp_path, name, text, message
+):
+    V, F = tube(rings=5, sections=6)
+    (tmp_path / name).write_text(text(V, F))
+    with pytest.raises(PartmorphError, match=f"{name}: .*{message}"):
+        read_mesh(tmp_path / name)
+
+
+def _ascii_ply(V, F):
+    header = (
+        f"ply\nformat ascii 1.0\nelement vertex {len(V)}\nproperty double x\n"
+        f"property double y\nproperty double z\nelement face {len(F)}\n"
+        "property list uchar int vertex_indices\nend_header\n"
+    )
+    return header + _off(V, F).split("\n", 2)[2]

@@ -567,6 +567,21 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
         jsonschema.validate(config, schema)
 
 
+@pytest.mark.parametrize(
+    "values, key",
+    [({"interpolate": {"frames": 7.0}}, "interpolate.frames: 7.0"),
+     ({"evaluate": {"parts": [6, 1e308]}}, "evaluate.parts[1]: 1e+308")],
+)  # fmt: skip
+def test_a_float_where_the_schema_wants_an_integer_is_refused(tmp_path, values, key):
+    # JSON Schema's "integer" admits 7.0 and 1e308; range() and numpy do not.
+    bad = override(tmp_path, "float", values)
+    result = snakemake(tmp_path, "--configfile", bad, "-n", check=False)
+    output = result.stdout + result.stderr  # a dry run logs to stdout
+    assert result.returncode != 0
+    assert f"config: {key} is not of type 'integer'" in output
+    assert "Traceback" not in output
+
+
 def test_report_gathers_the_tables_and_plot(default_run):
     # A zip: the viewer is a folder, which a single-file report cannot hold.
     snakemake(default_run, "--report", "report.zip")
