@@ -24,6 +24,7 @@ from partmorph.errors import PartmorphError
 from partmorph.meshio import read_mesh
 from partmorph.interpolate import METHODS, PATH_METHODS
 from partmorph.metrics import default_cache
+from partmorph.segmentation import read_label_file
 from partmorph.provenance import files_digest, source_digest, stage_version, verify_outputs
 from partmorph.synthetic import GENERATED_VERTICES_AT_LEAST, shape_names, vertex_count
 from partmorph.viewer import bundle_path
@@ -43,7 +44,6 @@ def _fail(message):
     raise PartmorphError(f"config: {message}")
 
 
-<<<<<<< HEAD
 # Each stage's scripts (their code, with the library modules they
 # import, is part of the stage's version: changed code, new version).
 STAGE_SCRIPTS = {
@@ -75,7 +75,7 @@ def _version(stage, params, upstream=(), inputs=None):
         _CODE[stage] = source_digest(scripts)
     return stage_version(stage, params, upstream, inputs, _CODE[stage])
 
-=======
+
 def _whole_integers():
     """Refuse floats where the schema wants integers: JSON Schema's "integer"
     admits 7.0 and 1e308, which range() and numpy's counts do not."""
@@ -89,7 +89,6 @@ def _whole_integers():
 
 
 _whole_integers()
->>>>>>> h16-inputs
 
 if GENERATE is not None:
     V_SYNTHESIZE = _version("synthesize", GENERATE)
@@ -180,21 +179,34 @@ def _chain(db, ingest, parts, segment, segment_inputs):
 PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
     dict.fromkeys([SEGMENT["parts"], *EVALUATE["parts"]])
 )
-# More parts than vertices is found here, not in the segment job. Every
-# generated family has far more vertices than any sensible part count, so
-# its mesh is only built to check a large count.
-if not LABELS:
-    if GENERATE is None:
-        _vertices = len(read_mesh(MESH_INPUTS[0])[0])
-    elif max(PART_COUNTS) > GENERATED_VERTICES_AT_LEAST:
-        _vertices = vertex_count(GENERATE["kind"], GENERATE.get("resolution"))
-    else:
-        _vertices = GENERATED_VERTICES_AT_LEAST
+
+
+def _vertex_count():
+    """The meshes' vertex count: the first file's, or the generated family's."""
+    if GENERATE is not None:
+        return vertex_count(GENERATE["kind"], GENERATE.get("resolution"))
+    try:
+        return len(read_mesh(MESH_INPUTS[0])[0])
+    except PartmorphError as error:
+        _fail(f"database.path: {error}")
+
+
+# A bad label file and more parts than vertices are found here, not in the
+# segment job. Every generated family has far more vertices than any
+# sensible part count, so its mesh is only built to check a large count.
+if LABELS:
+    try:
+        read_label_file(LABELS[0], _vertex_count())
+    except PartmorphError as error:
+        _fail(f"segment.labels: {error}")
+elif GENERATE is None or max(PART_COUNTS) > GENERATED_VERTICES_AT_LEAST:
+    _vertices = _vertex_count()
     if max(PART_COUNTS) > _vertices:
         _fail(
             f"segment.parts / evaluate.parts: {max(PART_COUNTS)} parts for meshes of "
             f"{_vertices} vertices"
         )
+
 CHAINS = {
     parts: _chain(DB, V_INGEST, parts, {**SEGMENT, "parts": parts}, files_digest(LABELS))
     for parts in PART_COUNTS

@@ -500,6 +500,13 @@ def test_what_would_fail_late_fails_before_any_job(tmp_path):
     result = snakemake(tmp_path, "--configfile", parts, check=False)
     assert result.returncode != 0
     assert "50 parts for meshes of 42 vertices" in result.stderr
+    # A bad label file: refused at parse, naming it and the key.
+    labels = tmp_path / "labels.json"
+    labels.write_text('{"a": [1, [2, 3]]}')
+    bad = override(tmp_path, "labels", {**config, "segment": {"labels": str(labels)}})
+    result = snakemake(tmp_path, "--configfile", bad, check=False)
+    assert result.returncode != 0
+    assert f"config: segment.labels: {labels}: part 'a' needs" in result.stderr
     # Braces in a shape name would be wildcards in the workflow's patterns.
     shutil.move(db / "2.off", db / "a{2}.off")
     result = snakemake(
@@ -570,10 +577,10 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
 @pytest.mark.parametrize(
     "values, key",
     [({"interpolate": {"frames": 7.0}}, "interpolate.frames: 7.0"),
-     ({"evaluate": {"parts": [6, 1e308]}}, "evaluate.parts[1]: 1e+308")],
+     ({"evaluate": {"parts": [6, 8.0]}}, "evaluate.parts[1]: 8.0")],
 )  # fmt: skip
 def test_a_float_where_the_schema_wants_an_integer_is_refused(tmp_path, values, key):
-    # JSON Schema's "integer" admits 7.0 and 1e308; range() and numpy do not.
+    # JSON Schema's "integer" admits 7.0 and 8.0; range() and numpy do not.
     bad = override(tmp_path, "float", values)
     result = snakemake(tmp_path, "--configfile", bad, "-n", check=False)
     output = result.stdout + result.stderr  # a dry run logs to stdout
