@@ -63,11 +63,12 @@ def override(workdir: Path, name: str, values: dict) -> str:
     return str(path)
 
 
-def data_artifacts(workdir: Path) -> dict[str, bytes]:
-    """Every result file except manifests, measured timings, logs and `latest` links."""
+def data_artifacts(workdir: Path) -> dict[str, str]:
+    """The sha256 of every result file except manifests, measured timings, logs
+    and `latest` links (digests: a failed comparison shows the files, fast)."""
     root = workdir / "results"
     return {
-        str(p.relative_to(root)): p.read_bytes()
+        str(p.relative_to(root)): sha256_file(p)
         for p in sorted(root.rglob("*"))
         if p.is_file()
         and p.name
@@ -284,7 +285,7 @@ def test_a_corrupt_artifact_is_named_and_nothing_downstream_is_lost(
     assert f"{relative}: corrupt" in result.stderr
     assert data_artifacts(workdir) == {
         **before,
-        str(aligned.relative_to(workdir / "results")): aligned.read_bytes(),
+        str(aligned.relative_to(workdir / "results")): sha256_file(aligned),
     }
     # Removed, the corrupt version is made again alone, to the same bytes.
     downstream = {
@@ -431,7 +432,21 @@ def test_after_a_hard_kill_unlock_and_resume(default_run, tmp_path):
     assert data_artifacts(workdir) == data_artifacts(default_run)
 
 
+def _descends_from(pid: int, ancestor: int) -> bool:
+    """Whether process `pid` is a descendant of `ancestor` (not another run's)."""
+    while pid > 1:
+        try:
+            stat = Path(f"/proc/{pid}/stat").read_text()
+        except OSError:
+            return False
+        pid = int(stat.rsplit(")", 1)[1].split()[1])  # the parent, after the name
+        if pid == ancestor:
+            return True
+    return False
+
+
 def _kill_job(proc: subprocess.Popen, script: str) -> bool:
+    """SIGKILL the job of `proc`'s run that runs `script`, once it is seen."""
     deadline = time.time() + 120
     while proc.poll() is None and time.time() < deadline:
         for pid in os.listdir("/proc"):
@@ -443,7 +458,11 @@ def _kill_job(proc: subprocess.Popen, script: str) -> bool:
                 )
             except OSError:
                 continue
-            if script in cmdline and "python" in cmdline and int(pid) != proc.pid:
+            if (
+                script in cmdline
+                and "python" in cmdline
+                and _descends_from(int(pid), proc.pid)
+            ):
                 time.sleep(0.3)  # let it get into the stage's work
                 os.kill(int(pid), signal.SIGKILL)
                 return True
