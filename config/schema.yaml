@@ -43,9 +43,9 @@ properties:
           shapes:
             type: integer
             minimum: 2
-            maximum: 500
+            maximum: 100000
             default: 24
-            description: Number of poses (pose_000 is the rest pose).
+            description: Number of poses (pose_000 is the rest pose; names are zero-padded to as many digits as the count, pose_00000 for 10000 shapes).
           seed:
             type: integer
             minimum: 0

@@ -8,6 +8,7 @@ dependencies:
   - pip:
       - numpy==2.4.6
       - scipy==1.17.1
+      - faiss-cpu==1.16.1
       - trimesh==5.2.5
       - pymeshlab==2025.7.post1
       - libigl==2.6.3

@@ -1,4 +1,5 @@
-# Per-part Eq. 2 weights between all pairs of shapes.
+# Per-part Eq. 2 weights between all pairs of shapes (k-nearest-neighbour
+# graphs beyond graphs.DENSE_MAX_SHAPES shapes; summary.json says which).
 
 
 rule graphs:
@@ -8,6 +9,7 @@ rule graphs:
     output:
         graphs=f"{ROOT}/{{db}}/graphs/{{version}}/graphs.npz",
         timings=f"{ROOT}/{{db}}/graphs/{{version}}/timings.json",
+        summary=f"{ROOT}/{{db}}/graphs/{{version}}/summary.json",
         manifest=f"{ROOT}/{{db}}/graphs/{{version}}/manifest.json",
     params:
         version=lambda wildcards: wildcards.version,

@@ -9,7 +9,7 @@ import time  # noqa: E402
 
 from partmorph.artifacts import write_json  # noqa: E402
 from partmorph.database import Database  # noqa: E402
-from partmorph.graphs import PartGraphs, edge_weights  # noqa: E402
+from partmorph.graphs import part_graphs  # noqa: E402
 from partmorph.segmentation import Segmentation  # noqa: E402
 from partmorph.workflow import stage  # noqa: E402
 
@@ -18,8 +18,10 @@ with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     seg = Segmentation.load(smk.input.segmentation)
     start = time.perf_counter()
-    W = edge_weights(db.X, seg.labels, seg.part_count)
+    graphs = part_graphs(db.X, seg.labels, seg.part_count)
     weights_ms = 1e3 * (time.perf_counter() - start)
-    PartGraphs(W).save(smk.output.graphs)
+    graphs.save(smk.output.graphs)
     write_json(smk.output.timings, {"edge_weights_ms": weights_ms})
-    log.info("%d part graphs over %d shapes", seg.part_count, db.shape_count)
+    write_json(smk.output.summary, graphs.summary())
+    log.info("%d %s part graphs over %d shapes", seg.part_count,
+             graphs.summary()["kind"], db.shape_count)  # fmt: skip

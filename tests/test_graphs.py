@@ -1,14 +1,21 @@
 import numpy as np
 import pytest
 import trimesh
+from conftest import real_database
 
+from partmorph.align import rigid_alignment
+from partmorph.database import ingest, random_pairs
 from partmorph.errors import PartmorphError
 from partmorph.graphs import (
     PartGraphs,
     edge_weights,
+    knn_graphs,
+    part_graphs,
     self_intersecting_parts,
     shortest_part_paths,
 )
+from partmorph.segmentation import rigid_segmentation
+from partmorph.synthetic import articulated_family
 
 
 def test_gram_weights_equal_the_brute_force_sum():
@@ -125,3 +132,109 @@ def test_self_intersecting_parts_marks_both_parts_of_a_collision():
     touching = np.concatenate([V, V + (1.0, 0, 0), V + (6.0, 0, 0)])
     hit = self_intersecting_parts(np.stack([apart, touching]), faces, labels)
     assert hit.tolist() == [[False, True], [False, True], [False, False]]
+
+
+def _dense_paths(W, pairs, factor=1.5):
+    """Oracle: scipy's Dijkstra on each part's pruned complete graph."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import dijkstra
+
+    sources = sorted({s for s, _ in pairs})
+    paths = {}
+    for k, Wk in enumerate(W):
+        off = ~np.eye(len(Wk), dtype=bool)
+        limit = factor * Wk[off].mean()
+        i, j = np.nonzero(off & (Wk <= limit))
+        G = sp.csr_matrix((Wk[i, j], (i, j)), shape=Wk.shape)
+        _, pred = dijkstra(G, indices=sources, return_predecessors=True)
+        for s, t in pairs:
+            row, path = pred[sources.index(s)], [t]
+            while path[-1] != s and row[path[-1]] >= 0:
+                path.append(int(row[path[-1]]))
+            # None: pruning disconnects the pair.
+            paths[k, s, t] = tuple(reversed(path)) if path[-1] == s else None
+    return paths
+
+
+def test_knn_graphs_are_the_brute_force_nearest_neighbours():
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(40, 60, 3)) + 50.0
+    labels = rng.integers(0, 3, size=60)
+    W = edge_weights(X, labels)
+    S = knn_graphs(X, labels, 3, neighbours=6)
+    assert S.shape == W.shape and S.neighbours.shape == (3, 40, 6)
+    for k in range(3):
+        off = W[k] + np.diag(np.full(40, np.inf))
+        assert np.array_equal(S.neighbours[k], np.argsort(off, axis=1)[:, :6])
+        np.testing.assert_allclose(
+            S.weights[k], np.take_along_axis(W[k], S.neighbours[k], 1), rtol=1e-9
+        )
+        # The exact mean of all m (m - 1) edges, from no pair.
+        assert S.means[k] == pytest.approx(W[k].sum() / (40 * 39), rel=1e-12)
+
+
+def test_knn_graphs_of_every_neighbour_answer_as_the_complete_ones():
+    rng = np.random.default_rng(4)
+    X = rng.normal(size=(25, 40, 3))
+    labels = rng.integers(0, 2, size=40)
+    W = edge_weights(X, labels)
+    S = knn_graphs(X, labels, 2, neighbours=24)
+    avoid = rng.random((2, 25)) < 0.3
+    for factor in (0.3, 1.5):  # 0.3 needs the fallback factor
+        for s, t in random_pairs(25, 20, 1):
+            sparse = shortest_part_paths(S, s, t, factor, avoid)
+            dense = shortest_part_paths(W, s, t, factor, avoid)
+            assert [(p.shapes, p.fallback) for p in sparse] == [
+                (p.shapes, p.fallback) for p in dense
+            ]
+            # The means differ in the last bits: a sum of m (m - 1) weights
+            # against 2 m S.
+            assert [p.prune_factor for p in sparse] == pytest.approx(
+                [p.prune_factor for p in dense], rel=1e-12
+            )
+            assert any(p.fallback for p in dense) == (factor == 0.3)
+
+
+def test_sparse_graphs_artifact_round_trips(tmp_path):
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(12, 20, 3))
+    labels = rng.integers(0, 2, size=20)
+    graphs = part_graphs(X, labels, neighbours=4, dense_max_shapes=10)
+    assert graphs.summary()["kind"] == "knn" and graphs.summary()["neighbours"] == 4
+    graphs.save(tmp_path / "g.npz")
+    back = PartGraphs.load(tmp_path / "g.npz")
+    for a, b in ((graphs.W, back.W), (graphs.whole, back.whole)):
+        assert np.array_equal(a.neighbours, b.neighbours)
+        assert np.array_equal(a.weights, b.weights)
+        assert np.array_equal(a.means, b.means)
+    whole = knn_graphs(X, np.zeros(20, dtype=np.int64), 1, 4)
+    assert np.array_equal(back.whole.neighbours, whole.neighbours)
+    dense = part_graphs(X, labels, dense_max_shapes=12)
+    assert dense.whole is None and np.array_equal(dense.W, edge_weights(X, labels))
+
+
+def _database(name):
+    if name == "generated":
+        fam = articulated_family("humanoid", shapes=1000, seed=0)
+        return np.array(fam.X), fam.F
+    db = ingest(real_database(name))
+    return db.X, db.F
+
+
+@pytest.mark.parametrize(
+    "name, neighbours", [("scape", 50), ("hand", 20), ("generated", 400)]
+)
+def test_generous_knn_graphs_give_the_complete_graphs_paths(name, neighbours):
+    X, F = _database(name)
+    labels = rigid_segmentation(X, F, 8)
+    X, _, _ = rigid_alignment(X, np.flatnonzero(labels == 0), reference=0)
+    W = edge_weights(X, labels)
+    S = knn_graphs(X, labels, None, neighbours)
+    pairs = random_pairs(len(X), 100, 0)
+    expected = _dense_paths(W, pairs)
+    for s, t in pairs:
+        for k, path in enumerate(shortest_part_paths(S, s, t)):
+            if expected[k, s, t] is None:
+                assert path.fallback
+            else:
+                assert path.shapes == expected[k, s, t], (k, s, t)

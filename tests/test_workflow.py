@@ -34,6 +34,7 @@ from partmorph.segmentation import (
     label_agreement,
     read_label_file,
 )
+from partmorph.synthetic import MAX_SHAPES
 
 SNAKEFILE = ROOT / "Snakefile"
 
@@ -543,6 +544,7 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
     assert None not in maxima.values(), maxima
     library = {
         "database.generate.seed": MAX_SEED,
+        "database.generate.shapes": MAX_SHAPES,
         "segment.parts": MAX_PARTS,
         "segment.max_shapes": MAX_SEGMENTATION_SHAPES,
         "interpolate.random_pairs": MAX_PAIRS,
@@ -564,10 +566,7 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
     }
     assert {key: maxima[key] for key in library} == library
     # The generated family's own ranges (`synthetic.articulated_family`).
-    assert set(maxima) - set(library) == {
-        "database.generate.shapes",
-        "database.generate.resolution",
-    }
+    assert set(maxima) - set(library) == {"database.generate.resolution"}
     # What used to pass and end in a 3.31 TiB MemoryError.
     config = {"database": {"name": "x", "path": "x"}, "interpolate": {"frames": 10**8}}
     with pytest.raises(jsonschema.ValidationError, match="is greater than the maximum"):

@@ -8,7 +8,6 @@ archives carry a fixed timestamp, so the same arrays give the same bytes.
 from __future__ import annotations
 
 import contextlib
-import io
 import json
 import os
 import secrets
@@ -225,16 +224,18 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def save_npz(path: str | os.PathLike, arrays: Mapping[str, Any]) -> None:
-    """Write `arrays` to an uncompressed `.npz` with reproducible bytes."""
+    """Write `arrays` to an uncompressed `.npz` with reproducible bytes.
+
+    Each array is streamed into the archive (no copy of it in memory).
+    """
     with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w") as archive:
         for key in sorted(arrays):
-            buffer = io.BytesIO()
-            np.lib.format.write_array(
-                buffer, np.asarray(arrays[key]), allow_pickle=False
-            )
             info = zipfile.ZipInfo(f"{key}.npy", date_time=_EPOCH)
             info.external_attr = 0o644 << 16
-            archive.writestr(info, buffer.getvalue())
+            with archive.open(info, "w", force_zip64=True) as entry:
+                np.lib.format.write_array(
+                    entry, np.asarray(arrays[key]), allow_pickle=False
+                )
 
 
 def load_npz(path: str | os.PathLike, kind: str) -> dict[str, np.ndarray]:

@@ -1,4 +1,5 @@
-"""Command-line entry points: ``partmorph interpolate`` and ``partmorph metrics``."""
+"""Command-line entry points: ``partmorph interpolate``, ``partmorph generate``
+and ``partmorph metrics``."""
 
 from __future__ import annotations
 
@@ -19,11 +20,12 @@ from .artifacts import (
     ensure_new_directory,
     ensure_writable_location,
     sigterm_raises,
+    write_json,
 )
-from .database import ingest
+from .database import MAX_SEED, Database, ingest, write_database
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
-from .graphs import avoided_shapes, edge_weights
+from .graphs import avoided_shapes, part_graphs
 from .interpolate import MAX_FRAMES, METHODS, PATH_METHODS, STRETCHES, Interpolator
 from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from .meshio import read_mesh
@@ -34,6 +36,7 @@ from .segmentation import (
     rigid_segmentation,
     segmentation_from_labels,
 )
+from .synthetic import KINDS, MAX_SHAPES, articulated_family, truth_labels
 
 DEFAULT_PARTS = 6
 
@@ -161,6 +164,29 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--view", help="axis towards the camera in pictures (default: auto)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    g = sub.add_parser(
+        "generate",
+        help="write a generated articulated family as a database directory",
+        description=(
+            "Write SHAPES seeded poses of a generated character into OUT as "
+            "<name>.ply (binary) plus truth_labels.json (the ground-truth parts, "
+            "a label map for --labels), as the workflow's synthesize rule does."
+        ),
+    )
+    g.add_argument("kind", choices=KINDS)
+    g.add_argument(
+        "--shapes", type=int, required=True, help=f"number of poses, 2..{MAX_SHAPES}"
+    )
+    g.add_argument("--seed", type=int, default=0, help="seed of the poses (default 0)")
+    g.add_argument(
+        "--resolution",
+        type=int,
+        help="mesh density (default: the kind's own, ~3000 vertices)",
+    )
+    g.add_argument(
+        "--out", type=Path, required=True, help="output directory (new or empty)"
+    )
+    g.add_argument("--quiet", action="store_true", help="print nothing but errors")
     m = sub.add_parser(
         "metrics",
         help="score any mesh sequence: volume change V and self-intersection P",
@@ -211,6 +237,33 @@ def _same_faces(path: Path, F: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarr
         raise PartmorphError(f"{path}: its faces differ from the source's")
     return V, G
 
+
+def generate_command(args: argparse.Namespace) -> None:
+    ensure_new_directory(args.out)
+    for option, value, low, high in (
+        ("--shapes", args.shapes, 2, MAX_SHAPES),
+        ("--seed", args.seed, 0, MAX_SEED),
+    ):
+        if not low <= value <= high:
+            raise PartmorphError(
+                f"{option} must be between {low} and {high}, got {value}"
+            )
+    try:
+        family = articulated_family(args.kind, args.shapes, args.seed, args.resolution)
+    except ValueError as error:
+        raise PartmorphError(f"--resolution: {error}") from None
+    write_database(
+        Database(family.X, family.F, family.names),
+        args.out,
+        progress=_progress("writing shapes", args.quiet),
+        extras=lambda tmp: write_json(tmp / TRUTH_LABELS, truth_labels(family)),
+    )
+    if not args.quiet:
+        print(f"wrote {args.shapes} shapes and {TRUTH_LABELS} to {args.out}")
+
+
+TRUTH_LABELS = "truth_labels.json"
+"""The ground-truth part file of `partmorph generate`'s directory."""
 
 EXPORTS = ("glb", "png", "gif", "viewer")
 
@@ -324,11 +377,12 @@ def interpolate_command(args: argparse.Namespace) -> None:
     X, _, _ = rigid_alignment(db.X, dominant, reference=source)
 
     start = time.perf_counter()
-    W = edge_weights(X, segmentation.labels, segmentation.part_count)
+    graphs = part_graphs(X, segmentation.labels, segmentation.part_count)
     weights_ms = 1e3 * (time.perf_counter() - start)
     interpolator = Interpolator.prepare(
-        X, db.F, segmentation, W, args.seam_width, args.blend_width
-    )
+        X, db.F, segmentation, graphs.W, args.seam_width, args.blend_width,
+        whole_W=graphs.whole,
+    )  # fmt: skip
     # Linear and ARAP take no path, so they avoid nothing; the ends never are.
     takes_path = args.method in PATH_METHODS
     kept = {name: i for name, i in zip(avoided, avoided_index, strict=True)
@@ -357,6 +411,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
             "parts": list(segmentation.part_names),
             "dominant": segmentation.part_names[segmentation.dominant],
         },
+        "graphs": graphs.summary(),
         **sequence.summary(db.names, segmentation.part_names),
     }
     summary["timings_ms"] = {"edge_weights": weights_ms, **sequence.timings_ms}
@@ -379,7 +434,11 @@ def interpolate_command(args: argparse.Namespace) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    command = {"interpolate": interpolate_command, "metrics": metrics_command}
+    command = {
+        "interpolate": interpolate_command,
+        "generate": generate_command,
+        "metrics": metrics_command,
+    }
     try:
         with sigterm_raises():
             command[args.command](args)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -228,16 +228,34 @@ def ingest(directory: str | os.PathLike) -> Database:
     return Database(X, F0, tuple(names))
 
 
-def write_database(db: Database, directory: str | os.PathLike) -> Path:
+def write_database(
+    db: Database,
+    directory: str | os.PathLike,
+    progress: Callable[[int, int], None] | None = None,
+    extras: Callable[[Path], None] | None = None,
+) -> Path:
     """Write every shape as `<name>.ply` (binary float64) into a new directory.
 
     The directory reads back through `ingest` with the same names and
     coordinates, the shapes in natural name order (which need not be the
     order of `db`).
+
+    Parameters
+    ----------
+    db : the shapes.
+    directory : new (or empty) output directory, which appears complete or
+        not at all.
+    progress : optional callable(done, total) after each shape.
+    extras : optional callable(tmp) that writes more files into the
+        directory's temporary stand-in before it is renamed into place.
     """
     with atomic_directory(directory) as tmp:
-        for name, V in zip(db.names, db.X, strict=True):
+        for i, (name, V) in enumerate(zip(db.names, db.X, strict=True)):
             write_mesh(tmp / f"{name}.ply", V, db.F)
+            if progress is not None:
+                progress(i + 1, db.shape_count)
+        if extras is not None:
+            extras(tmp)
     return Path(directory)
 
 

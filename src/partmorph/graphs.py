@@ -6,6 +6,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import faiss
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, dijkstra
@@ -14,6 +15,33 @@ from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
 from .geometry import self_intersecting_faces
 from .segmentation import face_parts
+
+DENSE_MAX_SHAPES = 2000
+"""Largest database whose part graphs are complete (`edge_weights`, as in
+the paper); larger ones get k-nearest-neighbour graphs (`knn_graphs`)."""
+DEFAULT_NEIGHBOURS = 32
+"""Neighbours per shape of a `knn_graphs` graph."""
+
+
+def _part_coordinates(
+    X: np.ndarray, labels: np.ndarray, K: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The database's coordinates grouped by part and centred on their mean.
+
+    Returns
+    -------
+    Y : (m, 3n) float64, the columns of part k are ``3 bounds[k]:3 bounds[k+1]``.
+    bounds : (K + 1,) vertex offsets of the parts.
+    """
+    m, n, _ = X.shape
+    order = np.argsort(labels, kind="stable")
+    bounds = np.searchsorted(labels[order], np.arange(K + 1))
+    # Gathering columns of the flat (m, 3n) view is far faster than
+    # fancy-indexing the vertex axis of (m, n, 3).
+    columns = (3 * order[:, None] + np.arange(3)).reshape(-1)
+    Y = X.reshape(m, 3 * n)[:, columns]
+    Y -= Y.mean(axis=0)
+    return Y, bounds
 
 
 def edge_weights(X: np.ndarray, labels: np.ndarray, K: int | None = None) -> np.ndarray:
@@ -36,14 +64,8 @@ def edge_weights(X: np.ndarray, labels: np.ndarray, K: int | None = None) -> np.
     centred on their mean first, which keeps the cancellation error small.
     """
     K = int(labels.max()) + 1 if K is None else K
-    m, n, _ = X.shape
-    order = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[order], np.arange(K + 1))
-    # Gathering columns of the flat (m, 3n) view is far faster than
-    # fancy-indexing the vertex axis of (m, n, 3).
-    columns = (3 * order[:, None] + np.arange(3)).reshape(-1)
-    Y = X.reshape(m, 3 * n)[:, columns]
-    Y -= Y.mean(axis=0)
+    m = len(X)
+    Y, bounds = _part_coordinates(X, labels, K)
     W = np.empty((K, m, m))
     for k in range(K):
         Yk = Y[:, 3 * bounds[k] : 3 * bounds[k + 1]]
@@ -52,6 +74,131 @@ def edge_weights(X: np.ndarray, labels: np.ndarray, K: int | None = None) -> np.
         W[k] = np.maximum(g[:, None] + g[None, :] - 2.0 * G, 0.0)
         np.fill_diagonal(W[k], 0.0)
     return W
+
+
+@dataclass(frozen=True, eq=False)
+class KnnGraphs:
+    """Sparse Eq. 2 graphs: every shape's k nearest shapes, per graph.
+
+    Attributes
+    ----------
+    neighbours : (G, m, k) int64, ``neighbours[g, i]`` the k shapes nearest
+        to shape i in graph g (never i itself), nearest first.
+    weights : (G, m, k) float64 Eq. 2 weights of those edges.
+    means : (G,) float64 mean weight of all the m (m - 1) edges of each
+        complete graph: the pruning threshold's mean is that of the dense
+        graph, not of the kept edges.
+    """
+
+    neighbours: np.ndarray
+    weights: np.ndarray
+    means: np.ndarray
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """(G, m, m), the shape of the dense weights these graphs stand for."""
+        G, m, _ = self.neighbours.shape
+        return G, m, m
+
+
+def knn_graphs(
+    X: np.ndarray,
+    labels: np.ndarray,
+    K: int | None = None,
+    neighbours: int = DEFAULT_NEIGHBOURS,
+    progress=None,
+) -> KnnGraphs:
+    """Eq. 2 k-nearest-neighbour graphs of every part, in O(K m k) memory.
+
+    Parameters
+    ----------
+    X : (m, n, 3) aligned database vertices.
+    labels : (n,) part index per vertex, 0..K-1.
+    K : number of parts (default ``labels.max() + 1``).
+    neighbours : k, neighbours per shape (at most m - 1 are kept).
+    progress : optional callable(done, total) called after each part.
+
+    Returns
+    -------
+    `KnnGraphs` of K graphs.
+
+    Notes
+    -----
+    Eq. 2's weight of part k is the squared L2 distance between the shapes'
+    flattened part coordinates, so the neighbours are exact nearest
+    neighbours (faiss ``IndexFlatL2``, in float32); the kept edges' weights
+    are then recomputed in float64. The complete graph's mean edge weight is
+    exact without any pair: over the ordered pairs i != j the sum of
+    ``||y_i - y_j||**2`` is ``2 m S`` with S the sum of ``||y_i - mean||**2``.
+
+    A path of the pruned complete graph only steps along edges (u, v) with
+    no shape w closer to both (``W_uw + W_wv < W_uv`` would be shorter):
+    short edges, which the k nearest neighbours hold when k is generous. A
+    query on these graphs therefore gives the dense graph's paths when no
+    shape is avoided and pruning leaves source and target connected; with
+    avoided shapes or a fallback factor it answers on the kept edges only.
+    """
+    K = int(labels.max()) + 1 if K is None else K
+    m = len(X)
+    k = min(int(neighbours), m - 1)
+    if k < 1:
+        raise PartmorphError(f"neighbours must be >= 1, got {neighbours}")
+    Y, bounds = _part_coordinates(X, labels, K)
+    index_of = np.empty((K, m, k), dtype=np.int64)
+    weights = np.empty((K, m, k))
+    means = np.empty(K)
+    rows = np.arange(m)[:, None]
+    for part in range(K):
+        Yk = Y[:, 3 * bounds[part] : 3 * bounds[part + 1]]
+        means[part] = 2.0 * np.einsum("ij,ij->", Yk, Yk) / (m - 1)
+        single = np.ascontiguousarray(Yk, dtype=np.float32)
+        index = faiss.IndexFlatL2(single.shape[1])
+        index.add(single)
+        _, found = index.search(single, k + 1)
+        # Drop each shape itself (or, among duplicates, the farthest found).
+        is_self = found == rows
+        is_self[~is_self.any(axis=1), -1] = True
+        is_self &= np.cumsum(is_self, axis=1) == 1
+        index_of[part] = found[~is_self].reshape(m, k)
+        step = max(1, 2**24 // (k * Yk.shape[1]))  # 128 MB of differences
+        for lo in range(0, m, step):
+            near = Yk[index_of[part, lo : lo + step]] - Yk[lo : lo + step, None]
+            weights[part, lo : lo + step] = np.einsum("ijk,ijk->ij", near, near)
+        if progress is not None:
+            progress(part + 1, K)
+    return KnnGraphs(index_of, weights, means)
+
+
+def part_graphs(
+    X: np.ndarray,
+    labels: np.ndarray,
+    K: int | None = None,
+    neighbours: int = DEFAULT_NEIGHBOURS,
+    dense_max_shapes: int = DENSE_MAX_SHAPES,
+) -> PartGraphs:
+    """The graphs artifact of a database: complete graphs (`edge_weights`) up
+    to `dense_max_shapes` shapes, k-nearest-neighbour graphs (`knn_graphs`)
+    of the parts and of the whole shape beyond.
+
+    Parameters
+    ----------
+    X : (m, n, 3) aligned database vertices.
+    labels : (n,) part index per vertex, 0..K-1.
+    K : number of parts (default ``labels.max() + 1``).
+    neighbours : k of the sparse graphs.
+    dense_max_shapes : the largest m that gets complete graphs.
+
+    Returns
+    -------
+    `PartGraphs`.
+    """
+    K = int(labels.max()) + 1 if K is None else K
+    if len(X) <= dense_max_shapes:
+        return PartGraphs(edge_weights(X, labels, K))
+    whole = np.zeros(len(labels), dtype=np.int64)
+    return PartGraphs(
+        knn_graphs(X, labels, K, neighbours), knn_graphs(X, whole, 1, neighbours)
+    )
 
 
 @dataclass(frozen=True)
@@ -71,23 +218,6 @@ class PartPath:
     fallback: bool
 
 
-def pruned_graph(W: np.ndarray, factor: float) -> np.ndarray:
-    """Weights with the edges above ``factor`` x the mean edge weight removed.
-
-    Parameters
-    ----------
-    W : (..., m, m) symmetric weights of one or more graphs; +inf marks an
-        absent edge.
-    factor : pruning factor (the paper: 1.5).
-
-    Returns
-    -------
-    (..., m, m) weights with removed edges set to +inf.
-    """
-    limit = factor * mean_edge_weight(W)
-    return np.where(W <= np.asarray(limit)[..., None, None], W, np.inf)
-
-
 def mean_edge_weight(W: np.ndarray) -> np.ndarray | float:
     """Mean weight of the edges (finite off-diagonal entries) of each graph.
 
@@ -105,17 +235,30 @@ def mean_edge_weight(W: np.ndarray) -> np.ndarray | float:
     return float(mean) if np.ndim(mean) == 0 else mean
 
 
-def _edges(G: np.ndarray) -> sp.csr_matrix:
-    """Sparse graph of the finite off-diagonal weights (zero weights stay edges)."""
-    i, j = np.nonzero(np.isfinite(G) & ~np.eye(len(G), dtype=bool))
-    return sp.csr_matrix((G[i, j], (i, j)), shape=G.shape)
+def _edge_list(
+    W: np.ndarray | KnnGraphs,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every edge of every graph, ordered by graph then first shape.
+
+    Returns
+    -------
+    g, i, j : (E,) int64 graph and shape indices; w : (E,) weights;
+    means : (G,) mean edge weight of each graph (the pruning's).
+    """
+    if isinstance(W, KnnGraphs):
+        G, m, k = W.neighbours.shape
+        cell = np.arange(G * m * k)
+        g, i = cell // (m * k), cell // k % m
+        return g, i, W.neighbours.reshape(-1), W.weights.reshape(-1), W.means
+    g, i, j = np.nonzero(np.isfinite(W) & ~np.eye(W.shape[-1], dtype=bool))
+    return g, i, j, W[g, i, j], np.atleast_1d(mean_edge_weight(W))
 
 
-def _dijkstra(G: np.ndarray, source: int, target: int) -> tuple[int, ...] | None:
-    _, pred = dijkstra(
-        _edges(G), directed=False, indices=source, return_predecessors=True
-    )
-    return _trace(pred, source, target)
+def _csr(rows: np.ndarray, columns: np.ndarray, w: np.ndarray, size: int):
+    """Sparse graph of edges sorted by row (zero weights stay edges)."""
+    indptr = np.zeros(size + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=size), out=indptr[1:])
+    return sp.csr_matrix((w, columns, indptr), shape=(size, size))
 
 
 def _trace(pred: np.ndarray, source: int, target: int) -> tuple[int, ...] | None:
@@ -128,8 +271,17 @@ def _trace(pred: np.ndarray, source: int, target: int) -> tuple[int, ...] | None
     return tuple(reversed(path))
 
 
+def _dijkstra(
+    i: np.ndarray, j: np.ndarray, w: np.ndarray, m: int, source: int, target: int
+) -> tuple[int, ...] | None:
+    _, pred = dijkstra(
+        _csr(i, j, w, m), directed=False, indices=source, return_predecessors=True
+    )
+    return _trace(pred, source, target)
+
+
 def shortest_part_paths(
-    W: np.ndarray,
+    W: np.ndarray | KnnGraphs,
     source: int,
     target: int,
     factor: float = 1.5,
@@ -139,7 +291,7 @@ def shortest_part_paths(
 
     Parameters
     ----------
-    W : (K, m, m) part weights from `edge_weights`.
+    W : (K, m, m) part weights from `edge_weights`, or `KnnGraphs` of K parts.
     source, target : shape indices.
     factor : prune edges heavier than factor x the mean edge weight.
     avoid : (m,) or (K, m) bool, shapes a part's path must not pass through
@@ -171,12 +323,12 @@ def shortest_part_paths(
             )
         blocked[:] = avoid
         blocked[:, [source, target]] = False
-    # Avoided shapes lose their edges (rows and columns) after pruning.
-    cut = blocked[:, :, None] | blocked[:, None, :]
-    pruned = np.where(cut, np.inf, pruned_graph(W, factor))
+    g, i, j, w, means = _edge_list(W)
+    # Avoided shapes lose their edges, whatever their weight.
+    allowed = ~(blocked[g, i] | blocked[g, j])
+    kept = allowed & (w <= factor * means[g])
     # One Dijkstra call over the block-diagonal union of all part graphs.
-    k, i, j = np.nonzero(np.isfinite(pruned) & ~np.eye(m, dtype=bool))
-    union = sp.csr_matrix((pruned[k, i, j], (k * m + i, k * m + j)), shape=(K * m,) * 2)
+    union = _csr(g[kept] * m + i[kept], g[kept] * m + j[kept], w[kept], K * m)
     starts = np.arange(K) * m + source
     _, pred = dijkstra(union, directed=False, indices=starts, return_predecessors=True)
     paths = []
@@ -184,17 +336,17 @@ def shortest_part_paths(
         path = _trace(pred[k, k * m : (k + 1) * m] - k * m, source, target)
         used, fallback = factor, False
         if path is None:
-            allowed = np.where(cut[k], np.inf, W[k])
-            bottleneck = _bottleneck(allowed, source, target)
+            part = allowed & (g == k)
+            pi, pj, pw = i[part], j[part], w[part]
+            bottleneck = _bottleneck(pi, pj, pw, m, source, target)
             if not np.isfinite(bottleneck):
                 raise PartmorphError(
                     f"part {k}: no path from shape {source} to shape {target} "
                     "even without pruning"
                 )
-            used, fallback = bottleneck / mean_edge_weight(W[k]), True
-            path = _dijkstra(
-                np.where(allowed <= bottleneck, allowed, np.inf), source, target
-            )
+            used, fallback = bottleneck / means[k], True
+            light = pw <= bottleneck
+            path = _dijkstra(pi[light], pj[light], pw[light], m, source, target)
         paths.append(PartPath(path, float(used), fallback))
     return paths
 
@@ -226,13 +378,17 @@ def self_intersecting_parts(
     return hit
 
 
-def _bottleneck(W: np.ndarray, source: int, target: int) -> float:
-    """Smallest threshold t such that the edges <= t connect source and target."""
-    candidates = np.unique(W[np.isfinite(W) & ~np.eye(len(W), dtype=bool)])
+def _bottleneck(
+    i: np.ndarray, j: np.ndarray, w: np.ndarray, m: int, source: int, target: int
+) -> float:
+    """Smallest threshold t such that the edges (i, j) of weight w <= t
+    connect source and target (the edges sorted by i)."""
+    candidates = np.unique(w)
 
     def connects(t: float) -> bool:
+        light = w <= t
         _, comp = connected_components(
-            _edges(np.where(W <= t, W, np.inf)), directed=False
+            _csr(i[light], j[light], w[light], m), directed=False
         )
         return comp[source] == comp[target]
 
@@ -291,17 +447,72 @@ class PartGraphs:
 
     Attributes
     ----------
-    W : (K, m, m) float64 part weights.
+    W : (K, m, m) float64 complete part graphs (`edge_weights`), or their
+        `KnnGraphs`.
+    whole : the whole shape's `KnnGraphs` (one graph) beside sparse part
+        graphs; None beside complete ones, whose sum is the whole shape's.
     """
 
-    W: np.ndarray
+    W: np.ndarray | KnnGraphs
+    whole: KnnGraphs | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.W, KnnGraphs) != isinstance(self.whole, KnnGraphs):
+            raise PartmorphError(
+                "sparse part graphs need the whole shape's sparse graph, and "
+                "complete ones none"
+            )
+
+    @property
+    def whole_graph(self) -> np.ndarray | KnnGraphs:
+        """The whole shape's graph: (1, m, m) weights or one `KnnGraphs`."""
+        return self.W.sum(axis=0, keepdims=True) if self.whole is None else self.whole
+
+    def summary(self) -> dict:
+        """JSON-ready description: which graphs, and the pruning's means."""
+        if self.whole is None:
+            K, m, _ = self.W.shape
+            return {"kind": "complete", "parts": K, "shapes": m}
+        K, m, k = self.W.neighbours.shape
+        return {
+            "kind": "knn",
+            "parts": K,
+            "shapes": m,
+            "neighbours": k,
+            "mean_edge_weight": self.W.means.tolist(),
+            "whole_mean_edge_weight": float(self.whole.means[0]),
+            "exact_for": "queries that avoid no shape and need no fallback "
+            "factor, when every edge of the complete graph's path joins "
+            "k-nearest neighbours (graphs.knn_graphs)",
+        }
 
     def save(self, path: str | os.PathLike) -> None:
-        save_npz(path, {"W": self.W})
+        if self.whole is None:
+            save_npz(path, {"W": self.W})
+            return
+        arrays = {}
+        for prefix, graphs in (("", self.W), ("whole_", self.whole)):
+            arrays[f"{prefix}neighbours"] = graphs.neighbours
+            arrays[f"{prefix}weights"] = graphs.weights
+            arrays[f"{prefix}means"] = graphs.means
+        save_npz(path, arrays)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> PartGraphs:
         data = load_npz(path, "graphs")
-        if "W" not in data:
-            raise PartmorphError(f"{path}: not a graphs artifact (no W)")
-        return cls(data["W"])
+        if "W" in data:
+            return cls(data["W"])
+        try:
+            parts, whole = (
+                KnnGraphs(
+                    data[f"{prefix}neighbours"].astype(np.int64),
+                    data[f"{prefix}weights"],
+                    data[f"{prefix}means"],
+                )
+                for prefix in ("", "whole_")
+            )
+        except KeyError:
+            raise PartmorphError(
+                f"{path}: not a graphs artifact (no W, no neighbours)"
+            ) from None
+        return cls(parts, whole)

@@ -12,7 +12,12 @@ from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError
 from .gradient import GradientParts
-from .graphs import PartPath, self_intersecting_parts, shortest_part_paths
+from .graphs import (
+    KnnGraphs,
+    PartPath,
+    self_intersecting_parts,
+    shortest_part_paths,
+)
 from .merge import (
     SeamBlend,
     SeamSmoother,
@@ -110,21 +115,25 @@ class Interpolator:
     X : (m, n, 3) aligned database.
     F : (f, 3) triangles.
     segmentation : the parts.
-    W : (K, m, m) part weights (`graphs.edge_weights`).
+    W : (K, m, m) part weights (`graphs.edge_weights`) or their
+        `graphs.KnnGraphs`.
     smoother : seam smoothing of the segmentation.
     blend : seam blending of the method "paper" (None: the paper's merge).
     self_intersecting : (K, m) bool, the parts of the shapes that
         self-intersect (`graphs.self_intersecting_parts`), if known; else
         found when first needed.
+    whole_W : the whole shape's graph, (1, m, m) or one `graphs.KnnGraphs`;
+        None: the sum of the complete part graphs `W`.
     """
 
     X: np.ndarray
     F: np.ndarray
     segmentation: Segmentation
-    W: np.ndarray
+    W: np.ndarray | KnnGraphs
     smoother: SeamSmoother
     blend: SeamBlend | None = None
     self_intersecting: np.ndarray | None = None
+    whole_W: np.ndarray | KnnGraphs | None = None
 
     @classmethod
     def prepare(
@@ -132,10 +141,11 @@ class Interpolator:
         X: np.ndarray,
         F: np.ndarray,
         segmentation: Segmentation,
-        W: np.ndarray,
+        W: np.ndarray | KnnGraphs,
         seam_width: int = 2,
         blend_width: int = 0,
         self_intersecting: np.ndarray | None = None,
+        whole_W: np.ndarray | KnnGraphs | None = None,
     ) -> Interpolator:
         """Prepare the seam operators for a database and its segmentation.
 
@@ -144,39 +154,47 @@ class Interpolator:
         X : (m, n, 3) aligned database.
         F : (f, 3) triangles.
         segmentation : the parts.
-        W : (K, m, m) part weights.
+        W : (K, m, m) part weights, or their `graphs.KnnGraphs`.
         seam_width : vertex rings smoothed on each side of a seam.
         blend_width : rings on each side of a seam that blend the two parts'
             motions (`merge.seam_blend`) in the method "paper"; 0 is the
             paper's merge.
         self_intersecting : (K, m) bool `graphs.self_intersecting_parts` of
             the database, when already at hand (the workflow's artifact).
+        whole_W : the whole shape's graph (`graphs.PartGraphs.whole_graph`);
+            needed beside `graphs.KnnGraphs`.
         """
-        if W.shape != (segmentation.part_count, len(X), len(X)):
-            raise PartmorphError(
-                f"graph weights of shape {W.shape} do not match "
-                f"{segmentation.part_count} parts and {len(X)} shapes"
-            )
+        m = len(X)
+        for graph, parts in ((W, segmentation.part_count), (whole_W, 1)):
+            if graph is not None and graph.shape != (parts, m, m):
+                raise PartmorphError(
+                    f"graph weights of shape {graph.shape} do not match "
+                    f"{parts} parts and {m} shapes"
+                )
+        if isinstance(W, KnnGraphs) and whole_W is None:
+            raise PartmorphError("sparse part graphs need the whole shape's graph")
         if seam_width < 0:
             raise PartmorphError(f"seam width must be >= 0, got {seam_width}")
         if blend_width < 0:
             raise PartmorphError(f"blend width must be >= 0, got {blend_width}")
         smoother = seam_smoother(X[0], F, segmentation.labels, seam_width)
         blend = seam_blend(F, segmentation.labels, blend_width) if blend_width else None
-        K, m = segmentation.part_count, len(X)
+        K = segmentation.part_count
         if self_intersecting is not None and np.shape(self_intersecting) != (K, m):
             raise PartmorphError(
                 f"self-intersection mask of shape {np.shape(self_intersecting)} does "
                 f"not match {K} parts and {m} shapes"
             )
-        return cls(X, F, segmentation, W, smoother, blend, self_intersecting)
+        return cls(X, F, segmentation, W, smoother, blend, self_intersecting, whole_W)
 
     @cached_property
     def part_vertices(self) -> list[np.ndarray]:
         """Vertex indices of each part."""
         labels = self.segmentation.labels
         order = np.argsort(labels, kind="stable")
-        bounds = np.searchsorted(labels[order], np.arange(self.W.shape[0] + 1))
+        bounds = np.searchsorted(
+            labels[order], np.arange(self.segmentation.part_count + 1)
+        )
         return [order[lo:hi] for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
 
     @cached_property
@@ -215,7 +233,7 @@ class Interpolator:
             self.X,
             self.F,
             one,
-            self.W.sum(axis=0, keepdims=True),
+            self.W.sum(axis=0, keepdims=True) if self.whole_W is None else self.whole_W,
             seam_smoother(self.X[0], self.F, labels, 0),
         )
 

@@ -53,6 +53,10 @@ KINDS: tuple[str, ...] = ("humanoid", "hand")
 #: Default ``resolution`` per kind (~3000 vertices each).
 DEFAULT_RESOLUTIONS: dict[str, int] = {"humanoid": 72, "hand": 56}
 
+MAX_SHAPES = 100_000
+"""Most shapes of a generated family (`partmorph generate --shapes`,
+`database.generate.shapes`)."""
+
 _MIN_RESOLUTION = 24
 _MAX_RESOLUTION = 400
 
@@ -86,7 +90,7 @@ class SyntheticFamily:
         (the torso of the humanoid, the palm of the hand).  Parents precede
         their children.
     names : tuple of str, length m
-        Shape names ``"pose_000"``, ``"pose_001"``, ...
+        Shape names ``"pose_000"``, ``"pose_001"``, ... (`shape_names`).
     weights : ndarray of float64, shape (n, K)
         Linear-blend-skinning weights, in [0, 1] with rows summing to 1;
         exactly 1 in the interior of each part, away from its joints.
@@ -655,8 +659,8 @@ def articulated_family(
         metacarpal), ``thumb_{proximal,distal}`` and
         ``{index,middle,ring,pinky}_{proximal,middle,distal}``.
     shapes : int, default 24
-        Number ``m >= 2`` of shapes; shape 0 is the rest pose.  The first
-        shapes of a family do not depend on ``shapes``.
+        Number ``m`` of shapes, in [2, `MAX_SHAPES`]; shape 0 is the rest
+        pose.  The first shapes of a family do not depend on ``shapes``.
     seed : int, default 0
         Non-negative seed of :func:`numpy.random.default_rng`; it changes the
         poses, never the rest mesh, ``F`` or ``labels``.
@@ -707,7 +711,7 @@ def articulated_family(
     if not isinstance(kind, str) or kind not in _CHARACTERS:
         msg = f"unknown kind {kind!r}; expected one of {KINDS}"
         raise ValueError(msg)
-    shapes = _check_int("shapes", shapes, 2)
+    shapes = _check_int("shapes", shapes, 2, MAX_SHAPES)
     seed = _check_int("seed", seed, 0)
     if resolution is None:
         resolution = DEFAULT_RESOLUTIONS[kind]
@@ -716,8 +720,11 @@ def articulated_family(
     rest = _rest_model(kind, resolution)
     rng = np.random.default_rng(seed)
     T = _poses(rest.ch, rest.joints, rest.parent, shapes, rng, bool(global_motion))
-    M = np.einsum("nb,mbij->mnij", rest.W, T[:, :, :3, :])  # blended (3, 4)
-    X = np.einsum("mnij,nj->mni", M[..., :3], rest.V) + M[..., 3]
+    X = np.empty((shapes, *rest.V.shape))
+    step = 64  # the blended (3, 4) motions of a chunk, (step, n, 3, 4)
+    for lo in range(0, shapes, step):
+        M = np.einsum("nb,mbij->mnij", rest.W, T[lo : lo + step, :, :3, :])
+        X[lo : lo + step] = np.einsum("mnij,nj->mni", M[..., :3], rest.V) + M[..., 3]
     X[0] = rest.V
     return SyntheticFamily(
         X=_readonly(X),
@@ -736,8 +743,21 @@ _CHARACTERS = {"humanoid": _humanoid, "hand": _hand}
 
 
 def shape_names(shapes: int) -> tuple[str, ...]:
-    """The names of a generated family's shapes: "pose_000", "pose_001", ..."""
-    return tuple(f"pose_{k:03d}" for k in range(shapes))
+    """The names of a generated family's shapes, zero-padded so that they sort
+    naturally and alphabetically alike: "pose_000" .. "pose_999" below 1000
+    shapes, "pose_00000" .. "pose_09999" for 10,000 (as many digits as
+    `shapes` has)."""
+    width = max(3, len(str(shapes)))
+    return tuple(f"pose_{k:0{width}d}" for k in range(shapes))
+
+
+def truth_labels(family: SyntheticFamily) -> dict[str, list[int]]:
+    """The family's ground-truth parts as a label map, part name -> vertex
+    indices (`segmentation.read_label_file`'s JSON format)."""
+    return {
+        name: [int(v) for v in np.flatnonzero(family.labels == k)]
+        for k, name in enumerate(family.part_names)
+    }
 
 
 GENERATED_VERTICES_AT_LEAST = 300

@@ -80,11 +80,12 @@ def run_query(
     query = snakemake.params.query
     db = Database.load(snakemake.input.aligned)
     seg = Segmentation.load(snakemake.input.segmentation)
-    W = PartGraphs.load(snakemake.input.graphs).W
+    graphs = PartGraphs.load(snakemake.input.graphs)
     hit = SelfIntersections.load(snakemake.input.intersections).hit
     interpolator = Interpolator.prepare(
-        db.X, db.F, seg, W, query["seam_width"], query["blend_width"], hit
-    )
+        db.X, db.F, seg, graphs.W, query["seam_width"], query["blend_width"], hit,
+        graphs.whole,
+    )  # fmt: skip
     avoid = avoided_shapes(
         seg.part_count, db.shape_count,
         [db.index(name) for name in query.get("avoid", [])],
