@@ -426,3 +426,33 @@ def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):
         assert signal.getsignal(signal.SIGTERM) is placeholder  # put back
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def test_generate_writes_the_synthesize_rules_family(tmp_path):
+    from partmorph.cli import main
+    from partmorph.segmentation import read_label_file
+    from partmorph.synthetic import articulated_family
+
+    out = tmp_path / "family"
+    assert main(["generate", "hand", "--shapes", "12", "--seed", "3",
+                 "--out", str(out), "--quiet"]) == 0  # fmt: skip
+    family = articulated_family("hand", 12, 3)
+    db = ingest(out)
+    assert db.names == family.names == tuple(f"pose_{k:03d}" for k in range(12))
+    assert np.array_equal(db.X, family.X) and np.array_equal(db.F, family.F)
+    labels, names = read_label_file(out / "truth_labels.json", db.vertex_count)
+    # The map's parts are in key order (write_json sorts), as the rule's are.
+    assert sorted(names) == sorted(family.part_names)
+    assert [names[k] for k in labels] == [family.part_names[k] for k in family.labels]
+    assert main(["generate", "hand", "--shapes", "1", "--out",
+                 str(tmp_path / "one")]) == 1  # fmt: skip
+    assert not (tmp_path / "one").exists()
+
+
+def test_generated_names_are_padded_to_the_familys_size():
+    from partmorph.synthetic import shape_names
+
+    assert shape_names(1000)[:2] == ("pose_0000", "pose_0001")
+    names = shape_names(10_000)
+    assert names[1] == "pose_00001" and names[-1] == "pose_09999"
+    assert sorted(names) == list(names)
