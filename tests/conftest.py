@@ -19,12 +19,16 @@ def real_database(name: str) -> Path:
 
 def required_tool(path: Path, install: str) -> Path:
     """A file the tests need; fails under CI when it is missing, else skips."""
-    if not path.exists():
-        message = f"{path} is missing ({install})"
+    required(path.exists(), f"{path} is missing ({install})")
+    return path
+
+
+def required(present: bool, message: str) -> None:
+    """Something the tests need; fails under CI when it is absent, else skips."""
+    if not present:
         if os.environ.get("CI"):
             pytest.fail(message + "; CI must have it")
         pytest.skip(message)
-    return path
 
 
 @pytest.fixture
