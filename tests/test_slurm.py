@@ -68,8 +68,10 @@ def slurm_run(workdir: Path, configfile: str) -> str:
     # environment (sbatch --export=ALL): the same venv first on PATH.
     env = {**os.environ}
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    # The plugin waits for ever while its status command fails (e.g. sacct
+    # without accounting): a bound, rather than a CI run that never ends.
     result = subprocess.run(
-        command, capture_output=True, text=True, env=env, timeout=1800
+        command, capture_output=True, text=True, env=env, timeout=900
     )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     (log,) = (workdir / ".snakemake" / "log").glob("*.snakemake.log")
