@@ -1,7 +1,7 @@
 """The augmentation on a real SLURM cluster (`tests/cluster/slurm-up` makes one).
 
-Marked `slurm` and left out of the default run (it takes minutes):
-`python -m pytest -m slurm` runs it alone, as `.ci/run` does after the suite.
+Marked `slurm`: part of the suite (minutes), and `python -m pytest -m slurm`
+runs it alone.
 """
 
 from __future__ import annotations
