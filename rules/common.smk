@@ -168,7 +168,7 @@ def _chain(db, ingest, parts, segment, segment_inputs):
     v["export"] = _version("export", EXPORT, [v["interpolate"]])
     # Which pairs are rendered is not the pictures' content: not in the version.
     pictures = {**{k: RENDER[k] for k in RENDER if k != "pairs"}, "methods": INTERPOLATE["methods"]}
-    v["render"] = _version("render", pictures, [v["export"], v["graphs"]])
+    v["render"] = _version("render", pictures, [v["export"]])
     scoring = {k: EVALUATE[k] for k in ("backend", "methods")}
     v["evaluate"] = _version("evaluate", scoring, [v["interpolate"]])
     return v

@@ -34,7 +34,6 @@ rule render_pair:
         unpack(render_inputs),
         viewer_script=viewer_script,
         aligned=upstream("align", "render", "aligned.npz"),
-        graphs=upstream("graphs", "render", "graphs.npz"),
         segmentation=upstream("segment", "render", "segmentation.npz"),
     output:
         filmstrip=report(

@@ -11,7 +11,6 @@ from pathlib import Path  # noqa: E402
 
 from partmorph.artifacts import load_npz, write_json  # noqa: E402
 from partmorph.database import Database  # noqa: E402
-from partmorph.graphs import PartGraphs  # noqa: E402
 from partmorph.interpolate import PATH_METHODS  # noqa: E402
 from partmorph.paper import METHOD_NAMES  # noqa: E402
 from partmorph.plots import path_map_plot  # noqa: E402
@@ -74,7 +73,7 @@ with stage(smk) as log:
     if paths:
         path_map_plot(
             smk.output.paths,
-            PartGraphs.load(smk.input.graphs).W,
+            db.X,
             db.names,
             paths,
             f"{source} -> {target}: each part's shortest path",

@@ -1,6 +1,7 @@
 import matplotlib.image as mpimg
 import numpy as np
 
+from partmorph import plots
 from partmorph.plots import frame_metrics_plot
 
 
@@ -16,3 +17,18 @@ def test_frame_plot_is_written_and_not_blank(tmp_path):
     image = mpimg.imread(tmp_path / "f.png")
     assert image.shape[0] > 100 and image.shape[1] > 300
     assert np.std(image[..., :3]) > 0.05  # lines and text, not an empty canvas
+
+
+def test_the_shape_map_is_classical_scaling_of_the_whole_shape_distances(monkeypatch):
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(30, 40, 3)) * np.linspace(1, 3, 40)[None, :, None]
+    D2 = ((X[:, None] - X[None, :]) ** 2).sum(axis=(2, 3))  # Eq. 2, all vertices
+    J = np.eye(30) - 1 / 30
+    values, vectors = np.linalg.eigh(-0.5 * J @ D2 @ J)  # Torgerson's oracle
+    oracle = vectors[:, ::-1][:, :2] * np.sqrt(values[::-1][:2])
+    xy = plots.shape_map(X)
+    assert np.allclose(np.abs(xy), np.abs(oracle), atol=1e-9)
+    assert all(xy[np.abs(xy[:, i]).argmax(), i] > 0 for i in range(2))
+    # The iterative SVD for large databases gives the same map.
+    monkeypatch.setattr(plots, "GRAM_MAX_SHAPES", 10)
+    assert np.allclose(plots.shape_map(X), xy, atol=1e-8)

@@ -74,40 +74,60 @@ def frame_metrics_plot(
     _save(fig, path)
 
 
-def classical_mds(D: np.ndarray, dims: int = 2) -> np.ndarray:
-    """(m, dims) points whose distances best match the (m, m) distances D.
+GRAM_MAX_SHAPES = 2000
+"""Up to this many shapes the map comes from the (m, m) Gram matrix; beyond,
+from an iterative SVD of the coordinates (a 10,000-shape Gram matrix would
+take 800 MB and a cubic eigendecomposition)."""
 
-    Torgerson's classical scaling: the top eigenvectors of the double-centred
-    squared distances.
+
+def shape_map(X: np.ndarray, dims: int = 2) -> np.ndarray:
+    """(m, dims) points whose distances best match the whole-shape Eq. 2
+    distances of the shapes X (m, n, 3) (the root of the sum over all
+    vertices of squared distances).
+
+    Classical scaling (Torgerson) of Euclidean distances is the principal
+    component analysis of the points: the top components' scores of the
+    centred, flattened coordinates, found without the (m, m) distances. Each
+    axis is signed so that its largest coordinate is positive.
     """
-    m = len(D)
-    J = np.eye(m) - 1.0 / m
-    B = -0.5 * J @ (D**2) @ J
-    values, vectors = np.linalg.eigh(B)
-    top = np.argsort(values)[::-1][:dims]
-    return vectors[:, top] * np.sqrt(np.maximum(values[top], 0.0))
+    Y = X.reshape(len(X), -1)
+    Y = Y - Y.mean(axis=0)
+    if len(Y) <= GRAM_MAX_SHAPES or min(Y.shape) <= dims + 1:
+        values, vectors = np.linalg.eigh(Y @ Y.T)
+        top = np.argsort(values)[::-1][:dims]
+        xy = vectors[:, top] * np.sqrt(np.maximum(values[top], 0.0))
+    else:
+        from scipy.sparse.linalg import svds
+
+        # A fixed start vector: ARPACK's default is random.
+        U, S, _ = svds(Y, k=dims, v0=np.ones(min(Y.shape)) / min(Y.shape) ** 0.5)
+        order = np.argsort(S)[::-1]
+        xy = U[:, order] * S[order]
+    signs = np.sign(xy[np.abs(xy).argmax(axis=0), np.arange(xy.shape[1])])
+    return xy * np.where(signs == 0, 1.0, signs)
 
 
 def path_map_plot(
     path: str | os.PathLike,
-    W: np.ndarray,
+    X: np.ndarray,
     names: Sequence[str],
     part_paths: Mapping[str, Sequence[int]],
     title: str,
 ) -> None:
-    """The database in 2-D (classical MDS of the whole-shape Eq. 2 distances)
-    with each part's shortest path drawn over it (the paper's Fig. 2).
+    """The database in 2-D (`shape_map`: classical scaling of the whole-shape
+    Eq. 2 distances) with each part's shortest path drawn over it (the
+    paper's Fig. 2).
 
     Parameters
     ----------
     path : output PNG.
-    W : (K, m, m) part weights (sums of squared distances).
+    X : (m, n, 3) the aligned shapes.
     names : the m shape names.
     part_paths : part name -> shape indices from source to target.
     title : figure title.
     """
     plt = _pyplot()
-    xy = classical_mds(np.sqrt(np.maximum(W.sum(axis=0), 0.0)))
+    xy = shape_map(X)
     fig, ax = plt.subplots(figsize=(7, 6), constrained_layout=True)
     ax.scatter(xy[:, 0], xy[:, 1], s=14, color="0.6", zorder=1)
     colours = plt.get_cmap("tab10" if len(part_paths) <= 10 else "tab20").colors
