@@ -412,7 +412,7 @@ def expand_pictures():
 def viewer_script(wildcards):
     """Input function of render_pair: the built viewer script, so that a
     missing one stops the run before any job (at the DAG), not at the render."""
-    return settled(str(bundle_path()))
+    return settled(bundle_path())
 
 
 def render_inputs(wildcards):

@@ -238,16 +238,21 @@ def _same_faces(path: Path, F: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarr
     return V, G
 
 
-def generate_command(args: argparse.Namespace) -> None:
-    ensure_new_directory(args.out)
-    for option, value, low, high in (
-        ("--shapes", args.shapes, 2, MAX_SHAPES),
-        ("--seed", args.seed, 0, MAX_SEED),
-    ):
-        if not low <= value <= high:
+def _check_ranges(*checks: tuple[str, int | None, int, int]) -> None:
+    """Refuse an option outside its range: (option, value, low, high) each;
+    a value of None (not given) passes."""
+    for option, value, low, high in checks:
+        if value is not None and not low <= value <= high:
             raise PartmorphError(
                 f"{option} must be between {low} and {high}, got {value}"
             )
+
+
+def generate_command(args: argparse.Namespace) -> None:
+    ensure_new_directory(args.out)
+    _check_ranges(
+        ("--shapes", args.shapes, 2, MAX_SHAPES), ("--seed", args.seed, 0, MAX_SEED)
+    )
     try:
         family = articulated_family(args.kind, args.shapes, args.seed, args.resolution)
     except ValueError as error:
@@ -335,17 +340,13 @@ def interpolate_command(args: argparse.Namespace) -> None:
     if "viewer" in kinds:
         bundle_path()
     # The caps are the config schema's maxima too (the library's constants).
-    for option, value, low, high in (
+    _check_ranges(
         ("--frames", args.frames, 2, MAX_FRAMES),
         ("--parts", args.parts, 1, MAX_PARTS),
         ("--seam-width", args.seam_width, 0, MAX_SEAM_WIDTH),
         ("--blend-width", args.blend_width, 0, MAX_BLEND_WIDTH),
         ("--taubin-passes", args.taubin_passes, 0, MAX_TAUBIN_PASSES),
-    ):
-        if value is not None and not low <= value <= high:
-            raise PartmorphError(
-                f"{option} must be between {low} and {high}, got {value}"
-            )
+    )
     if not (math.isfinite(args.prune_factor) and args.prune_factor > 0):
         raise PartmorphError(
             f"--prune-factor must be a positive finite number, got {args.prune_factor}"
