@@ -37,9 +37,11 @@ def _part_coordinates(
     order = np.argsort(labels, kind="stable")
     bounds = np.searchsorted(labels[order], np.arange(K + 1))
     # Gathering columns of the flat (m, 3n) view is far faster than
-    # fancy-indexing the vertex axis of (m, n, 3).
+    # fancy-indexing the vertex axis of (m, n, 3); `take` keeps the rows
+    # contiguous (``[:, columns]`` returns a column-major array, whose rows
+    # `knn_graphs` would gather five times slower).
     columns = (3 * order[:, None] + np.arange(3)).reshape(-1)
-    Y = X.reshape(m, 3 * n)[:, columns]
+    Y = np.take(X.reshape(m, 3 * n), columns, axis=1)
     Y -= Y.mean(axis=0)
     return Y, bounds
 
@@ -149,7 +151,8 @@ def knn_graphs(
     means = np.empty(K)
     rows = np.arange(m)[:, None]
     for part in range(K):
-        Yk = Y[:, 3 * bounds[part] : 3 * bounds[part + 1]]
+        # One contiguous block per part, whose rows the weights gather.
+        Yk = np.ascontiguousarray(Y[:, 3 * bounds[part] : 3 * bounds[part + 1]])
         means[part] = 2.0 * np.einsum("ij,ij->", Yk, Yk) / (m - 1)
         single = np.ascontiguousarray(Yk, dtype=np.float32)
         index = faiss.IndexFlatL2(single.shape[1])
