@@ -87,9 +87,10 @@ def test_every_pair_is_its_own_slurm_job_and_the_data_equal_a_local_run(
     snakemake(local, "augmentation", "--configfile", override(local, "small", SMALL))
     log = slurm_run(remote, override(remote, "small", SMALL))
 
-    # The Snakemake log: one SLURM job per Snakemake job, each its own ID.
+    # The Snakemake log: one SLURM job per Snakemake job or group job (whose
+    # Snakemake ID is a UUID), each its own ID.
     submitted = re.findall(
-        r"Job (\d+) has been submitted with SLURM jobid (\d+) \(log: (.+)\)\.", log
+        r"Job (\S+) has been submitted with SLURM jobid (\d+) \(log: (.+)\)\.", log
     )
     slurm_ids = [slurm_id for _, slurm_id, _ in submitted]
     assert submitted and len(set(slurm_ids)) == len(slurm_ids)
@@ -97,41 +98,45 @@ def test_every_pair_is_its_own_slurm_job_and_the_data_equal_a_local_run(
     (run_id,) = re.findall(r"SLURM run ID: (\S+)", log)
 
     # SLURM's own record: exactly those jobs under the run's name, each
-    # COMPLETED on a node, its comment naming the rule and its wildcards.
+    # COMPLETED on a node.
     squeue = subprocess.run(
-        ["squeue", "--states=all", "-h", "--name", run_id, "-o", "%i|%T|%N|%k"],
+        ["squeue", "--states=all", "-h", "--name", run_id, "-o", "%i|%T|%N"],
         capture_output=True,
         text=True,
         check=True,
     )
     jobs = {
-        slurm_id: (state, node, comment)
-        for slurm_id, state, node, comment in (
-            line.split("|", 3) for line in squeue.stdout.splitlines()
+        slurm_id: (state, node)
+        for slurm_id, state, node in (
+            line.split("|", 2) for line in squeue.stdout.splitlines()
         )
     }
     assert sorted(jobs, key=int) == sorted(slurm_ids, key=int)
-    assert all(state == "COMPLETED" and node for state, node, _ in jobs.values())
-    by_comment = {comment: slurm_id for slurm_id, (_, _, comment) in jobs.items()}
-    assert len(by_comment) == len(jobs)
+    assert all(state == "COMPLETED" and node for state, node in jobs.values())
 
-    # Every pair's sampling and scoring ran as a job of its own, whose SLURM
-    # log (written on the node) shows that rule running for that pair.
+    # Every pair's sampling and scoring ran together as one SLURM job of its
+    # own (the profile's group augment_pair, one pair per job), whose SLURM
+    # log (written on the node) shows both rules running for that pair.
     augment = remote / "results" / "humanoid" / "augment" / "latest"
     pairs = json.loads((augment / "pairs" / "pairs.json").read_text())["pairs"]
     assert len(pairs) == SMALL["augment"]["pairs"]
-    logs = {slurm_id: Path(path) for _, slurm_id, path in submitted}
-    per_pair = set()
+    texts = {slurm_id: Path(path).read_text() for _, slurm_id, path in submitted}
+    per_pair = []
     for pair in pairs:
+        wildcards = f"source={pair['source']}, target={pair['target']}"
+        (slurm_id,) = [
+            slurm_id
+            for slurm_id, text in texts.items()
+            if wildcards in text and "augment_sample:" in text
+        ]
         for rule in ("augment_sample", "augment_score"):
-            comment = f"rule_{rule}_wildcards_{pair['source']}_{pair['target']}"
-            assert comment in by_comment, (comment, sorted(by_comment))
-            slurm_id = by_comment[comment]
-            text = logs[slurm_id].read_text()
-            assert f"rule {rule}:" in text or f"localrule {rule}:" in text, text
-            assert f"source={pair['source']}, target={pair['target']}" in text, text
-            per_pair.add(slurm_id)
-    assert len(per_pair) == 2 * len(pairs)
+            assert f"rule {rule}:" in texts[slurm_id], texts[slurm_id]
+        per_pair.append(slurm_id)
+    assert len(set(per_pair)) == len(pairs)
+    # No pair's rule ran anywhere else.
+    for slurm_id, text in texts.items():
+        if slurm_id not in per_pair:
+            assert "augment_sample:" not in text and "augment_score:" not in text
 
     # And the data are the local run's, byte for byte.
     expected, got = data_artifacts(local), data_artifacts(remote)

@@ -23,3 +23,13 @@ default-resources:
   # slurm_partition: my_partition
 # Rules that need more (evaluate, augment_score) say so in their own
 # `resources:`, so that any profile schedules them alike.
+# Each augmentation pair's sampling and scoring go to the cluster as one job
+# (Snakemake's group; a local run ignores groups): half the submissions, and
+# the scoring starts on the node as soon as its samples exist. Where jobs
+# are short and the queue slow (a database of 10^4 shapes, 1000 pairs),
+# bundle several pairs per submission with a larger count.
+groups:
+  augment_sample: augment_pair
+  augment_score: augment_pair
+group-components:
+  augment_pair: 1
