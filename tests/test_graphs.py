@@ -11,6 +11,7 @@ from partmorph.graphs import (
     edge_weights,
     knn_graphs,
     part_graphs,
+    part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
 )
@@ -238,3 +239,122 @@ def test_generous_knn_graphs_give_the_complete_graphs_paths(name, neighbours):
                 assert path.fallback
             else:
                 assert path.shapes == expected[k, s, t], (k, s, t)
+
+
+def _two_clusters(per_cluster=6, n=30, seed=11):
+    """Two tight clusters of shapes far apart: shapes 0..5 and 6..11, two
+    parts of n / 2 vertices; a k-NN graph with k < per_cluster keeps every
+    shape's edges inside its cluster."""
+    rng = np.random.default_rng(seed)
+    base = rng.normal(size=(n, 3))
+    offset = np.zeros((2 * per_cluster, 1, 3))
+    offset[per_cluster:] = 20.0
+    X = base + offset + 0.1 * rng.normal(size=(2 * per_cluster, n, 3))
+    return X, np.repeat([0, 1], n // 2)
+
+
+def test_part_neighbours_are_one_part_of_knn_graphs():
+    X, labels = _two_clusters()
+    S = knn_graphs(X, labels, 2, neighbours=5)
+    for part in (0, 1):
+        neighbours, weights = part_neighbours(X, labels, part, 5)
+        assert np.array_equal(neighbours, S.neighbours[part])
+        assert np.array_equal(weights, S.weights[part])
+    # m - 1 neighbours: the complete graph.
+    neighbours, weights = part_neighbours(X, labels, 1, 11)
+    W = edge_weights(X, labels)
+    assert [sorted(row) for row in neighbours] == [
+        sorted(set(range(12)) - {i}) for i in range(12)
+    ]
+    np.testing.assert_allclose(
+        weights, np.take_along_axis(W[1], neighbours, 1), rtol=1e-9
+    )
+
+
+def _widen(X, labels):
+    return lambda part, k: part_neighbours(X, labels, part, k)
+
+
+@pytest.mark.parametrize("factor", [1.5, 1e9])
+def test_a_knn_graph_that_disconnects_the_pair_is_widened(factor):
+    X, labels = _two_clusters()
+    W = edge_weights(X, labels)
+    S = knn_graphs(X, labels, 2, neighbours=2)
+    widen = _widen(X, labels)
+    for s, t in [(0, 11), (7, 2), (3, 9)]:
+        sparse = shortest_part_paths(S, s, t, factor, widen=widen)
+        dense = shortest_part_paths(W, s, t, factor)
+        # 2 and 4 neighbours stay inside the clusters of 6; 8 reach across
+        # (every edge of a shape's own cluster and 3 to the other).
+        assert [p.neighbours for p in sparse] == [8, 8]
+        assert [p.neighbours for p in dense] == [None, None]
+        assert [(p.shapes, p.fallback) for p in sparse] == [
+            (p.shapes, p.fallback) for p in dense
+        ]
+        assert [p.prune_factor for p in sparse] == pytest.approx(
+            [p.prune_factor for p in dense], rel=1e-12
+        )
+        # The crossing edges are far above 1.5 x the mean: the pruning
+        # falls back on the widened graph as on the dense one.
+        assert all(p.fallback for p in dense) == (factor == 1.5)
+    # Within a cluster nothing is widened.
+    inside = shortest_part_paths(S, 0, 5, widen=widen)
+    assert all(p.neighbours is None for p in inside)
+
+
+def test_avoiding_every_other_shape_widens_to_the_complete_graph():
+    X, labels = _two_clusters()
+    W = edge_weights(X, labels)
+    S = knn_graphs(X, labels, 2, neighbours=1)
+    # A pair whose edge is not among 8 neighbours in part 0 (either way).
+    eight, _ = part_neighbours(X, labels, 0, 8)
+    s, t = next((s, t) for s in range(6) for t in range(6, 12)
+                if t not in eight[s] and s not in eight[t])  # fmt: skip
+    avoid = np.zeros((2, 12), dtype=bool)
+    avoid[0] = True  # part 0 may step through nothing: only the direct edge
+    sparse = shortest_part_paths(S, s, t, avoid=avoid, widen=_widen(X, labels))
+    dense = shortest_part_paths(W, s, t, avoid=avoid)
+    assert sparse[0].shapes == dense[0].shapes == (s, t)
+    # 1, 2, 4, 8 neighbours do not hold the edge (s, t); 11 = m - 1 does.
+    assert sparse[0].neighbours == 11 and sparse[1].neighbours == 8
+    assert [(p.shapes, p.fallback) for p in sparse] == [
+        (p.shapes, p.fallback) for p in dense
+    ]
+    assert [p.prune_factor for p in sparse] == pytest.approx(
+        [p.prune_factor for p in dense], rel=1e-12
+    )
+
+
+def test_a_pair_even_the_widest_graph_cannot_connect_fails_naming_it():
+    X, labels = _two_clusters()
+    S = knn_graphs(X, labels, 2, neighbours=2)
+    with pytest.raises(
+        PartmorphError,
+        match=r"part 0: no path from shape 0 to shape 11 in its "
+        "2-nearest-neighbour graph, even without pruning",
+    ):
+        shortest_part_paths(S, 0, 11)  # nothing to widen with
+
+    # With finite weights the complete graph always connects the pair (its
+    # edge from source to target); missing edges (non-finite weights, as in
+    # complete graphs) are what can leave it disconnected.
+    def missing_edges(part, k):
+        neighbours, weights = part_neighbours(X, labels, part, k)
+        crossing = (neighbours < 6) != (np.arange(12) < 6)[:, None]
+        return neighbours, np.where(crossing & (part == 1), np.inf, weights)
+
+    with pytest.raises(
+        PartmorphError,
+        match=r"part 1: no path from shape 0 to shape 11 in its graph widened "
+        "to 11 neighbours, even without pruning",
+    ):
+        shortest_part_paths(S, 0, 11, widen=missing_edges)
+    W = edge_weights(X, labels)
+    W[1, :6, 6:] = W[1, 6:, :6] = np.inf
+    with pytest.raises(
+        PartmorphError,
+        match=r"part 1: no path from shape 0 to shape 11 in its complete graph",
+    ):
+        shortest_part_paths(W, 0, 11)
+    with pytest.raises(PartmorphError, match=r"part 0: the widened graph has"):
+        shortest_part_paths(S, 0, 11, widen=lambda part, k: (S.neighbours[0],) * 2)

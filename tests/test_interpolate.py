@@ -5,7 +5,7 @@ import pytest
 from conftest import bent_tubes
 
 from partmorph.errors import PartmorphError
-from partmorph.graphs import edge_weights, shortest_part_paths
+from partmorph.graphs import edge_weights, part_graphs, shortest_part_paths
 from partmorph.interpolate import METHODS, Interpolator
 from partmorph.segmentation import segmentation_from_labels
 
@@ -177,3 +177,32 @@ def test_seam_blending_keeps_the_endpoints():
     assert np.array_equal(seq.frames[-1], X[9])
     with pytest.raises(PartmorphError, match="blend width"):
         Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=-1)
+
+
+@pytest.mark.parametrize("method", ["parts", "paper", "whole"])
+def test_a_sparse_graph_widened_across_clusters_gives_the_dense_sequence(method):
+    # Two clusters of six poses far apart: 2 neighbours (and 4) keep every
+    # shape's edges in its cluster, so the paths across widen to 8.
+    X, F, labels = bent_tubes(m=12, seed=3)
+    X = X + 0.01 * np.random.default_rng(5).normal(size=X.shape)
+    X[6:] += (0.0, 50.0, 0.0)
+    seg = segmentation_from_labels(labels, X[0], F)
+    dense = Interpolator.prepare(X, F, seg, edge_weights(X, labels))
+    graphs = part_graphs(X, labels, neighbours=2, dense_max_shapes=0)
+    sparse = Interpolator.prepare(X, F, seg, graphs.W, whole_W=graphs.whole)
+    alphas = np.array([0.0, 0.5, 1.0])
+    names = tuple(f"s{i}" for i in range(12))
+    for s, t in ((1, 10), (8, 3)):
+        expected = dense.interpolate(s, t, alphas, method)
+        seq = sparse.interpolate(s, t, alphas, method)
+        assert np.array_equal(seq.frames, expected.frames)
+        assert [p.shapes for p in seq.paths] == [p.shapes for p in expected.paths]
+        summary = seq.summary(names, seg.part_names)
+        assert [p["widened_neighbours"] for p in summary["paths"]] == [8] * len(
+            seq.paths
+        )
+        assert all(p["fallback"] for p in summary["paths"])
+        assert "widened_neighbours" not in str(expected.summary(names, seg.part_names))
+    # Inside a cluster the 2 neighbours answer (when no shape is avoided).
+    seq = sparse.interpolate(0, 5, alphas, method, avoid_self_intersecting=False)
+    assert all(p.neighbours is None for p in seq.paths)

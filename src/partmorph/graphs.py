@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import faiss
@@ -201,6 +201,35 @@ def part_graphs(
     )
 
 
+def part_neighbours(
+    X: np.ndarray, labels: np.ndarray, part: int, neighbours: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """One part's k-nearest-neighbour graph, exactly as `knn_graphs` makes it:
+    the `widen` of `shortest_part_paths`.
+
+    Parameters
+    ----------
+    X : (m, n, 3) aligned database vertices.
+    labels : (n,) part index per vertex.
+    part : the part.
+    neighbours : k (at most m - 1 are kept: m - 1 is the complete graph).
+
+    Returns
+    -------
+    neighbours : (m, k) int64; weights : (m, k) float64, as one graph of
+    `KnnGraphs`.
+    """
+    inside = labels == part
+    one = np.zeros(np.count_nonzero(inside), dtype=np.int64)
+    graph = knn_graphs(X[:, inside], one, 1, neighbours)
+    return graph.neighbours[0], graph.weights[0]
+
+
+Widen = Callable[[int, int], tuple[np.ndarray, np.ndarray]]
+"""``widen(part, k) -> (neighbours, weights)``: part's k-nearest-neighbour
+graph with k neighbours per shape, (m, k) each (`part_neighbours`)."""
+
+
 @dataclass(frozen=True)
 class PartPath:
     """The shortest path of one part.
@@ -211,11 +240,15 @@ class PartPath:
     prune_factor : the pruning factor that was used.
     fallback : True when the configured factor disconnected source and
         target and the smallest connecting factor was used instead.
+    neighbours : the k of the widened k-nearest-neighbour graph the path was
+        found in, when the part's graph (even unpruned) could not connect
+        source and target; None when the path needed no widening.
     """
 
     shapes: tuple[int, ...]
     prune_factor: float
     fallback: bool
+    neighbours: int | None = None
 
 
 def mean_edge_weight(W: np.ndarray) -> np.ndarray | float:
@@ -286,6 +319,7 @@ def shortest_part_paths(
     target: int,
     factor: float = 1.5,
     avoid: np.ndarray | None = None,
+    widen: Widen | None = None,
 ) -> list[PartPath]:
     """Dijkstra from source to target in every part's pruned graph.
 
@@ -298,12 +332,26 @@ def shortest_part_paths(
         (for example `self_intersecting_parts`); the source and target are
         always allowed. The pruning threshold is still that of the whole
         graph, so avoiding shapes changes no other edge.
+    widen : for `KnnGraphs`, the graph of a part with more neighbours
+        (`part_neighbours` of the database); ignored for complete graphs.
 
     Returns
     -------
     K `PartPath`s. When pruning disconnects source and target, the smallest
     factor that connects them (the bottleneck of the minimum spanning tree
-    path) is used and the path is marked as a fallback.
+    path) is used and the path is marked as a fallback. When a part's
+    k-nearest-neighbour graph disconnects them even unpruned (after
+    avoidance), its graph is widened to 2k, 4k, ... neighbours, up to m - 1
+    (the complete graph), until it connects them; the pruning and its
+    fallback then apply to the widened graph, and the path records its k.
+
+    Raises
+    ------
+    PartmorphError : naming the part, source and target, when even the widest
+    graph cannot connect them: for complete graphs, missing (non-finite)
+    edges; for k-nearest-neighbour graphs, no `widen`. With `widen` and
+    finite weights this cannot happen: the complete graph has the edge from
+    the source to the target, which are never avoided.
     """
     K, m, _ = W.shape
     for name, index in (("source", source), ("target", target)):
@@ -334,21 +382,59 @@ def shortest_part_paths(
     paths = []
     for k in range(K):
         path = _trace(pred[k, k * m : (k + 1) * m] - k * m, source, target)
-        used, fallback = factor, False
-        if path is None:
-            part = allowed & (g == k)
-            pi, pj, pw = i[part], j[part], w[part]
-            bottleneck = _bottleneck(pi, pj, pw, m, source, target)
-            if not np.isfinite(bottleneck):
-                raise PartmorphError(
-                    f"part {k}: no path from shape {source} to shape {target} "
-                    "even without pruning"
-                )
-            used, fallback = bottleneck / means[k], True
-            light = pw <= bottleneck
-            path = _dijkstra(pi[light], pj[light], pw[light], m, source, target)
-        paths.append(PartPath(path, float(used), fallback))
+        if path is not None:
+            paths.append(PartPath(path, float(factor), False))
+            continue
+        part = allowed & (g == k)
+        pi, pj, pw = i[part], j[part], w[part]
+        bottleneck = _bottleneck(pi, pj, pw, m, source, target)
+        neighbours = None
+        if isinstance(W, KnnGraphs):
+            width = W.neighbours.shape[2]
+            while not np.isfinite(bottleneck) and widen is not None and width < m - 1:
+                width = neighbours = min(2 * width, m - 1)
+                pi, pj, pw = _widened_edges(widen, k, width, blocked[k])
+                bottleneck = _bottleneck(pi, pj, pw, m, source, target)
+        if not np.isfinite(bottleneck):
+            if not isinstance(W, KnnGraphs):
+                graph = "complete graph"
+            elif neighbours is None:
+                graph = f"{width}-nearest-neighbour graph"
+            else:
+                graph = f"graph widened to {width} neighbours"
+            raise PartmorphError(
+                f"part {k}: no path from shape {source} to shape {target} in its "
+                f"{graph}, even without pruning"
+            )
+        # The configured factor disconnected the part's graph (the union
+        # above); a widened graph may connect the pair within it, else the
+        # smallest connecting factor is the fallback, as for any graph.
+        limit = factor * means[k]
+        fallback = bottleneck > limit
+        light = pw <= (bottleneck if fallback else limit)
+        path = _dijkstra(pi[light], pj[light], pw[light], m, source, target)
+        used = bottleneck / means[k] if fallback else factor
+        paths.append(PartPath(path, float(used), bool(fallback), neighbours))
     return paths
+
+
+def _widened_edges(
+    widen: Widen, part: int, width: int, blocked: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The allowed edges (sorted by first shape) of `widen(part, width)`."""
+    m = len(blocked)
+    neighbours, weights = widen(part, width)
+    if np.shape(neighbours) != (m, width) or np.shape(weights) != (m, width):
+        raise PartmorphError(
+            f"part {part}: the widened graph has neighbours of shape "
+            f"{np.shape(neighbours)} and weights of shape {np.shape(weights)}, "
+            f"not ({m}, {width})"
+        )
+    i = np.repeat(np.arange(m), width)
+    j = np.asarray(neighbours, dtype=np.int64).reshape(-1)
+    w = np.asarray(weights, dtype=np.float64).reshape(-1)
+    allowed = ~(blocked[i] | blocked[j])
+    return i[allowed], j[allowed], w[allowed]
 
 
 def self_intersecting_parts(

@@ -15,6 +15,7 @@ from .gradient import GradientParts
 from .graphs import (
     KnnGraphs,
     PartPath,
+    part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
 )
@@ -74,7 +75,10 @@ class Sequence:
     stretch: str | None = None
 
     def summary(self, names: tuple[str, ...], part_names: tuple[str, ...]) -> dict:
-        """JSON-ready description: per part the path as shape names.
+        """JSON-ready description: per part the path as shape names and, for
+        the path methods, the pruning factor used, whether it was the
+        fallback, and `widened_neighbours` (the k) when a k-nearest-neighbour
+        graph was widened to connect the pair (`graphs.PartPath`).
 
         Timings are left out (they differ from run to run); they are in
         `timings_ms`.
@@ -100,6 +104,12 @@ class Sequence:
                     {}
                     if self.method not in PATH_METHODS
                     else {"prune_factor": path.prune_factor, "fallback": path.fallback}
+                )
+                # A sparse graph widened to connect the pair (graphs.PartPath).
+                | (
+                    {}
+                    if path.neighbours is None
+                    else {"widened_neighbours": path.neighbours}
                 )
                 for part, path in zip(parts, self.paths, strict=True)
             ],
@@ -237,6 +247,11 @@ class Interpolator:
             seam_smoother(self.X[0], self.F, labels, 0),
         )
 
+    def _widen(self, part: int, neighbours: int) -> tuple[np.ndarray, np.ndarray]:
+        """Part `part`'s k-nearest-neighbour graph with more neighbours, for a
+        sparse graph that cannot connect a pair (`graphs.shortest_part_paths`)."""
+        return part_neighbours(self.X, self.segmentation.labels, part, neighbours)
+
     def interpolate(
         self,
         source: int,
@@ -336,7 +351,9 @@ class Interpolator:
         if method == "linear":
             paths = [PartPath((source, target), prune_factor, False)]
         else:
-            paths = shortest_part_paths(self.W, source, target, prune_factor, avoid)
+            paths = shortest_part_paths(
+                self.W, source, target, prune_factor, avoid, self._widen
+            )
         timings["paths"] = 1e3 * (time.perf_counter() - start)
         if method == "parts":
             frames = self.gradient.frames(
