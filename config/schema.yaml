@@ -97,6 +97,34 @@ properties:
         type: [string, "null"]
         default: null
         description: Shape every other shape is aligned to (null = the first shape).
+  graphs:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      The per-part Eq. 2 graphs (rule graphs): complete graphs, as in the
+      paper, up to `dense_max_shapes` shapes; k-nearest-neighbour graphs
+      beyond (their summary.json says which). A query whose k-NN graph cannot
+      connect its pair widens that part's graph (2k, 4k, ... up to the
+      complete graph) and its summary records the k as widened_neighbours.
+    properties:
+      neighbours:
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 32
+        description: >
+          k, the neighbours of every shape in a k-nearest-neighbour graph (at
+          most the shape count - 1 are kept); memory 16 x shapes x k bytes
+          per part.
+      dense_max_shapes:
+        type: integer
+        minimum: 0
+        maximum: 10000
+        default: 2000
+        description: >
+          The largest database whose graphs are complete (8 x shapes^2 bytes
+          per part); 0 = k-nearest-neighbour graphs always.
   interpolate:
     type: object
     additionalProperties: false

@@ -123,6 +123,9 @@ if LABELS and not Path(LABELS[0]).is_file():
 ALIGN = config["align"]
 if ALIGN.get("reference") is not None and ALIGN["reference"] not in NAMES:
     _fail(f"align.reference: unknown shape name {ALIGN['reference']!r}")
+# Which graphs (complete or k-nearest-neighbour) and their k: the graphs
+# stage's parameters.
+GRAPHS = {key: config["graphs"][key] for key in ("neighbours", "dense_max_shapes")}
 INTERPOLATE = config["interpolate"]
 if not math.isfinite(INTERPOLATE["prune_factor"]):  # the schema lets .inf pass
     _fail(f"interpolate.prune_factor: must be finite, got {INTERPOLATE['prune_factor']}")
@@ -158,7 +161,7 @@ def _chain(db, ingest, parts, segment, segment_inputs):
     v = {"db": db, "ingest": ingest, "parts": parts, "segment_params": segment}
     v["segment"] = _version("segment", segment, [ingest], segment_inputs)
     v["align"] = _version("align", ALIGN, [ingest, v["segment"]])
-    v["graphs"] = _version("graphs", {}, [v["align"], v["segment"]])
+    v["graphs"] = _version("graphs", GRAPHS, [v["align"], v["segment"]])
     v["intersections"] = _version("intersections", {}, [v["align"], v["segment"]])
     v["interpolate"] = _version(
         "interpolate",

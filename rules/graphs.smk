@@ -1,5 +1,5 @@
 # Per-part Eq. 2 weights between all pairs of shapes (k-nearest-neighbour
-# graphs beyond graphs.DENSE_MAX_SHAPES shapes; summary.json says which).
+# graphs beyond graphs.dense_max_shapes shapes; summary.json says which).
 
 
 rule graphs:
@@ -12,6 +12,7 @@ rule graphs:
         summary=f"{ROOT}/{{db}}/graphs/{{version}}/summary.json",
         manifest=f"{ROOT}/{{db}}/graphs/{{version}}/manifest.json",
     params:
+        graphs=GRAPHS,
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/graphs/{{version}}.log",

@@ -18,7 +18,10 @@ with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     seg = Segmentation.load(smk.input.segmentation)
     start = time.perf_counter()
-    graphs = part_graphs(db.X, seg.labels, seg.part_count)
+    graphs = part_graphs(
+        db.X, seg.labels, seg.part_count,
+        smk.params.graphs["neighbours"], smk.params.graphs["dense_max_shapes"],
+    )  # fmt: skip
     weights_ms = 1e3 * (time.perf_counter() - start)
     graphs.save(smk.output.graphs)
     write_json(smk.output.timings, {"edge_weights_ms": weights_ms})

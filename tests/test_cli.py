@@ -169,6 +169,8 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("seam width", "--seam-width must be between 0 and 1000, got 1000000000"),
         ("blend width", "--blend-width must be between 0 and 1000, got 1000000000"),
         ("taubin passes", "--taubin-passes must be between 0 and 1000, got -1"),
+        ("neighbours", "--neighbours must be between 1 and 1000, got 0"),
+        ("dense", "--dense-max-shapes must be between 0 and 10000, got 10001"),
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
@@ -203,6 +205,10 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
         extra = ["--method", "paper", f"--{case.replace(' ', '-')}", 10**9]
     elif case == "taubin passes":
         extra = ["--method", "paper", "--taubin-passes", -1]
+    elif case == "neighbours":
+        extra = ["--neighbours", 0]
+    elif case == "dense":
+        extra = ["--dense-max-shapes", 10001]
     elif case == "labels":
         (tmp_path / "labels.txt").write_text("0 1 2")
         extra = ["--labels", tmp_path / "labels.txt"]
@@ -230,6 +236,31 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     assert "Traceback" not in result.stderr
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")] == []
+
+
+def test_sparse_graphs_of_every_neighbour_give_the_dense_sequence(hand_dir, tmp_path):
+    db = _copy_hand(hand_dir, tmp_path)  # four shapes
+    runs = {"dense": [], "sparse": ["--dense-max-shapes", 3, "--neighbours", 3]}
+    summaries = {}
+    for name, extra in runs.items():
+        out = tmp_path / name
+        result = interpolate(db, out, "--parts", 4, "--method", "paper", *extra)
+        assert result.returncode == 0, result.stderr
+        summaries[name] = json.loads((out / "summary.json").read_text())
+        summaries[name].pop("timings_ms")
+    assert summaries["dense"].pop("graphs")["kind"] == "complete"
+    graphs = summaries["sparse"].pop("graphs")
+    assert graphs["kind"] == "knn" and graphs["neighbours"] == 3
+    # Three neighbours of four shapes: the complete graph, the same paths
+    # (the fallback factors differ in the last bits: the means are summed
+    # over the edges or found in closed form).
+    paths = {name: summary.pop("paths") for name, summary in summaries.items()}
+    assert summaries["sparse"] == summaries["dense"]
+    for dense, sparse in zip(paths["dense"], paths["sparse"], strict=True):
+        assert sparse["prune_factor"] == pytest.approx(dense.pop("prune_factor"))
+        assert {**sparse, "prune_factor": None} == {**dense, "prune_factor": None}
+    frames = [np.load(tmp_path / name / "frames.npz")["frames"] for name in runs]
+    assert np.array_equal(*frames)
 
 
 @pytest.mark.parametrize("method", ["parts", "paper", "whole", "linear", "arap"])

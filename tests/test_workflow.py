@@ -22,6 +22,12 @@ from conftest import ROOT, real_database
 from PIL import Image
 
 from partmorph.database import MAX_PAIRS, MAX_SEED, Database, ingest
+from partmorph.graphs import (
+    DEFAULT_NEIGHBOURS,
+    DENSE_MAX_SHAPES,
+    MAX_DENSE_SHAPES,
+    MAX_NEIGHBOURS,
+)
 from partmorph.interpolate import MAX_FRAMES, METHODS
 from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from partmorph.meshio import write_mesh
@@ -566,6 +572,8 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
         "database.generate.shapes": MAX_SHAPES,
         "segment.parts": MAX_PARTS,
         "segment.max_shapes": MAX_SEGMENTATION_SHAPES,
+        "graphs.neighbours": MAX_NEIGHBOURS,
+        "graphs.dense_max_shapes": MAX_DENSE_SHAPES,
         "interpolate.random_pairs": MAX_PAIRS,
         "interpolate.pairs_seed": MAX_SEED,
         "interpolate.frames": MAX_FRAMES,
@@ -586,6 +594,10 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
     assert {key: maxima[key] for key in library} == library
     # The generated family's own ranges (`synthetic.articulated_family`).
     assert set(maxima) - set(library) == {"database.generate.resolution"}
+    # The graphs' defaults are the library's too (`graphs.part_graphs`).
+    graphs = schema["properties"]["graphs"]["properties"]
+    assert graphs["neighbours"]["default"] == DEFAULT_NEIGHBOURS
+    assert graphs["dense_max_shapes"]["default"] == DENSE_MAX_SHAPES
     # What used to pass and end in a 3.31 TiB MemoryError.
     config = {"database": {"name": "x", "path": "x"}, "interpolate": {"frames": 10**8}}
     with pytest.raises(jsonschema.ValidationError, match="is greater than the maximum"):

@@ -25,7 +25,14 @@ from .artifacts import (
 from .database import MAX_SEED, Database, ingest, write_database
 from .errors import PartmorphError
 from .export import MESH_FORMATS, write_sequence
-from .graphs import avoided_shapes, part_graphs
+from .graphs import (
+    DEFAULT_NEIGHBOURS,
+    DENSE_MAX_SHAPES,
+    MAX_DENSE_SHAPES,
+    MAX_NEIGHBOURS,
+    avoided_shapes,
+    part_graphs,
+)
 from .interpolate import MAX_FRAMES, METHODS, PATH_METHODS, STRETCHES, Interpolator
 from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from .meshio import read_mesh
@@ -108,6 +115,22 @@ def _parser() -> argparse.ArgumentParser:
         type=float,
         default=1.5,
         help="prune edges heavier than this x the mean (default 1.5)",
+    )
+    p.add_argument(
+        "--neighbours",
+        type=int,
+        default=DEFAULT_NEIGHBOURS,
+        help=f"k of the k-nearest-neighbour graphs of a large database, "
+        f"1..{MAX_NEIGHBOURS} (default {DEFAULT_NEIGHBOURS}); a pair they "
+        "cannot connect widens its part's graph",
+    )
+    p.add_argument(
+        "--dense-max-shapes",
+        type=int,
+        default=DENSE_MAX_SHAPES,
+        help=f"the largest database whose graphs are complete, as in the paper; "
+        f"larger ones get k-nearest-neighbour graphs, 0..{MAX_DENSE_SHAPES} "
+        f"(default {DENSE_MAX_SHAPES})",
     )
     p.add_argument(
         "--avoid",
@@ -346,6 +369,8 @@ def interpolate_command(args: argparse.Namespace) -> None:
         ("--seam-width", args.seam_width, 0, MAX_SEAM_WIDTH),
         ("--blend-width", args.blend_width, 0, MAX_BLEND_WIDTH),
         ("--taubin-passes", args.taubin_passes, 0, MAX_TAUBIN_PASSES),
+        ("--neighbours", args.neighbours, 1, MAX_NEIGHBOURS),
+        ("--dense-max-shapes", args.dense_max_shapes, 0, MAX_DENSE_SHAPES),
     )
     if not (math.isfinite(args.prune_factor) and args.prune_factor > 0):
         raise PartmorphError(
@@ -378,7 +403,10 @@ def interpolate_command(args: argparse.Namespace) -> None:
     X, _, _ = rigid_alignment(db.X, dominant, reference=source)
 
     start = time.perf_counter()
-    graphs = part_graphs(X, segmentation.labels, segmentation.part_count)
+    graphs = part_graphs(
+        X, segmentation.labels, segmentation.part_count, args.neighbours,
+        args.dense_max_shapes,
+    )  # fmt: skip
     weights_ms = 1e3 * (time.perf_counter() - start)
     interpolator = Interpolator.prepare(
         X, db.F, segmentation, graphs.W, args.seam_width, args.blend_width,

@@ -21,6 +21,14 @@ DENSE_MAX_SHAPES = 2000
 the paper); larger ones get k-nearest-neighbour graphs (`knn_graphs`)."""
 DEFAULT_NEIGHBOURS = 32
 """Neighbours per shape of a `knn_graphs` graph."""
+MAX_DENSE_SHAPES = 10_000
+"""Largest `dense_max_shapes` (`--dense-max-shapes`, `graphs.dense_max_shapes`):
+a complete graph holds 8 m**2 bytes per part, 800 MB at 10**4 shapes."""
+MAX_NEIGHBOURS = 1000
+"""Most neighbours of a `knn_graphs` graph (`--neighbours`,
+`graphs.neighbours`): 16 m k bytes per part, 1.6 GB at 10**5 shapes. A
+query the kNN graph cannot connect widens its part's graph beyond it
+(`shortest_part_paths`)."""
 
 
 def _part_coordinates(
