@@ -803,6 +803,53 @@ def test_augmentation_repeats_exactly_and_a_new_seed_is_a_new_version(
     assert all(path.read_bytes() == data for path, data in old.items())
 
 
+SPARSE = {
+    "graphs": {"dense_max_shapes": 12, "neighbours": 1},
+    "augment": {"pairs": 3, "seed": 0, "samples": 2, "admit_count": 4},
+    "evaluate": {"pairs": 1},
+    "interpolate": {"random_pairs": 0},
+    "render": {"pairs": 0},
+}
+
+
+def test_sparse_graphs_run_the_default_targets_and_the_augmentation(tmp_path):
+    # 24 and 24 + 4 shapes, beyond graphs.dense_max_shapes: k-NN graphs of
+    # one neighbour, which the queries across their components widen.
+    sparse = override(tmp_path, "sparse", SPARSE)
+    snakemake(tmp_path, "all", "augmentation", "--configfile", sparse)
+    results = tmp_path / "results"
+    widened = []
+    for db, shapes in (("humanoid", 24), ("humanoid-A", 28)):
+        graphs = results / db / "graphs" / "latest"
+        summary = json.loads((graphs / "summary.json").read_text())
+        assert (summary["kind"], summary["neighbours"]) == ("knn", 1)
+        assert summary["shapes"] == shapes
+        manifest = json.loads((graphs / "manifest.json").read_text())
+        assert manifest["params"] == {"graphs": SPARSE["graphs"]}
+        latest = results / db / "interpolate" / "latest"
+        for method in METHODS:
+            sequences = list(latest.glob(f"{method}/*/*/summary.json"))
+            assert sequences, (db, method)
+            for path in sequences:
+                assert (path.parent / "frames.npz").is_file()
+                paths = json.loads(path.read_text())["paths"]
+                widened += [p["widened_neighbours"] for p in paths
+                            if "widened_neighbours" in p]  # fmt: skip
+        assert list((results / db / "evaluate" / "latest").glob("*/*/scores.json"))
+        assert (results / db / "tables" / "latest" / "table2.csv").is_file()
+    assert widened and set(widened) <= {2, 4, 8, 16, 23, 27}  # 2^i k or m - 1
+    assert (
+        results / "humanoid-A" / "comparison" / "latest" / "comparison.md"
+    ).is_file()
+    # Another k is another graphs version (and the stages downstream).
+    other = override(
+        tmp_path, "k2", {**SPARSE, "graphs": {**SPARSE["graphs"], "neighbours": 2}}
+    )
+    result = snakemake(tmp_path, "--configfile", other, "-n")
+    planned = set(re.findall(r"graphs/([0-9a-f]{10})/graphs.npz", result.stdout))
+    assert planned and planned.isdisjoint(versions(tmp_path, "graphs"))
+
+
 def test_the_slurm_profile_spreads_every_pair_as_its_own_job(tmp_path):
     result = snakemake(
         tmp_path,
