@@ -5,6 +5,7 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -457,6 +458,74 @@ def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):
         assert signal.getsignal(signal.SIGTERM) is placeholder  # put back
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+# `partmorph` whose address space is capped (RLIMIT_AS, what `ulimit -v`
+# sets) once the sequence is computed, at what it holds then plus
+# HEADROOM_MB; it reports reaching frames.npz and sequence.glb, and what was
+# staged for the output by then.
+LIMITED_CLI = """
+import os, resource, sys
+from partmorph import cli, export, gltf
+
+def reached(write):
+    def wrapper(path, *args, **kwargs):
+        staged = len(list(path.parent.glob("frame_*.ply")))
+        print(f"reached {path.name} in {path.parent} with {staged} frames",
+              file=sys.stderr)
+        return write(path, *args, **kwargs)
+    return wrapper
+
+def capped(write):
+    def wrapper(*args, **kwargs):
+        with open("/proc/self/status") as status:
+            size = next(int(line.split()[1]) for line in status
+                        if line.startswith("VmSize:")) * 1024
+        limit = size + int(os.environ["HEADROOM_MB"]) * 2**20
+        resource.setrlimit(resource.RLIMIT_AS, (limit, resource.RLIM_INFINITY))
+        return write(*args, **kwargs)
+    return wrapper
+
+cli.write_sequence = capped(cli.write_sequence)
+export.save_npz = reached(export.save_npz)
+gltf.write_glb = reached(gltf.write_glb)
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize(
+    "headroom_mb, fails_in",
+    # frames.npz streams 16 MB pieces (numpy's write_array); the .glb holds
+    # its morph targets and normals, about 4 x the frames' 34 MB.
+    [(4, "frames.npz"), (48, "sequence.glb")],
+)
+def test_running_out_of_memory_while_writing_leaves_nothing(
+    tmp_path, headroom_mb, fails_in
+):
+    import os
+    import re
+
+    db = tmp_path / "db"
+    result = run_cli("generate", "humanoid", "--shapes", 3, "--out", db, "--quiet")
+    assert result.returncode == 0, result.stderr
+    out = tmp_path / "out"
+    result = subprocess.run(
+        [sys.executable, "-c", LIMITED_CLI, "interpolate", str(db), "--source",
+         "pose_000", "--target", "pose_001", "--method", "linear", "--parts", "1",
+         "--frames", "500", "--export", "glb", "--out", str(out), "--quiet"],
+        capture_output=True, text=True,
+        env={**os.environ, "HEADROOM_MB": str(headroom_mb)},
+    )  # fmt: skip
+    assert result.returncode == 1, result.stderr
+    assert result.stderr.endswith("partmorph: error: not enough memory\n")
+    assert "Traceback" not in result.stderr
+    # It ran out partway through the output: every frame was staged.
+    staged = re.findall(r"reached (\S+) in (\S+) with (\d+) frames", result.stderr)
+    assert staged[-1][0] == fails_in and staged[-1][2] == "500"
+    assert Path(staged[-1][1]).parent == tmp_path
+    assert Path(staged[-1][1]).name.startswith(".out.")
+    # Neither the output nor its staging folder is left.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["db"]
 
 
 def test_generate_writes_the_synthesize_rules_family(tmp_path):
