@@ -5,6 +5,7 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -169,6 +170,8 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("seam width", "--seam-width must be between 0 and 1000, got 1000000000"),
         ("blend width", "--blend-width must be between 0 and 1000, got 1000000000"),
         ("taubin passes", "--taubin-passes must be between 0 and 1000, got -1"),
+        ("neighbours", "--neighbours must be between 1 and 1000, got 0"),
+        ("dense", "--dense-max-shapes must be between 0 and 10000, got 10001"),
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
         ("export", "--export: unknown 'mp5'"),
         ("axis", "unknown axis 'w'"),
@@ -203,6 +206,10 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
         extra = ["--method", "paper", f"--{case.replace(' ', '-')}", 10**9]
     elif case == "taubin passes":
         extra = ["--method", "paper", "--taubin-passes", -1]
+    elif case == "neighbours":
+        extra = ["--neighbours", 0]
+    elif case == "dense":
+        extra = ["--dense-max-shapes", 10001]
     elif case == "labels":
         (tmp_path / "labels.txt").write_text("0 1 2")
         extra = ["--labels", tmp_path / "labels.txt"]
@@ -230,6 +237,31 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     assert "Traceback" not in result.stderr
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".out")] == []
+
+
+def test_sparse_graphs_of_every_neighbour_give_the_dense_sequence(hand_dir, tmp_path):
+    db = _copy_hand(hand_dir, tmp_path)  # four shapes
+    runs = {"dense": [], "sparse": ["--dense-max-shapes", 3, "--neighbours", 3]}
+    summaries = {}
+    for name, extra in runs.items():
+        out = tmp_path / name
+        result = interpolate(db, out, "--parts", 4, "--method", "paper", *extra)
+        assert result.returncode == 0, result.stderr
+        summaries[name] = json.loads((out / "summary.json").read_text())
+        summaries[name].pop("timings_ms")
+    assert summaries["dense"].pop("graphs")["kind"] == "complete"
+    graphs = summaries["sparse"].pop("graphs")
+    assert graphs["kind"] == "knn" and graphs["neighbours"] == 3
+    # Three neighbours of four shapes: the complete graph, the same paths
+    # (the fallback factors differ in the last bits: the means are summed
+    # over the edges or found in closed form).
+    paths = {name: summary.pop("paths") for name, summary in summaries.items()}
+    assert summaries["sparse"] == summaries["dense"]
+    for dense, sparse in zip(paths["dense"], paths["sparse"], strict=True):
+        assert sparse["prune_factor"] == pytest.approx(dense.pop("prune_factor"))
+        assert {**sparse, "prune_factor": None} == {**dense, "prune_factor": None}
+    frames = [np.load(tmp_path / name / "frames.npz")["frames"] for name in runs]
+    assert np.array_equal(*frames)
 
 
 @pytest.mark.parametrize("method", ["parts", "paper", "whole", "linear", "arap"])
@@ -426,6 +458,74 @@ def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):
         assert signal.getsignal(signal.SIGTERM) is placeholder  # put back
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+# `partmorph` whose address space is capped (RLIMIT_AS, what `ulimit -v`
+# sets) once the sequence is computed, at what it holds then plus
+# HEADROOM_MB; it reports reaching frames.npz and sequence.glb, and what was
+# staged for the output by then.
+LIMITED_CLI = """
+import os, resource, sys
+from partmorph import cli, export, gltf
+
+def reached(write):
+    def wrapper(path, *args, **kwargs):
+        staged = len(list(path.parent.glob("frame_*.ply")))
+        print(f"reached {path.name} in {path.parent} with {staged} frames",
+              file=sys.stderr)
+        return write(path, *args, **kwargs)
+    return wrapper
+
+def capped(write):
+    def wrapper(*args, **kwargs):
+        with open("/proc/self/status") as status:
+            size = next(int(line.split()[1]) for line in status
+                        if line.startswith("VmSize:")) * 1024
+        limit = size + int(os.environ["HEADROOM_MB"]) * 2**20
+        resource.setrlimit(resource.RLIMIT_AS, (limit, resource.RLIM_INFINITY))
+        return write(*args, **kwargs)
+    return wrapper
+
+cli.write_sequence = capped(cli.write_sequence)
+export.save_npz = reached(export.save_npz)
+gltf.write_glb = reached(gltf.write_glb)
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize(
+    "headroom_mb, fails_in",
+    # frames.npz streams 16 MB pieces (numpy's write_array); the .glb holds
+    # its morph targets and normals, about 4 x the frames' 34 MB.
+    [(4, "frames.npz"), (48, "sequence.glb")],
+)
+def test_running_out_of_memory_while_writing_leaves_nothing(
+    tmp_path, headroom_mb, fails_in
+):
+    import os
+    import re
+
+    db = tmp_path / "db"
+    result = run_cli("generate", "humanoid", "--shapes", 3, "--out", db, "--quiet")
+    assert result.returncode == 0, result.stderr
+    out = tmp_path / "out"
+    result = subprocess.run(
+        [sys.executable, "-c", LIMITED_CLI, "interpolate", str(db), "--source",
+         "pose_000", "--target", "pose_001", "--method", "linear", "--parts", "1",
+         "--frames", "500", "--export", "glb", "--out", str(out), "--quiet"],
+        capture_output=True, text=True,
+        env={**os.environ, "HEADROOM_MB": str(headroom_mb)},
+    )  # fmt: skip
+    assert result.returncode == 1, result.stderr
+    assert result.stderr.endswith("partmorph: error: not enough memory\n")
+    assert "Traceback" not in result.stderr
+    # It ran out partway through the output: every frame was staged.
+    staged = re.findall(r"reached (\S+) in (\S+) with (\d+) frames", result.stderr)
+    assert staged[-1][0] == fails_in and staged[-1][2] == "500"
+    assert Path(staged[-1][1]).parent == tmp_path
+    assert Path(staged[-1][1]).name.startswith(".out.")
+    # Neither the output nor its staging folder is left.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["db"]
 
 
 def test_generate_writes_the_synthesize_rules_family(tmp_path):

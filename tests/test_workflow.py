@@ -22,6 +22,12 @@ from conftest import ROOT, real_database
 from PIL import Image
 
 from partmorph.database import MAX_PAIRS, MAX_SEED, Database, ingest
+from partmorph.graphs import (
+    DEFAULT_NEIGHBOURS,
+    DENSE_MAX_SHAPES,
+    MAX_DENSE_SHAPES,
+    MAX_NEIGHBOURS,
+)
 from partmorph.interpolate import MAX_FRAMES, METHODS
 from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from partmorph.meshio import write_mesh
@@ -566,6 +572,8 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
         "database.generate.shapes": MAX_SHAPES,
         "segment.parts": MAX_PARTS,
         "segment.max_shapes": MAX_SEGMENTATION_SHAPES,
+        "graphs.neighbours": MAX_NEIGHBOURS,
+        "graphs.dense_max_shapes": MAX_DENSE_SHAPES,
         "interpolate.random_pairs": MAX_PAIRS,
         "interpolate.pairs_seed": MAX_SEED,
         "interpolate.frames": MAX_FRAMES,
@@ -586,6 +594,10 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
     assert {key: maxima[key] for key in library} == library
     # The generated family's own ranges (`synthetic.articulated_family`).
     assert set(maxima) - set(library) == {"database.generate.resolution"}
+    # The graphs' defaults are the library's too (`graphs.part_graphs`).
+    graphs = schema["properties"]["graphs"]["properties"]
+    assert graphs["neighbours"]["default"] == DEFAULT_NEIGHBOURS
+    assert graphs["dense_max_shapes"]["default"] == DENSE_MAX_SHAPES
     # What used to pass and end in a 3.31 TiB MemoryError.
     config = {"database": {"name": "x", "path": "x"}, "interpolate": {"frames": 10**8}}
     with pytest.raises(jsonschema.ValidationError, match="is greater than the maximum"):
@@ -789,6 +801,53 @@ def test_augmentation_repeats_exactly_and_a_new_seed_is_a_new_version(
     )  # fmt: skip
     assert len([p for p in augment.iterdir() if p.name != "latest"]) == 2
     assert all(path.read_bytes() == data for path, data in old.items())
+
+
+SPARSE = {
+    "graphs": {"dense_max_shapes": 12, "neighbours": 1},
+    "augment": {"pairs": 3, "seed": 0, "samples": 2, "admit_count": 4},
+    "evaluate": {"pairs": 1},
+    "interpolate": {"random_pairs": 0},
+    "render": {"pairs": 0},
+}
+
+
+def test_sparse_graphs_run_the_default_targets_and_the_augmentation(tmp_path):
+    # 24 and 24 + 4 shapes, beyond graphs.dense_max_shapes: k-NN graphs of
+    # one neighbour, which the queries across their components widen.
+    sparse = override(tmp_path, "sparse", SPARSE)
+    snakemake(tmp_path, "all", "augmentation", "--configfile", sparse)
+    results = tmp_path / "results"
+    widened = []
+    for db, shapes in (("humanoid", 24), ("humanoid-A", 28)):
+        graphs = results / db / "graphs" / "latest"
+        summary = json.loads((graphs / "summary.json").read_text())
+        assert (summary["kind"], summary["neighbours"]) == ("knn", 1)
+        assert summary["shapes"] == shapes
+        manifest = json.loads((graphs / "manifest.json").read_text())
+        assert manifest["params"] == {"graphs": SPARSE["graphs"]}
+        latest = results / db / "interpolate" / "latest"
+        for method in METHODS:
+            sequences = list(latest.glob(f"{method}/*/*/summary.json"))
+            assert sequences, (db, method)
+            for path in sequences:
+                assert (path.parent / "frames.npz").is_file()
+                paths = json.loads(path.read_text())["paths"]
+                widened += [p["widened_neighbours"] for p in paths
+                            if "widened_neighbours" in p]  # fmt: skip
+        assert list((results / db / "evaluate" / "latest").glob("*/*/scores.json"))
+        assert (results / db / "tables" / "latest" / "table2.csv").is_file()
+    assert widened and set(widened) <= {2, 4, 8, 16, 23, 27}  # 2^i k or m - 1
+    assert (
+        results / "humanoid-A" / "comparison" / "latest" / "comparison.md"
+    ).is_file()
+    # Another k is another graphs version (and the stages downstream).
+    other = override(
+        tmp_path, "k2", {**SPARSE, "graphs": {**SPARSE["graphs"], "neighbours": 2}}
+    )
+    result = snakemake(tmp_path, "--configfile", other, "-n")
+    planned = set(re.findall(r"graphs/([0-9a-f]{10})/graphs.npz", result.stdout))
+    assert planned and planned.isdisjoint(versions(tmp_path, "graphs"))
 
 
 def test_the_slurm_profile_spreads_every_pair_as_its_own_job(tmp_path):
