@@ -3,8 +3,9 @@
 For each size M: generate a humanoid family of M shapes (10 parts) with
 `partmorph generate`, time each stage in a fresh process (ingest,
 segmentation, alignment, graphs, self-intersections, paths, frames) with
-that process's peak RSS, then run `partmorph interpolate` end to end and
-report its wall time and peak RSS.
+that process's peak RSS, and the paths of 20 random queries on the graphs
+artifact once saved and loaded again (as a workflow job reads it), then run
+`partmorph interpolate` end to end and report its wall time and peak RSS.
 
 Usage: python benchmarks/bench_scale.py --sizes 1000 3000 10000 --work DIR
 """
@@ -15,8 +16,10 @@ import argparse
 import json
 import os
 import resource
+import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -26,8 +29,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from partmorph.align import rigid_alignment  # noqa: E402
-from partmorph.database import ingest  # noqa: E402
-from partmorph.graphs import part_graphs, self_intersecting_parts  # noqa: E402
+from partmorph.database import ingest, random_pairs  # noqa: E402
+from partmorph.graphs import (  # noqa: E402
+    PartGraphs,
+    part_graphs,
+    self_intersecting_parts,
+    shortest_part_paths,
+)
 from partmorph.interpolate import Interpolator  # noqa: E402
 from partmorph.segmentation import (  # noqa: E402
     rigid_segmentation,
@@ -36,6 +44,7 @@ from partmorph.segmentation import (  # noqa: E402
 from partmorph.synthetic import shape_names  # noqa: E402
 
 PARTS, FRAMES = 10, 7
+QUERIES = 20
 
 
 def _peak_gb() -> float:
@@ -60,6 +69,16 @@ def stages(directory: Path, source: str, target: str) -> dict:
     X, _, _ = timed("alignment", rigid_alignment, db.X, dominant, s)
     graphs = timed("graphs", part_graphs, X, seg.labels, seg.part_count)
     hit = timed("intersections", self_intersecting_parts, X, db.F, seg.labels)
+    # Once the graphs artifact exists: load it, then the paths of random
+    # queries that avoid the self-intersecting shapes, as a workflow job does.
+    with tempfile.TemporaryDirectory() as folder:
+        graphs.save(Path(folder) / "graphs.npz")
+        loaded = timed("graphs_load", PartGraphs.load, Path(folder) / "graphs.npz")
+    queries = []
+    for s_, t_ in random_pairs(len(X), QUERIES, 0):
+        start = time.perf_counter()
+        shortest_part_paths(loaded.W, s_, t_, 1.5, hit)
+        queries.append(1e3 * (time.perf_counter() - start))
     interp = Interpolator.prepare(X, db.F, seg, graphs.W, self_intersecting=hit,
                                   whole_W=graphs.whole)  # fmt: skip
     alphas = np.linspace(0.0, 1.0, FRAMES)
@@ -67,6 +86,7 @@ def stages(directory: Path, source: str, target: str) -> dict:
     return {
         "seconds": seconds,
         "paths_ms": seq.timings_ms["paths"],
+        "loaded_paths_ms": {"median": statistics.median(queries), "max": max(queries)},
         "graphs": graphs.summary()["kind"],
         "path_lengths": [len(p.shapes) for p in seq.paths],
         "peak_rss_gb": _peak_gb(),
@@ -116,14 +136,15 @@ def main() -> None:
         print(json.dumps(row), flush=True)
     print(
         "| shapes | graphs | ingest | segm. | align | graphs | self-int. | query "
-        "| paths ms | peak GB | CLI s | CLI peak GB |"
+        "| paths ms | loaded paths ms (median, max) | peak GB | CLI s | CLI peak GB |"
     )
-    print("|---" * 12 + "|")
+    print("|---" * 13 + "|")
     for r in rows:
-        s = r["seconds"]
+        s, loaded = r["seconds"], r["loaded_paths_ms"]
         print(f"| {r['shapes']} | {r['graphs']} | {s['ingest']:.1f} | "
               f"{s['segmentation']:.1f} | {s['alignment']:.1f} | {s['graphs']:.1f} | "
               f"{s['intersections']:.1f} | {s['query']:.1f} | {r['paths_ms']:.0f} | "
+              f"{loaded['median']:.0f}, {loaded['max']:.0f} | "
               f"{r['peak_rss_gb']:.2f} | {r['cli_seconds']:.0f} | "
               f"{r['cli_peak_rss_gb']:.2f} |")  # fmt: skip
 

@@ -172,6 +172,18 @@ def test_knn_graphs_are_the_brute_force_nearest_neighbours():
         )
         # The exact mean of all m (m - 1) edges, from no pair.
         assert S.means[k] == pytest.approx(W[k].sum() / (40 * 39), rel=1e-12)
+    # The query's symmetric adjacency: edge (i, j) wherever j is among i's
+    # neighbours or i among j's, each direction with the same weight.
+    A = S.adjacency.toarray()
+    assert S.adjacency.has_sorted_indices and A.shape == (120, 120)
+    for k in range(3):
+        near = np.zeros((40, 40), dtype=bool)
+        np.put_along_axis(near, S.neighbours[k], True, 1)
+        block = A[40 * k : 40 * (k + 1), 40 * k : 40 * (k + 1)]
+        assert np.array_equal(block != 0, near | near.T)
+        np.testing.assert_allclose(block[near | near.T], W[k][near | near.T], rtol=1e-9)
+        assert np.array_equal(block, block.T)
+    assert not A[:40, 40:].any() and not A[40:80, 80:].any()
 
 
 def test_knn_graphs_of_every_neighbour_answer_as_the_complete_ones():
@@ -208,6 +220,8 @@ def test_sparse_graphs_artifact_round_trips(tmp_path):
         assert np.array_equal(a.neighbours, b.neighbours)
         assert np.array_equal(a.weights, b.weights)
         assert np.array_equal(a.means, b.means)
+        for key in ("indptr", "indices", "data"):
+            assert np.array_equal(getattr(a.adjacency, key), getattr(b.adjacency, key))
     whole = knn_graphs(X, np.zeros(20, dtype=np.int64), 1, 4)
     assert np.array_equal(back.whole.neighbours, whole.neighbours)
     dense = part_graphs(X, labels, dense_max_shapes=12)

@@ -98,17 +98,57 @@ class KnnGraphs:
     means : (G,) float64 mean weight of all the m (m - 1) edges of each
         complete graph: the pruning threshold's mean is that of the dense
         graph, not of the kept edges.
+    adjacency : (G m, G m) CSR, the G undirected graphs as one block-diagonal
+        symmetric matrix (node g m + i is shape i of graph g; edge (i, j)
+        wherever j is among i's neighbours or i among j's), which a query
+        walks as it is (`shortest_part_paths`); built from the neighbours
+        when not given (`symmetric_adjacency`).
     """
 
     neighbours: np.ndarray
     weights: np.ndarray
     means: np.ndarray
+    adjacency: sp.csr_matrix | None = None
+
+    def __post_init__(self) -> None:
+        if self.adjacency is None:
+            adjacency = symmetric_adjacency(self.neighbours, self.weights)
+            object.__setattr__(self, "adjacency", adjacency)
 
     @property
     def shape(self) -> tuple[int, int, int]:
         """(G, m, m), the shape of the dense weights these graphs stand for."""
         G, m, _ = self.neighbours.shape
         return G, m, m
+
+
+def symmetric_adjacency(neighbours: np.ndarray, weights: np.ndarray) -> sp.csr_matrix:
+    """The undirected k-nearest-neighbour graphs as one symmetric CSR matrix.
+
+    Parameters
+    ----------
+    neighbours : (G, m, k) int64, each shape's neighbours per graph.
+    weights : (G, m, k) their edge weights (Eq. 2 is symmetric, and
+        `knn_graphs` computes ``W_ij`` and ``W_ji`` alike, bit for bit).
+
+    Returns
+    -------
+    (G m, G m) block-diagonal CSR matrix, every row's columns sorted, every
+    edge once per direction; zero weights (identical shapes) stay stored.
+    """
+    G, m, k = neighbours.shape
+    node = np.arange(G * m, dtype=np.int64).reshape(G, m, 1)
+    head = np.broadcast_to(node, (G, m, k)).reshape(-1)
+    tail = (neighbours + (np.arange(G, dtype=np.int64) * m)[:, None, None]).reshape(-1)
+    w = weights.reshape(-1)
+    # Both directions, each edge once: the smallest key of every (row, column).
+    key = np.concatenate([head * (G * m) + tail, tail * (G * m) + head])
+    key, first = np.unique(key, return_index=True)
+    rows, columns = np.divmod(key, G * m)
+    indptr = np.zeros(G * m + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=G * m), out=indptr[1:])
+    data = np.concatenate([w, w])[first]
+    return sp.csr_matrix((data, columns, indptr), shape=(G * m, G * m))
 
 
 def knn_graphs(
@@ -382,22 +422,19 @@ def shortest_part_paths(
             )
         blocked[:] = avoid
         blocked[:, [source, target]] = False
-    g, i, j, w, means = _edge_list(W)
-    # Avoided shapes lose their edges, whatever their weight.
-    allowed = ~(blocked[g, i] | blocked[g, j])
-    kept = allowed & (w <= factor * means[g])
+    union, directed, means = _kept_union(W, blocked, factor)
     # One Dijkstra call over the block-diagonal union of all part graphs.
-    union = _csr(g[kept] * m + i[kept], g[kept] * m + j[kept], w[kept], K * m)
     starts = np.arange(K) * m + source
-    _, pred = dijkstra(union, directed=False, indices=starts, return_predecessors=True)
+    _, pred = dijkstra(
+        union, directed=directed, indices=starts, return_predecessors=True
+    )
     paths = []
     for k in range(K):
         path = _trace(pred[k, k * m : (k + 1) * m] - k * m, source, target)
         if path is not None:
             paths.append(PartPath(path, float(factor), False))
             continue
-        part = allowed & (g == k)
-        pi, pj, pw = i[part], j[part], w[part]
+        pi, pj, pw = _part_edges(W, k, blocked[k])
         bottleneck = _bottleneck(pi, pj, pw, m, source, target)
         neighbours = None
         if isinstance(W, KnnGraphs):
@@ -429,6 +466,66 @@ def shortest_part_paths(
     return paths
 
 
+def _kept_union(
+    W: np.ndarray | KnnGraphs, blocked: np.ndarray, factor: float
+) -> tuple[sp.csr_matrix, bool, np.ndarray]:
+    """Every part graph's kept edges (not pruned, not out of an avoided
+    shape) as one block-diagonal sparse graph.
+
+    Returns
+    -------
+    union : (K m, K m) CSR; directed : whether Dijkstra should take it as
+    directed (it is then symmetric); means : (K,) each graph's mean edge
+    weight (the pruning's).
+    """
+    K, m, _ = W.shape
+    if isinstance(W, KnnGraphs):
+        # The stored symmetric adjacency as it is: pruned edges and the edges
+        # out of avoided shapes weigh inf, which Dijkstra never takes (an
+        # avoided shape can still be reached, never left; it is never the
+        # target). No edge list, no transpose: a few vector operations.
+        indptr, data = W.adjacency.indptr, W.adjacency.data.copy()
+        for k, (lo, hi) in enumerate(zip(indptr[:-1:m], indptr[m::m], strict=True)):
+            block = data[lo:hi]
+            block[block > factor * W.means[k]] = np.inf
+        rows = np.flatnonzero(blocked.reshape(-1))
+        if len(rows):
+            lengths = indptr[rows + 1] - indptr[rows]
+            start = np.repeat(indptr[rows] - np.cumsum(lengths) + lengths, lengths)
+            data[start + np.arange(lengths.sum())] = np.inf
+        union = sp.csr_matrix((data, W.adjacency.indices, indptr), shape=(K * m,) * 2)
+        return union, True, W.means
+    g, i, j, w, means = _edge_list(W)
+    # Avoided shapes lose their edges, whatever their weight.
+    kept = ~(blocked[g, i] | blocked[g, j]) & (w <= factor * means[g])
+    union = _csr(g[kept] * m + i[kept], g[kept] * m + j[kept], w[kept], K * m)
+    return union, False, means
+
+
+def _part_edges(
+    W: np.ndarray | KnnGraphs, part: int, blocked: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The allowed edges (i, j, w), sorted by i, of one part's graph."""
+    if isinstance(W, KnnGraphs):
+        return _allowed_edges(W.neighbours[part], W.weights[part], blocked)
+    i, j = np.nonzero(np.isfinite(W[part]) & ~np.eye(W.shape[-1], dtype=bool))
+    allowed = ~(blocked[i] | blocked[j])
+    return i[allowed], j[allowed], W[part, i[allowed], j[allowed]]
+
+
+def _allowed_edges(
+    neighbours: np.ndarray, weights: np.ndarray, blocked: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The edges (i, j, w), sorted by i, of an (m, k) neighbour graph that
+    join no avoided shape."""
+    m, width = np.shape(neighbours)
+    i = np.repeat(np.arange(m), width)
+    j = np.asarray(neighbours, dtype=np.int64).reshape(-1)
+    w = np.asarray(weights, dtype=np.float64).reshape(-1)
+    allowed = ~(blocked[i] | blocked[j])
+    return i[allowed], j[allowed], w[allowed]
+
+
 def _widened_edges(
     widen: Widen, part: int, width: int, blocked: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -441,11 +538,7 @@ def _widened_edges(
             f"{np.shape(neighbours)} and weights of shape {np.shape(weights)}, "
             f"not ({m}, {width})"
         )
-    i = np.repeat(np.arange(m), width)
-    j = np.asarray(neighbours, dtype=np.int64).reshape(-1)
-    w = np.asarray(weights, dtype=np.float64).reshape(-1)
-    allowed = ~(blocked[i] | blocked[j])
-    return i[allowed], j[allowed], w[allowed]
+    return _allowed_edges(neighbours, weights, blocked)
 
 
 def self_intersecting_parts(
@@ -592,6 +685,10 @@ class PartGraphs:
             arrays[f"{prefix}neighbours"] = graphs.neighbours
             arrays[f"{prefix}weights"] = graphs.weights
             arrays[f"{prefix}means"] = graphs.means
+            # The query-ready form too: building it costs more than a query.
+            arrays[f"{prefix}adjacency_indptr"] = graphs.adjacency.indptr
+            arrays[f"{prefix}adjacency_indices"] = graphs.adjacency.indices
+            arrays[f"{prefix}adjacency_weights"] = graphs.adjacency.data
         save_npz(path, arrays)
 
     @classmethod
@@ -599,15 +696,21 @@ class PartGraphs:
         data = load_npz(path, "graphs")
         if "W" in data:
             return cls(data["W"])
-        try:
-            parts, whole = (
-                KnnGraphs(
-                    data[f"{prefix}neighbours"].astype(np.int64),
-                    data[f"{prefix}weights"],
-                    data[f"{prefix}means"],
-                )
-                for prefix in ("", "whole_")
+
+        def graphs(prefix: str) -> KnnGraphs:
+            neighbours = data[f"{prefix}neighbours"].astype(np.int64)
+            size = neighbours.shape[0] * neighbours.shape[1]
+            adjacency = sp.csr_matrix(
+                tuple(data[f"{prefix}adjacency_{key}"]
+                      for key in ("weights", "indices", "indptr")),
+                shape=(size, size),
+            )  # fmt: skip
+            return KnnGraphs(
+                neighbours, data[f"{prefix}weights"], data[f"{prefix}means"], adjacency
             )
+
+        try:
+            parts, whole = graphs(""), graphs("whole_")
         except KeyError:
             raise PartmorphError(
                 f"{path}: not a graphs artifact (no W, no neighbours)"
