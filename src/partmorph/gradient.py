@@ -254,10 +254,11 @@ class GradientParts:
         targets = np.empty((3, len(faces), T, 3))
         rows = targets.transpose(3, 0, 1, 2)  # rows[c, j]: derivative j of c
         target_stretch = target_stretch[:, faces, None]
-        if S is None:  # R ((1 - t) I + t S_target)
-            multiply_entries(R, target_stretch, out=rows)
+        if S is None:  # R ((1 - t) I + t S_target) = R + t R (S_target - I)
+            # (this order needs no temporary the size of the maps)
+            multiply_entries(R, target_stretch - IDENTITY[:, None, None], out=rows)
             rows *= alphas
-            rows += R.reshape(3, 3, *R.shape[1:]) * (1.0 - alphas)
+            rows += R.reshape(3, 3, *R.shape[1:])
             return targets
         # The path's shape at the ends' scale (a Bernstein mean of stretches of
         # determinant 1 has determinant >= 1).

@@ -213,17 +213,37 @@ def quaternion_entries(E: np.ndarray) -> np.ndarray:
 def rotation_entries(q: np.ndarray) -> np.ndarray:
     """(9, ...) entry-major rotations of (4, ...) non-zero quaternions
     (x, y, z, w), normalised first."""
-    x, y, z, w = np.asarray(q, dtype=np.float64)
+    q = np.asarray(q, dtype=np.float64)
+    x, y, z, w = q.reshape(4, -1)
     s = 2.0 / (x * x + y * y + z * z + w * w)
-    R = np.empty((9, *x.shape))
+    R = np.empty((9, len(x)))
     xs, ys, zs = x * s, y * s, z * s
-    xx, yy, zz = x * xs, y * ys, z * zs
-    xy, xz, yz = x * ys, x * zs, y * zs
-    wx, wy, wz = w * xs, w * ys, w * zs
-    R[0], R[1], R[2] = 1.0 - (yy + zz), xy - wz, xz + wy
-    R[3], R[4], R[5] = xy + wz, 1.0 - (xx + zz), yz - wx
-    R[6], R[7], R[8] = xz - wy, yz + wx, 1.0 - (xx + yy)
-    return R
+    # Into R and two reused buffers: a fresh temporary per product costs
+    # more (page faults) than the arithmetic.
+    a, b = np.empty_like(x), np.empty_like(x)
+    np.multiply(z, zs, out=a)  # zz
+    np.multiply(y, ys, out=R[0])
+    R[0] += a  # yy + zz
+    np.multiply(x, xs, out=R[4])
+    R[4] += a  # xx + zz
+    np.multiply(y, ys, out=a)  # yy
+    np.multiply(x, xs, out=R[8])
+    R[8] += a  # xx + yy
+    for d in (0, 4, 8):
+        np.subtract(1.0, R[d], out=R[d])
+    # Off the diagonal: (i, j) and (j, i) are the symmetric product plus and
+    # minus w times the third axis.
+    for i, j, u, v, left, right in ((1, 3, x, ys, w, zs), (2, 6, x, zs, w, ys),
+                                    (5, 7, y, zs, w, xs)):  # fmt: skip
+        np.multiply(u, v, out=a)
+        np.multiply(left, right, out=b)
+        if i == 2:  # xz + wy, xz - wy
+            np.add(a, b, out=R[i])
+            np.subtract(a, b, out=R[j])
+        else:  # xy - wz, xy + wz; yz - wx, yz + wx
+            np.subtract(a, b, out=R[i])
+            np.add(a, b, out=R[j])
+    return R.reshape(9, *q.shape[1:])
 
 
 def continuous_quaternions(q: np.ndarray) -> np.ndarray:
