@@ -319,25 +319,6 @@ def mean_edge_weight(W: np.ndarray) -> np.ndarray | float:
     return float(mean) if np.ndim(mean) == 0 else mean
 
 
-def _edge_list(
-    W: np.ndarray | KnnGraphs,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Every edge of every graph, ordered by graph then first shape.
-
-    Returns
-    -------
-    g, i, j : (E,) int64 graph and shape indices; w : (E,) weights;
-    means : (G,) mean edge weight of each graph (the pruning's).
-    """
-    if isinstance(W, KnnGraphs):
-        G, m, k = W.neighbours.shape
-        cell = np.arange(G * m * k)
-        g, i = cell // (m * k), cell // k % m
-        return g, i, W.neighbours.reshape(-1), W.weights.reshape(-1), W.means
-    g, i, j = np.nonzero(np.isfinite(W) & ~np.eye(W.shape[-1], dtype=bool))
-    return g, i, j, W[g, i, j], np.atleast_1d(mean_edge_weight(W))
-
-
 def _csr(rows: np.ndarray, columns: np.ndarray, w: np.ndarray, size: int):
     """Sparse graph of edges sorted by row (zero weights stay edges)."""
     indptr = np.zeros(size + 1, dtype=np.int64)
@@ -495,11 +476,27 @@ def _kept_union(
             data[start + np.arange(lengths.sum())] = np.inf
         union = sp.csr_matrix((data, W.adjacency.indices, indptr), shape=(K * m,) * 2)
         return union, True, W.means
-    g, i, j, w, means = _edge_list(W)
-    # Avoided shapes lose their edges, whatever their weight.
-    kept = ~(blocked[g, i] | blocked[g, j]) & (w <= factor * means[g])
-    union = _csr(g[kept] * m + i[kept], g[kept] * m + j[kept], w[kept], K * m)
-    return union, False, means
+    means = np.atleast_1d(mean_edge_weight(W))
+    rows, columns, weights = [], [], []
+    symmetric = True
+    for k in range(K):
+        # Part by part, straight from the dense weights (no edge list of all
+        # K m^2 entries); avoided shapes lose their edges, whatever their
+        # weight; zero weights (identical shapes) stay edges.
+        kept = W[k] <= factor * means[k]
+        kept[blocked[k]] = False
+        kept[:, blocked[k]] = False
+        np.fill_diagonal(kept, False)
+        i, j = np.nonzero(kept)
+        rows.append(i + k * m)
+        columns.append(j + k * m)
+        weights.append(W[k][kept])
+        symmetric = symmetric and np.array_equal(W[k], W[k].T)
+    rows, columns = np.concatenate(rows), np.concatenate(columns)
+    union = _csr(rows, columns, np.concatenate(weights), K * m)
+    # `edge_weights`' are symmetric bit for bit: Dijkstra can take the edges
+    # as they are, without adding the transpose.
+    return union, symmetric, means
 
 
 def _part_edges(
