@@ -186,7 +186,9 @@ def knn_graphs(
     short edges, which the k nearest neighbours hold when k is generous. A
     query on these graphs therefore gives the dense graph's paths when no
     shape is avoided and pruning leaves source and target connected; with
-    avoided shapes or a fallback factor it answers on the kept edges only.
+    avoided shapes or a fallback factor it answers on the kept edges only,
+    and where even those cannot connect the pair, on a widened graph
+    (`shortest_part_paths`' `widen`).
     """
     K = int(labels.max()) + 1 if K is None else K
     m = len(X)
