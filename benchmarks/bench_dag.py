@@ -6,7 +6,8 @@ Writes a config for a database directory (default: a generated humanoid of
 of every job, nothing run) in a fresh results folder, and prints the wall
 time and the job counts per rule.
 
-Usage: python benchmarks/bench_dag.py --work DIR [--db DIR] [--pairs 1000]
+Usage: python benchmarks/bench_dag.py --work DIR [--db DIR | --shapes 10000]
+       [--pairs 1000]
 """
 
 from __future__ import annotations
@@ -39,6 +40,8 @@ def main() -> None:
             check=True,
         )  # fmt: skip
     names = sorted(p.stem for p in db.iterdir() if p.suffix == ".ply")
+    if len(names) < 2:
+        raise SystemExit(f"{db}: fewer than two .ply meshes")
     results = args.work / "dag_results"
     if results.exists():
         raise SystemExit(f"{results} exists: give a fresh --work")

@@ -3,7 +3,7 @@
 For each size M: generate a humanoid family of M shapes (10 parts) with
 `partmorph generate`, time each stage in a fresh process (ingest,
 segmentation, alignment, graphs, self-intersections, paths, frames) with
-that process's peak RSS, and the paths of 20 random queries on the graphs
+that process's peak RSS, and the part paths of 20 random queries on the graphs
 artifact once saved and loaded again (as a workflow job reads it), then run
 `partmorph interpolate` end to end and report its wall time and peak RSS.
 
@@ -13,6 +13,7 @@ Usage: python benchmarks/bench_scale.py --sizes 1000 3000 10000 --work DIR
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import resource
@@ -33,6 +34,7 @@ from partmorph.database import ingest, random_pairs  # noqa: E402
 from partmorph.graphs import (  # noqa: E402
     PartGraphs,
     part_graphs,
+    part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
 )
@@ -69,15 +71,17 @@ def stages(directory: Path, source: str, target: str) -> dict:
     X, _, _ = timed("alignment", rigid_alignment, db.X, dominant, s)
     graphs = timed("graphs", part_graphs, X, seg.labels, seg.part_count)
     hit = timed("intersections", self_intersecting_parts, X, db.F, seg.labels)
-    # Once the graphs artifact exists: load it, then the paths of random
-    # queries that avoid the self-intersecting shapes, as a workflow job does.
+    # Once the graphs artifact exists: load it, then the part paths of random
+    # queries that avoid the self-intersecting shapes (widening where the
+    # k-NN graph cannot connect a pair), as a workflow job finds them.
+    widen = functools.partial(part_neighbours, X, seg.labels)
     with tempfile.TemporaryDirectory() as folder:
         graphs.save(Path(folder) / "graphs.npz")
         loaded = timed("graphs_load", PartGraphs.load, Path(folder) / "graphs.npz")
     queries = []
     for s_, t_ in random_pairs(len(X), QUERIES, 0):
         start = time.perf_counter()
-        shortest_part_paths(loaded.W, s_, t_, 1.5, hit)
+        shortest_part_paths(loaded.W, s_, t_, 1.5, hit, widen)
         queries.append(1e3 * (time.perf_counter() - start))
     interp = Interpolator.prepare(X, db.F, seg, graphs.W, self_intersecting=hit,
                                   whole_W=graphs.whole)  # fmt: skip

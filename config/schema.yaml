@@ -115,8 +115,9 @@ properties:
         default: 32
         description: >
           k, the neighbours of every shape in a k-nearest-neighbour graph (at
-          most the shape count - 1 are kept); memory 16 x shapes x k bytes
-          per part.
+          most the shape count - 1 are kept); memory 28 to 40 x shapes x k
+          bytes per part (the neighbour lists and the adjacency a query
+          walks).
       dense_max_shapes:
         type: integer
         minimum: 0

@@ -224,6 +224,16 @@ def test_sparse_graphs_artifact_round_trips(tmp_path):
             assert np.array_equal(getattr(a.adjacency, key), getattr(b.adjacency, key))
     whole = knn_graphs(X, np.zeros(20, dtype=np.int64), 1, 4)
     assert np.array_equal(back.whole.neighbours, whole.neighbours)
+    # An artifact without the stored adjacency (written before it was
+    # stored) gets it built again, the same.
+    arrays = dict(np.load(tmp_path / "g.npz"))
+    np.savez(
+        tmp_path / "old.npz",
+        **{k: v for k, v in arrays.items() if "adjacency" not in k},
+    )
+    old = PartGraphs.load(tmp_path / "old.npz")
+    assert (old.W.adjacency != graphs.W.adjacency).nnz == 0
+    assert np.array_equal(old.W.adjacency.indptr, graphs.W.adjacency.indptr)
     dense = part_graphs(X, labels, dense_max_shapes=12)
     assert dense.whole is None and np.array_equal(dense.W, edge_weights(X, labels))
 

@@ -26,9 +26,10 @@ MAX_DENSE_SHAPES = 10_000
 a complete graph holds 8 m**2 bytes per part, 800 MB at 10**4 shapes."""
 MAX_NEIGHBOURS = 1000
 """Most neighbours of a `knn_graphs` graph (`--neighbours`,
-`graphs.neighbours`): 16 m k bytes per part, 1.6 GB at 10**5 shapes. A
-query the kNN graph cannot connect widens its part's graph beyond it
-(`shortest_part_paths`)."""
+`graphs.neighbours`): 16 m k bytes per part for the neighbour lists and
+12 to 24 m k for the symmetric adjacency a query walks, 3 to 4 GB at 10**5
+shapes. A query the kNN graph cannot connect widens its part's graph beyond
+it (`shortest_part_paths`)."""
 
 
 def _part_coordinates(
@@ -190,6 +191,13 @@ def knn_graphs(
     and where even those cannot connect the pair, on a widened graph
     (`shortest_part_paths`' `widen`).
     """
+    return KnnGraphs(*_nearest(X, labels, K, neighbours, progress))
+
+
+def _nearest(
+    X: np.ndarray, labels: np.ndarray, K: int | None, neighbours: int, progress=None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`knn_graphs`' arrays: (neighbours, weights, means)."""
     K = int(labels.max()) + 1 if K is None else K
     m = len(X)
     k = min(int(neighbours), m - 1)
@@ -219,7 +227,7 @@ def knn_graphs(
             weights[part, lo : lo + step] = np.einsum("ijk,ijk->ij", near, near)
         if progress is not None:
             progress(part + 1, K)
-    return KnnGraphs(index_of, weights, means)
+    return index_of, weights, means
 
 
 def part_graphs(
@@ -274,8 +282,9 @@ def part_neighbours(
     """
     inside = labels == part
     one = np.zeros(np.count_nonzero(inside), dtype=np.int64)
-    graph = knn_graphs(X[:, inside], one, 1, neighbours)
-    return graph.neighbours[0], graph.weights[0]
+    # The arrays alone: a widened graph needs no query adjacency.
+    found, weights, _ = _nearest(X[:, inside], one, 1, neighbours)
+    return found[0], weights[0]
 
 
 Widen = Callable[[int, int], tuple[np.ndarray, np.ndarray]]
@@ -699,11 +708,15 @@ class PartGraphs:
         def graphs(prefix: str) -> KnnGraphs:
             neighbours = data[f"{prefix}neighbours"].astype(np.int64)
             size = neighbours.shape[0] * neighbours.shape[1]
-            adjacency = sp.csr_matrix(
-                tuple(data[f"{prefix}adjacency_{key}"]
-                      for key in ("weights", "indices", "indptr")),
-                shape=(size, size),
-            )  # fmt: skip
+            stored = [
+                f"{prefix}adjacency_{key}" for key in ("weights", "indices", "indptr")
+            ]
+            # An artifact from before the adjacency was stored: built again.
+            adjacency = (
+                sp.csr_matrix(tuple(data[key] for key in stored), shape=(size, size))
+                if all(key in data for key in stored)
+                else None
+            )
             return KnnGraphs(
                 neighbours, data[f"{prefix}weights"], data[f"{prefix}means"], adjacency
             )
