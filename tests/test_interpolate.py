@@ -72,6 +72,53 @@ def test_parts_avoid_the_shapes_their_part_self_intersects_in(interpolator):
         )
 
 
+@pytest.mark.parametrize("factor", [1.5, 0.05])  # 0.05 needs fallback factors
+def test_testing_only_the_shapes_on_the_paths_avoids_as_the_full_test(
+    monkeypatch, factor
+):
+    X, F, labels = bent_tubes(m=30, seed=5)
+    seg = segmentation_from_labels(labels, X[0], F)
+    W = edge_weights(X, labels)
+    K, m = W.shape[:2]
+    rng = np.random.default_rng(0)
+    truth = rng.random((K, m)) < 0.3  # which part of which shape "intersects"
+    tested = []
+
+    def self_intersecting_parts(V, F_, labels_, K_):
+        (shape,) = np.flatnonzero((X == V[0]).all(axis=(1, 2)))
+        tested.append(int(shape))
+        return truth[:, [shape]] if K_ == K else truth[:, [shape]].any(0, keepdims=True)
+
+    monkeypatch.setattr("partmorph.interpolate.self_intersecting_parts",
+                        self_intersecting_parts)  # fmt: skip
+    lazy = Interpolator.prepare(X, F, seg, W)
+    known = Interpolator.prepare(X, F, seg, W, self_intersecting=truth)
+    alphas = np.array([0.5])
+    lazy.interpolate(0, 29, alphas, "parts", factor)
+    # A query tests only the shapes its paths pass through, not all m.
+    assert 0 < len(tested) == len(lazy._tested_shapes) < m
+    detours = fallbacks = 0
+    for s, t in [(0, 29), (3, 17), (11, 2), (25, 8)]:
+        for method in ("parts", "whole"):
+            a = lazy.interpolate(
+                s, t, alphas, method, factor, avoid_self_intersecting=True
+            )
+            b = known.interpolate(
+                s, t, alphas, method, factor, avoid_self_intersecting=True
+            )
+            assert a.paths == b.paths
+            assert np.array_equal(a.frames, b.frames)
+            free = known.interpolate(s, t, alphas, method, factor,
+                                     avoid_self_intersecting=False)  # fmt: skip
+            detours += a.paths != free.paths
+            fallbacks += any(p.fallback for p in a.paths)
+    # The mask mattered, and so did the fallback at the low factor.
+    assert detours > 0 and (fallbacks > 0) == (factor < 1)
+    # Each shape tested once per interpolator (the parts' and the whole's),
+    # and the known mask needs no test.
+    assert len(tested) == len(lazy._tested_shapes) + len(lazy.whole._tested_shapes)
+
+
 def test_linear_is_eq_1(interpolator):
     alphas = np.linspace(0, 1, 5)
     seq = interpolator.interpolate(1, 7, alphas, "linear")

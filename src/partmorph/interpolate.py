@@ -247,6 +247,60 @@ class Interpolator:
             seam_smoother(self.X[0], self.F, labels, 0),
         )
 
+    @cached_property
+    def _tested_shapes(self) -> dict[int, np.ndarray]:
+        """Shape index -> (K,) bool, its parts that self-intersect, for the
+        shapes tested one by one (`_paths`)."""
+        return {}
+
+    def _paths(
+        self,
+        source: int,
+        target: int,
+        factor: float,
+        avoid: np.ndarray | None,
+        avoid_intersecting: bool,
+    ) -> list[PartPath]:
+        """`graphs.shortest_part_paths`, and with `avoid_intersecting` every
+        part also off the shapes in which it self-intersects, testing only
+        the shapes the paths pass through.
+
+        Notes
+        -----
+        Dijkstra runs again whenever a part's path passes through a shape
+        whose part turns out to self-intersect, with that shape avoided. The
+        shapes avoided so far are among those the full test would avoid, so
+        no path found is longer than the fully avoiding one, and the last
+        path, whose shapes are all clean, is one of those: the same paths
+        (up to ties) as `intersecting_parts` would give, and the same
+        fallback factors and widenings, at a few tests instead of m.
+        """
+        if not avoid_intersecting:
+            return shortest_part_paths(
+                self.W, source, target, factor, avoid, self._widen
+            )
+        K, m = self.segmentation.part_count, len(self.X)
+        blocked = np.zeros((K, m), dtype=bool)
+        if avoid is not None:
+            blocked |= np.asarray(avoid, dtype=bool)
+        tested = self._tested_shapes
+        while True:
+            paths = shortest_part_paths(
+                self.W, source, target, factor, blocked, self._widen
+            )
+            again = False
+            for k, path in enumerate(paths):
+                for shape in path.shapes[1:-1]:
+                    if shape not in tested:
+                        tested[shape] = self_intersecting_parts(
+                            self.X[shape : shape + 1], self.F,
+                            self.segmentation.labels, K,
+                        )[:, 0]  # fmt: skip
+                    blocked[:, shape] |= tested[shape]
+                    again |= bool(tested[shape][k])
+            if not again:
+                return paths
+
     def _widen(self, part: int, neighbours: int) -> tuple[np.ndarray, np.ndarray]:
         """Part `part`'s k-nearest-neighbour graph with more neighbours, for a
         sparse graph that cannot connect a pair (`graphs.shortest_part_paths`)."""
@@ -305,19 +359,25 @@ class Interpolator:
         if avoid_self_intersecting is None:
             avoid_self_intersecting = method == "parts"
         avoid_self_intersecting = avoid_self_intersecting and method in PATH_METHODS
-        if avoid_self_intersecting:
+        # Known for every shape (the workflow's artifact, or computed once):
+        # avoided like any shape. Else only the shapes a path passes through
+        # are tested (`_paths`), which gives the same paths.
+        known = self.self_intersecting is not None or "intersecting_parts" in vars(self)
+        if avoid_self_intersecting and known:
             hit = self.intersecting_parts
             avoid = hit if avoid is None else np.broadcast_to(avoid, hit.shape) | hit
+        lazy = avoid_self_intersecting and not known
         if method not in PART_METHODS:
             if avoid is not None and np.ndim(avoid) == 2:
                 avoid = np.any(avoid, axis=0)
             sequence = self.whole._run(
-                source, target, alphas, method, prune_factor, taubin_passes, avoid
-            )
+                source, target, alphas, method, prune_factor, taubin_passes, avoid,
+                avoid_intersecting=lazy,
+            )  # fmt: skip
         else:
             sequence = self._run(
                 source, target, alphas, method, prune_factor, taubin_passes, avoid,
-                stretch,
+                stretch, lazy,
             )  # fmt: skip
         return replace(
             sequence,
@@ -335,6 +395,7 @@ class Interpolator:
         taubin_passes,
         avoid,
         stretch="ends",
+        avoid_intersecting=False,
     ):
         timings = {}
         start = time.perf_counter()
@@ -351,9 +412,7 @@ class Interpolator:
         if method == "linear":
             paths = [PartPath((source, target), prune_factor, False)]
         else:
-            paths = shortest_part_paths(
-                self.W, source, target, prune_factor, avoid, self._widen
-            )
+            paths = self._paths(source, target, prune_factor, avoid, avoid_intersecting)
         timings["paths"] = 1e3 * (time.perf_counter() - start)
         if method == "parts":
             frames = self.gradient.frames(
