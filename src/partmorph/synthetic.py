@@ -37,13 +37,11 @@ long, flat with spread fingers along +y at rest, palm facing +z.
 from __future__ import annotations
 
 import functools
-import io
-import subprocess
-import sys
 from dataclasses import dataclass
 
 import igl
 import numpy as np
+import pymeshlab
 
 from .geometry import half_edges, signed_volume, vertex_components
 
@@ -447,52 +445,16 @@ def _polygonize(ch: _Character, h: float) -> tuple[np.ndarray, np.ndarray]:
     return V, F
 
 
-_REMESH = """
-import sys, io
-import numpy as np, pymeshlab
-data = np.load(io.BytesIO(sys.stdin.buffer.read()))
-ms = pymeshlab.MeshSet()
-ms.add_mesh(pymeshlab.Mesh(vertex_matrix=data["V"], face_matrix=data["F"]))
-# the implicit surface is smooth: no feature (crease) edges to preserve
-ms.meshing_isotropic_explicit_remeshing(
-    iterations=6, targetlen=pymeshlab.PureValue(float(data["target"])), featuredeg=180.0
-)
-m = ms.current_mesh()
-out = io.BytesIO()
-np.savez(out, V=m.vertex_matrix(), F=m.face_matrix())
-sys.stdout.buffer.write(out.getvalue())
-"""
-
-
 def _remesh(V: np.ndarray, F: np.ndarray, target: float):
-    """Isotropic remeshing to edge length ``target`` (pymeshlab), in a fresh
-    interpreter of its own.
-
-    pymeshlab's remeshing depends on the order of its elements' addresses,
-    that is on everything the process allocated before: in workflow jobs the
-    same input gave 2973, 2979 or 2981 vertices, depending on the job's
-    working directory and imports. A fresh isolated interpreter (``-I``) with
-    a fixed environment and working directory allocates the same way every
-    time, so a family is the same whoever asks for it, on one installation.
-    """
-    data = io.BytesIO()
-    np.savez(data, V=np.asarray(V, np.float64), F=np.asarray(F, np.int64),
-             target=np.float64(target))  # fmt: skip
-    run = subprocess.run(
-        [sys.executable, "-I", "-c", _REMESH],
-        input=data.getvalue(),
-        capture_output=True,
-        cwd="/",
-        env={"OMP_NUM_THREADS": "1", "LC_ALL": "C"},
-        check=False,
+    """Isotropic remeshing to edge length ``target`` (pymeshlab)."""
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=V, face_matrix=F))
+    # the implicit surface is smooth: no feature (crease) edges to preserve
+    ms.meshing_isotropic_explicit_remeshing(
+        iterations=6, targetlen=pymeshlab.PureValue(target), featuredeg=180.0
     )
-    if run.returncode != 0:
-        raise RuntimeError(
-            "isotropic remeshing (pymeshlab) failed: "
-            + run.stderr.decode(errors="replace")[-2000:]
-        )
-    out = np.load(io.BytesIO(run.stdout))
-    return out["V"].astype(np.float64), out["F"].astype(np.int64)
+    m = ms.current_mesh()
+    return m.vertex_matrix().astype(np.float64), m.face_matrix().astype(np.int64)
 
 
 def _falloff(x: np.ndarray) -> np.ndarray:
