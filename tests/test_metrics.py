@@ -156,3 +156,32 @@ def test_holes_beyond_small_simple_ones_are_warned_about():
     scores = score_sequence(V, V, [V], big, cache=None)
     assert scores["source_warnings"] == scores["frames"][0]["warnings"] == [warning]
     assert f"frame 1 (alpha 0.5): {warning}" in scores["warnings"]
+
+
+def test_the_first_tetrahedralization_cached_is_the_one_every_job_uses(
+    tmp_path, monkeypatch
+):
+    # fTetWild differs from run to run. Two jobs tetrahedralize one mesh at
+    # once; the other job caches its result while this one computes: this
+    # one returns the other's figures, and leaves only that entry.
+    V, F = _box()
+    tets = {
+        "other": np.array([[0, 1, 2, 4]]),
+        "this": np.array([[0, 1, 2, 4], [0, 1, 2, 5]]),
+    }
+    monkeypatch.setattr(
+        "partmorph.metrics._tetrahedra", lambda V_, F_: (V, tets["other"])
+    )
+    other = tetwild_volume(V, F, tmp_path)
+    (entry,) = tmp_path.iterdir()
+    cached = entry.read_bytes()
+    entry.unlink()
+
+    def meanwhile(V_, F_):
+        entry.write_bytes(cached)  # the other job finishes first
+        return V, tets["this"]
+
+    monkeypatch.setattr("partmorph.metrics._tetrahedra", meanwhile)
+    assert tetwild_volume(V, F, None) != other  # what this job computes
+    assert tetwild_volume(V, F, tmp_path) == other
+    assert [p.name for p in tmp_path.iterdir()] == [entry.name]

@@ -253,3 +253,33 @@ def write_json(path: str | os.PathLike, obj: Any) -> None:
     """Write `obj` as indented, key-sorted JSON (atomically)."""
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
+
+
+def user_cache(name: str) -> Path:
+    """A cache folder of this user's: ``$XDG_CACHE_HOME/partmorph/<name>``
+    (``~/.cache`` by default)."""
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "partmorph" / name
+
+
+def cache_first(path: str | os.PathLike, arrays: Mapping[str, Any]) -> dict:
+    """Cache `arrays` at `path` unless another process cached there first,
+    and return what the cache holds.
+
+    For results that differ from run to run (fTetWild, pymeshlab's
+    remeshing): processes computing one at the same time each get their own,
+    and the first to finish wins, so every job of a run, and every later
+    run, uses the first result.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    staged = path.with_name(f".{path.stem}.{os.getpid()}.{secrets.token_hex(4)}.npz")
+    try:
+        save_npz(staged, arrays)
+        try:
+            os.link(staged, path)  # fails if another process linked first
+        except FileExistsError:
+            return load_npz(path, "cache")
+    finally:
+        staged.unlink(missing_ok=True)
+    return {key: np.asarray(value) for key, value in arrays.items()}

@@ -49,7 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .artifacts import load_npz, save_npz
+from .artifacts import cache_first, load_npz, user_cache
 from .errors import PartmorphError
 from .geometry import (
     close_boundaries,
@@ -84,8 +84,7 @@ def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def default_cache() -> Path:
     """Where tetrahedralizations are cached unless told otherwise:
     ``$XDG_CACHE_HOME/partmorph/tetwild`` (``~/.cache`` by default)."""
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "partmorph" / "tetwild"
+    return user_cache("tetwild")
 
 
 def tet_volumes(V: np.ndarray, T: np.ndarray) -> np.ndarray:
@@ -131,7 +130,9 @@ def tetwild_volume(
     volumes = tet_volumes(vertices, tets)
     total, mean, count = float(volumes.sum()), float(volumes.mean()), len(volumes)
     if path is not None:
-        save_npz(path, {"total": total, "mean": mean, "count": count})
+        # fTetWild differs from run to run: the first cached is the one used.
+        data = cache_first(path, {"total": total, "mean": mean, "count": count})
+        return float(data["total"]), float(data["mean"]), int(data["count"])
     return total, mean, count
 
 
