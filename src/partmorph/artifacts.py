@@ -8,6 +8,7 @@ archives carry a fixed timestamp, so the same arrays give the same bytes.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import secrets
@@ -16,7 +17,7 @@ import signal
 import stat
 import threading
 import zipfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -262,24 +263,38 @@ def user_cache(name: str) -> Path:
     return Path(base) / "partmorph" / name
 
 
-def cache_first(path: str | os.PathLike, arrays: Mapping[str, Any]) -> dict:
-    """Cache `arrays` at `path` unless another process cached there first,
-    and return what the cache holds.
+def cached(
+    folder: str | os.PathLike,
+    inputs: Sequence[np.ndarray],
+    settings: Mapping[str, Any],
+    compute: Callable[[], Mapping[str, Any]],
+    kind: str,
+) -> dict[str, np.ndarray]:
+    """`compute()`'s arrays, cached in `folder` by the content of `inputs`
+    and `settings`; the first result cached for them is the one returned.
 
     For results that differ from run to run (fTetWild, pymeshlab's
     remeshing): processes computing one at the same time each get their own,
-    and the first to finish wins, so every job of a run, and every later
-    run, uses the first result.
+    and the first to finish wins (a hard link, which fails if another
+    process linked first), so every job of a run, and every later run, uses
+    the first result. `kind` names the cache in errors.
     """
-    path = Path(path)
+    key = hashlib.sha256(
+        b"".join(np.ascontiguousarray(a).tobytes() for a in inputs)
+        + repr(sorted(settings.items())).encode()
+    ).hexdigest()
+    path = Path(folder) / f"{key}.npz"
+    if path.exists():
+        return load_npz(path, kind)
+    arrays = compute()
     path.parent.mkdir(parents=True, exist_ok=True)
     staged = path.with_name(f".{path.stem}.{os.getpid()}.{secrets.token_hex(4)}.npz")
     try:
         save_npz(staged, arrays)
         try:
-            os.link(staged, path)  # fails if another process linked first
+            os.link(staged, path)
         except FileExistsError:
-            return load_npz(path, "cache")
+            return load_npz(path, kind)
     finally:
         staged.unlink(missing_ok=True)
-    return {key: np.asarray(value) for key, value in arrays.items()}
+    return {name: np.asarray(value) for name, value in arrays.items()}

@@ -491,17 +491,12 @@ def _kept_union(
     rows, columns, weights = [], [], []
     symmetric = True
     for k in range(K):
-        # Part by part, straight from the dense weights (no edge list of all
-        # K m^2 entries); avoided shapes lose their edges, whatever their
-        # weight; zero weights (identical shapes) stay edges.
-        kept = W[k] <= factor * means[k]
-        kept[blocked[k]] = False
-        kept[:, blocked[k]] = False
-        np.fill_diagonal(kept, False)
-        i, j = np.nonzero(kept)
+        # Part by part (no edge list of all K m^2 entries at once); zero
+        # weights (identical shapes) stay edges.
+        i, j, w = _part_edges(W, k, blocked[k], factor * means[k])
         rows.append(i + k * m)
         columns.append(j + k * m)
-        weights.append(W[k][kept])
+        weights.append(w)
         symmetric = symmetric and np.array_equal(W[k], W[k].T)
     rows, columns = np.concatenate(rows), np.concatenate(columns)
     union = _csr(rows, columns, np.concatenate(weights), K * m)
@@ -511,14 +506,20 @@ def _kept_union(
 
 
 def _part_edges(
-    W: np.ndarray | KnnGraphs, part: int, blocked: np.ndarray
+    W: np.ndarray | KnnGraphs, part: int, blocked: np.ndarray, limit: float = np.inf
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The allowed edges (i, j, w), sorted by i, of one part's graph."""
+    """The allowed edges (i, j, w), sorted by i, of one part's graph; of a
+    complete graph, only those of weight <= `limit` (the pruning's)."""
     if isinstance(W, KnnGraphs):
         return _allowed_edges(W.neighbours[part], W.weights[part], blocked)
-    i, j = np.nonzero(np.isfinite(W[part]) & ~np.eye(W.shape[-1], dtype=bool))
-    allowed = ~(blocked[i] | blocked[j])
-    return i[allowed], j[allowed], W[part, i[allowed], j[allowed]]
+    # Non-finite weights are no edges; avoided shapes lose their edges,
+    # whatever their weight.
+    edge = W[part] <= min(limit, np.finfo(np.float64).max)
+    edge[blocked] = False
+    edge[:, blocked] = False
+    np.fill_diagonal(edge, False)
+    i, j = np.nonzero(edge)
+    return i, j, W[part][edge]
 
 
 def _allowed_edges(

@@ -49,7 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .artifacts import cache_first, load_npz, user_cache
+from .artifacts import cached, user_cache
 from .errors import PartmorphError
 from .geometry import (
     close_boundaries,
@@ -110,30 +110,30 @@ def tetwild_volume(
     mean : mean |tet volume| (the paper's unit `a`).
     count : number of tetrahedra.
     """
-    key = hashlib.sha256(
-        np.ascontiguousarray(V, dtype=np.float64).tobytes()
-        + np.ascontiguousarray(F, dtype=np.int64).tobytes()
-        + repr(sorted(TETWILD_SETTINGS.items())).encode()
-    ).hexdigest()
-    path = Path(cache) / f"{key}.npz" if cache is not None else None
-    if path is not None and path.exists():
-        data = load_npz(path, "tetwild cache")
-        return float(data["total"]), float(data["mean"]), int(data["count"])
-    start = time.perf_counter()
-    vertices, tets = _tetrahedra(V, F)
-    log.info(
-        "fTetWild: %d vertices -> %d tets in %.1f s (cached as %s)",
-        len(V), len(tets), time.perf_counter() - start, key[:12],
-    )  # fmt: skip
-    if len(tets) == 0:
-        raise PartmorphError("fTetWild produced no tetrahedra (is the mesh empty?)")
-    volumes = tet_volumes(vertices, tets)
-    total, mean, count = float(volumes.sum()), float(volumes.mean()), len(volumes)
-    if path is not None:
-        # fTetWild differs from run to run: the first cached is the one used.
-        data = cache_first(path, {"total": total, "mean": mean, "count": count})
-        return float(data["total"]), float(data["mean"]), int(data["count"])
-    return total, mean, count
+
+    def tetrahedralize() -> dict[str, float]:
+        start = time.perf_counter()
+        vertices, tets = _tetrahedra(V, F)
+        log.info("fTetWild: %d vertices -> %d tets in %.1f s",
+                 len(V), len(tets), time.perf_counter() - start)  # fmt: skip
+        if len(tets) == 0:
+            raise PartmorphError("fTetWild produced no tetrahedra (is the mesh empty?)")
+        volumes = tet_volumes(vertices, tets)
+        return {"total": volumes.sum(), "mean": volumes.mean(), "count": len(volumes)}
+
+    # fTetWild differs from run to run: the first result cached is the one used.
+    data = (
+        tetrahedralize()
+        if cache is None
+        else cached(
+            cache,
+            [np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64)],
+            TETWILD_SETTINGS,
+            tetrahedralize,
+            "tetwild cache",
+        )
+    )
+    return float(data["total"]), float(data["mean"]), int(data["count"])
 
 
 VOLUME_METHODS = ("surface", "local", "union", "signed")

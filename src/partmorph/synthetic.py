@@ -36,16 +36,14 @@ long, flat with spread fingers along +y at rest, palm facing +z.
 
 from __future__ import annotations
 
-import contextlib
 import functools
-import hashlib
 from dataclasses import dataclass
 
 import igl
 import numpy as np
 import pymeshlab
 
-from .artifacts import cache_first, load_npz, user_cache
+from .artifacts import cached, user_cache
 from .geometry import half_edges, signed_volume, vertex_components
 
 __all__ = ["KINDS", "SyntheticFamily", "articulated_family"]
@@ -448,6 +446,11 @@ def _polygonize(ch: _Character, h: float) -> tuple[np.ndarray, np.ndarray]:
     return V, F
 
 
+_REMESH_SETTINGS = {"iterations": 6, "featuredeg": 180.0}
+"""pymeshlab's isotropic remeshing settings (the implicit surface is smooth:
+no feature (crease) edges to preserve)."""
+
+
 def _remesh(V: np.ndarray, F: np.ndarray, target: float):
     """Isotropic remeshing to edge length ``target`` (pymeshlab), cached.
 
@@ -455,39 +458,29 @@ def _remesh(V: np.ndarray, F: np.ndarray, target: float):
     that is on what the process allocated before: in workflow jobs one input
     gave 2973, 2979 or 2981 vertices with the job's working directory. The
     first result for an input is kept in the user's cache
-    (`artifacts.user_cache`, keyed by the input's content) and every later
+    (`artifacts.cached`, keyed by the input's content) and every later
     family on this machine is built on it.
     """
-    V = np.ascontiguousarray(V, dtype=np.float64)
-    F = np.ascontiguousarray(F, dtype=np.int64)
-    key = hashlib.sha256(
-        V.tobytes()
-        + F.tobytes()
-        + np.float64(target).tobytes()
-        + _REMESH_SETTINGS.encode()
-    ).hexdigest()
-    path = user_cache("remesh") / f"{key}.npz"
-    if path.exists():
-        data = load_npz(path, "remesh cache")
-    else:
-        data = dict(zip("VF", _pymeshlab_remesh(V, F, target), strict=True))
-        with contextlib.suppress(OSError):  # no writable cache: this result
-            data = cache_first(path, data)
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+
+    def remesh() -> dict[str, np.ndarray]:
+        ms = pymeshlab.MeshSet()
+        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=V, face_matrix=F))
+        ms.meshing_isotropic_explicit_remeshing(
+            targetlen=pymeshlab.PureValue(target), **_REMESH_SETTINGS
+        )
+        m = ms.current_mesh()
+        return {"V": m.vertex_matrix(), "F": m.face_matrix()}
+
+    inputs = [V, F, np.float64(target)]
+    try:
+        data = cached(
+            user_cache("remesh"), inputs, _REMESH_SETTINGS, remesh, "remesh cache"
+        )
+    except OSError:  # no writable cache: this process's own result
+        data = remesh()
     return data["V"].astype(np.float64), data["F"].astype(np.int64)
-
-
-_REMESH_SETTINGS = "isotropic_explicit_remeshing iterations=6 featuredeg=180"
-
-
-def _pymeshlab_remesh(V: np.ndarray, F: np.ndarray, target: float):
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=V, face_matrix=F))
-    # the implicit surface is smooth: no feature (crease) edges to preserve
-    ms.meshing_isotropic_explicit_remeshing(
-        iterations=6, targetlen=pymeshlab.PureValue(target), featuredeg=180.0
-    )
-    m = ms.current_mesh()
-    return m.vertex_matrix().astype(np.float64), m.face_matrix().astype(np.int64)
 
 
 def _falloff(x: np.ndarray) -> np.ndarray:
