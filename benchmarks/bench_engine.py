@@ -26,11 +26,14 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
-from partmorph.graphs import edge_weights
-from partmorph.interpolate import METHODS, Interpolator
-from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+from partmorph.pipeline import (
+    aligned_database,
+    database_segmentation,
+    graphs_interpolator,
+    segmentation_graphs,
+)
+from partmorph.query import METHODS, Query
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -55,18 +58,21 @@ def main() -> None:
     start = time.perf_counter()
     db = ingest(args.db_dir)
     ingest_ms = 1e3 * (time.perf_counter() - start)
+    # The workflow's stages, one by one (shape 0 the reference).
     start = time.perf_counter()
-    labels = rigid_segmentation(db.X, db.F, args.parts)
+    seg = database_segmentation(db, 0, args.parts)
     segment_ms = 1e3 * (time.perf_counter() - start)
-    seg = segmentation_from_labels(labels, db.X[0], db.F)
     start = time.perf_counter()
-    X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
+    aligned, _, _ = aligned_database(db, seg, 0)
     align_ms = 1e3 * (time.perf_counter() - start)
+    X = aligned.X
 
-    weights_ms = median_ms(lambda: edge_weights(X, labels, seg.part_count), 10)
-    W = edge_weights(X, labels, seg.part_count)
+    weights_ms = median_ms(lambda: segmentation_graphs(aligned, seg), 10)
+    graphs, _ = segmentation_graphs(aligned, seg)
     start = time.perf_counter()
-    interp = Interpolator.prepare(X, db.F, seg, W)
+    interp = graphs_interpolator(aligned, seg, graphs)
+    seams = Query()
+    interp.seam_operators(seams.seam_width, seams.blend_width)
     prepare_ms = 1e3 * (time.perf_counter() - start)
     start = time.perf_counter()
     interp.intersecting_parts  # noqa: B018 (once per database, as the workflow)
@@ -81,7 +87,7 @@ def main() -> None:
         setup, frame, total, steps = [], [], [], []
         for s, t in pairs:
             start = time.perf_counter()
-            seq = interp.interpolate(s, t, alphas, method)
+            seq = interp.interpolate(s, t, alphas, Query(method))
             total.append(1e3 * (time.perf_counter() - start))
             steps.append(seq.timings_ms)
             # The frames' own step: "frames" (parts, arap) or Bezier + merge.

@@ -29,19 +29,18 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from partmorph.align import rigid_alignment  # noqa: E402
 from partmorph.database import ingest, random_pairs  # noqa: E402
 from partmorph.graphs import (  # noqa: E402
     PartGraphs,
-    part_graphs,
     part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
 )
-from partmorph.interpolate import Interpolator  # noqa: E402
-from partmorph.segmentation import (  # noqa: E402
-    rigid_segmentation,
-    segmentation_from_labels,
+from partmorph.pipeline import (  # noqa: E402
+    aligned_database,
+    database_segmentation,
+    graphs_interpolator,
+    segmentation_graphs,
 )
 from partmorph.synthetic import shape_names  # noqa: E402
 
@@ -64,12 +63,12 @@ def stages(directory: Path, source: str, target: str) -> dict:
         return out
 
     db = timed("ingest", ingest, directory)
-    labels = timed("segmentation", rigid_segmentation, db.X, db.F, PARTS)
     s, t = db.index(source), db.index(target)
-    seg = segmentation_from_labels(labels, db.X[s], db.F)
-    dominant = np.flatnonzero(seg.labels == seg.dominant)
-    X, _, _ = timed("alignment", rigid_alignment, db.X, dominant, s)
-    graphs = timed("graphs", part_graphs, X, seg.labels, seg.part_count)
+    # The command line's stages: aligned on the source.
+    seg = timed("segmentation", database_segmentation, db, s, PARTS)
+    aligned, _, _ = timed("alignment", aligned_database, db, seg, s)
+    X = aligned.X
+    graphs, _ = timed("graphs", segmentation_graphs, aligned, seg)
     hit = timed("intersections", self_intersecting_parts, X, db.F, seg.labels)
     # Once the graphs artifact exists: load it, then the part paths of random
     # queries that avoid the self-intersecting shapes (widening where the
@@ -81,10 +80,9 @@ def stages(directory: Path, source: str, target: str) -> dict:
     queries = []
     for s_, t_ in random_pairs(len(X), QUERIES, 0):
         start = time.perf_counter()
-        shortest_part_paths(loaded.W, s_, t_, 1.5, hit, widen)
+        shortest_part_paths(loaded.W, s_, t_, avoid=hit, widen=widen)
         queries.append(1e3 * (time.perf_counter() - start))
-    interp = Interpolator.prepare(X, db.F, seg, graphs.W, self_intersecting=hit,
-                                  whole_W=graphs.whole)  # fmt: skip
+    interp = graphs_interpolator(aligned, seg, graphs, hit)
     alphas = np.linspace(0.0, 1.0, FRAMES)
     seq = timed("query", interp.interpolate, s, t, alphas)
     return {

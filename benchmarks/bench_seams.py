@@ -16,12 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
-from partmorph.graphs import edge_weights
-from partmorph.interpolate import Interpolator
 from partmorph.metrics import default_cache, score_sequence
-from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+from partmorph.pipeline import build_pipeline
+from partmorph.query import Query
 
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = {"horse": 7, "dancer": 7, "cat": 5, "hand": 11, "faust": 9, "scape": 9}
@@ -37,26 +35,18 @@ def main() -> None:
     out = {}
     for name in args.names:
         db = ingest(args.data / name)
-        labels = rigid_segmentation(db.X, db.F, PARTS[name])
-        seg = segmentation_from_labels(labels, db.X[0], db.F)
-        X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
-        W = edge_weights(X, labels)
+        pipeline = build_pipeline(db, 0, PARTS[name])
+        X, interp = pipeline.aligned.X, pipeline.interpolator
         variants = {
-            "paper_merge": (
-                Interpolator.prepare(X, db.F, seg, W, blend_width=0),
-                "paper",
-            ),
-            f"blend_{args.width}": (
-                Interpolator.prepare(X, db.F, seg, W, blend_width=args.width),
-                "paper",
-            ),
-            "linear": (Interpolator.prepare(X, db.F, seg, W, blend_width=0), "linear"),
+            "paper_merge": Query("paper", blend_width=0),
+            f"blend_{args.width}": Query("paper", blend_width=args.width),
+            "linear": Query("linear"),
         }
         scores = {key: {"P": [], "V": []} for key in variants}
         alphas = np.linspace(0, 1, 7)
         for s, t in random_pairs(len(X), args.pairs, seed=0):
-            for key, (interp, method) in variants.items():
-                frames = interp.interpolate(s, t, alphas, method).frames[1:-1]
+            for key, query in variants.items():
+                frames = interp.interpolate(s, t, alphas, query).frames[1:-1]
                 result = score_sequence(
                     X[s], X[t], frames, db.F, "fast", default_cache()
                 )

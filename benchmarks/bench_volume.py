@@ -19,12 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
-from partmorph.graphs import edge_weights
-from partmorph.interpolate import METHODS, Interpolator
 from partmorph.metrics import enclosed_volume, score_sequence, tetwild_volume
-from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+from partmorph.pipeline import build_pipeline
+from partmorph.query import METHODS, Query
 
 ROOT = Path(__file__).resolve().parents[1]
 DATABASES = ("hand", "cat", "horse", "dancer", "faust", "scape")
@@ -62,16 +60,14 @@ def backends_on_meshes(data: Path) -> dict:
 
 def backends_on_sequences(data: Path, pairs: int) -> dict:
     db = ingest(data / "hand")
-    labels = rigid_segmentation(db.X, db.F, 11)
-    seg = segmentation_from_labels(labels, db.X[0], db.F)
-    X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
-    interp = Interpolator.prepare(X, db.F, seg, edge_weights(X, labels))
+    pipeline = build_pipeline(db, 0, 11)
+    X, interp = pipeline.aligned.X, pipeline.interpolator
     alphas = np.linspace(0, 1, 7)
     methods = METHODS
     V = {b: {m: [] for m in methods} for b in ("fast", "tetwild")}
     for s, t in random_pairs(len(X), pairs, seed=0):
         for method in methods:
-            frames = interp.interpolate(s, t, alphas, method).frames[1:-1]
+            frames = interp.interpolate(s, t, alphas, Query(method)).frames[1:-1]
             for backend in V:
                 scores = score_sequence(X[s], X[t], frames, db.F, backend, cache=None)
                 V[backend][method].append(scores["V"])

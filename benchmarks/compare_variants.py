@@ -28,23 +28,21 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from partmorph.align import rigid_alignment
 from partmorph.augment import augmentation_pairs, evaluation_pairs
 from partmorph.database import ingest
 from partmorph.geometry import close_boundaries, signed_volume
-from partmorph.graphs import edge_weights
-from partmorph.interpolate import Interpolator
 from partmorph.metrics import self_intersection_percent
-from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+from partmorph.pipeline import build_pipeline
+from partmorph.query import Query
 
 ROOT = Path(__file__).resolve().parents[1]
 DATABASES = ("scape", "hand", "faust", "cat", "horse", "dancer")
 VARIANTS = {
-    "parts": ("parts", {}),
-    "parts, stretch path": ("parts", {"stretch": "path"}),
-    "parts, not avoiding": ("parts", {"avoid_self_intersecting": False}),
-    "arap": ("arap", {}),
-    "linear": ("linear", {}),
+    "parts": Query("parts"),
+    "parts, stretch path": Query("parts", stretch="path"),
+    "parts, not avoiding": Query("parts", avoid_self_intersecting=False),
+    "arap": Query("arap"),
+    "linear": Query("linear"),
 }
 ALPHAS = np.linspace(0.0, 1.0, 7)
 
@@ -52,11 +50,8 @@ ALPHAS = np.linspace(0.0, 1.0, 7)
 def measure(name: str, data: Path) -> dict:
     config = yaml.safe_load((ROOT / f"config/experiments/{name}.yaml").read_text())
     db = ingest(data / name)
-    K = config["segment"]["parts"]
-    labels = rigid_segmentation(db.X, db.F, K)
-    seg = segmentation_from_labels(labels, db.X[0], db.F)
-    X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
-    interp = Interpolator.prepare(X, db.F, seg, edge_weights(X, labels))
+    pipeline = build_pipeline(db, 0, config["segment"]["parts"])
+    X, seg, interp = pipeline.aligned.X, pipeline.segmentation, pipeline.interpolator
     augment = config.get("augment", {})
     excluded = (
         augmentation_pairs(len(X), augment["pairs"], augment["seed"])
@@ -71,10 +66,10 @@ def measure(name: str, data: Path) -> dict:
 
     inner = ALPHAS[1:-1]
     out = {"part_count": seg.part_count, "pairs": len(pairs)}
-    for label, (method, options) in VARIANTS.items():
+    for label, query in VARIANTS.items():
         rows = []
         for s, t in pairs:
-            frames = interp.interpolate(s, t, ALPHAS, method, **options).frames[1:-1]
+            frames = interp.interpolate(s, t, ALPHAS, query).frames[1:-1]
             vs, vt = volume(X[s]), volume(X[t])
             v = np.array([volume(V) for V in frames])
             lerp = (1 - inner) * vs + inner * vt

@@ -39,22 +39,18 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.align import rigid_alignment
-from partmorph.database import ingest, random_pairs
+from partmorph.database import Database, ingest, random_pairs
 from partmorph.geometry import self_intersecting_faces
-from partmorph.graphs import edge_weights, self_intersecting_parts
-from partmorph.interpolate import Interpolator
+from partmorph.graphs import self_intersecting_parts
 from partmorph.metrics import (
     default_cache,
     enclosed_volume,
     score_sequence,
     self_intersection_percent,
 )
-from partmorph.segmentation import (
-    face_parts,
-    rigid_segmentation,
-    segmentation_from_labels,
-)
+from partmorph.pipeline import build_pipeline
+from partmorph.query import Query
+from partmorph.segmentation import face_parts, rigid_segmentation
 
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = {"scape": 9, "hand": 11, "faust": 9, "cat": 5, "horse": 7, "dancer": 7}
@@ -63,9 +59,8 @@ ALPHAS = np.linspace(0.0, 1.0, 7)
 
 def prepared(X, F, labels):
     """The interpolator of a database aligned on its dominant part."""
-    seg = segmentation_from_labels(labels, X[0], F)
-    Y, _, _ = rigid_alignment(X, np.flatnonzero(labels == seg.dominant))
-    return Interpolator.prepare(Y, F, seg, edge_weights(Y, labels))
+    names = tuple(str(i) for i in range(len(X)))
+    return build_pipeline(Database(X, F, names), 0, labels=labels).interpolator
 
 
 def scores(interpolator, pairs, method, cache, avoid=None):
@@ -73,7 +68,7 @@ def scores(interpolator, pairs, method, cache, avoid=None):
     X, F = interpolator.X, interpolator.F
     out = []
     for s, t in pairs:
-        sequence = interpolator.interpolate(s, t, ALPHAS, method, avoid=avoid)
+        sequence = interpolator.interpolate(s, t, ALPHAS, Query(method), avoid)
         result = score_sequence(X[s], X[t], sequence.frames[1:-1], F, "fast", cache)
         out.append((result["V"], result["P"]))
     return np.array(out)
@@ -90,10 +85,12 @@ def intersection_sources(interpolator, pairs, method):
     """
     X, F = interpolator.X, interpolator.F
     face_part = face_parts(F, interpolator.segmentation.labels)
+    query = Query(method)
+    smoother, blend = interpolator.seam_operators(query.seam_width, query.blend_width)
     merged = np.zeros(len(X[0]), dtype=bool)
-    merged[interpolator.smoother.region] = True
-    if interpolator.blend is not None:
-        merged[interpolator.blend.vertices] = True
+    merged[smoother.region] = True
+    if blend is not None:
+        merged[blend.vertices] = True
     at_seam = merged[F].any(axis=1)
 
     def intersecting(V):
@@ -104,7 +101,7 @@ def intersection_sources(interpolator, pairs, method):
     shape_faces = {}
     counts = []
     for s, t in pairs:
-        sequence = interpolator.interpolate(s, t, ALPHAS, method)
+        sequence = interpolator.interpolate(s, t, ALPHAS, query)
         inherited = np.zeros(len(F), dtype=bool)
         for k, path in enumerate(sequence.paths):
             own = face_part == k if len(sequence.paths) > 1 else np.ones(len(F), bool)
@@ -186,7 +183,8 @@ def faust_rows(data, count):
     }
     foreign, inner, own = 0, 0, {"whole": [], "linear": []}
     for s, t in pairs:
-        path = interp.interpolate(s, t, ALPHAS[:1], "whole").paths[0].shapes[1:-1]
+        whole = interp.interpolate(s, t, ALPHAS[:1], Query("whole"))
+        path = whole.paths[0].shapes[1:-1]
         people = {s // 10, t // 10}
         foreign += sum(i // 10 not in people for i in path)
         inner += len(path)

@@ -20,13 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.align import rigid_alignment
 from partmorph.database import ingest
 from partmorph.geometry import close_boundaries, signed_volume
-from partmorph.graphs import edge_weights
-from partmorph.interpolate import METHODS, STRETCHES, Interpolator
 from partmorph.metrics import self_intersection_percent
-from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+from partmorph.pipeline import build_pipeline
+from partmorph.query import METHODS, STRETCHES, Query
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,14 +36,12 @@ def main() -> None:
     parser.add_argument("--target", default="mesh007")
     parser.add_argument("--parts", type=int, default=9)
     parser.add_argument("--frames", type=int, default=7)
-    parser.add_argument("--stretch", choices=STRETCHES, default="ends")
+    parser.add_argument("--stretch", choices=STRETCHES, default=Query().stretch)
     args = parser.parse_args()
 
     db = ingest(args.db_dir)
-    labels = rigid_segmentation(db.X, db.F, args.parts)
-    seg = segmentation_from_labels(labels, db.X[0], db.F)
-    X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
-    interp = Interpolator.prepare(X, db.F, seg, edge_weights(X, labels))
+    pipeline = build_pipeline(db, 0, args.parts)
+    X, seg, interp = pipeline.aligned.X, pipeline.segmentation, pipeline.interpolator
     s, t = db.index(args.source), db.index(args.target)
 
     def volume(V):
@@ -56,7 +52,7 @@ def main() -> None:
               "target": args.target, "part_count": seg.part_count}  # fmt: skip
     for method in METHODS:
         sequence = interp.interpolate(
-            s, t, np.linspace(0, 1, args.frames), method, stretch=args.stretch
+            s, t, np.linspace(0, 1, args.frames), Query(method, stretch=args.stretch)
         )
         frames = sequence.frames[1:-1]
         change = [abs(volume(V) - reference) / reference for V in frames]

@@ -1,6 +1,5 @@
 # Parse-time set-up shared by all rules: config validation, the stage
 # versions and the list of pairs. Every output path carries its stage version.
-import math
 import re
 import sys
 from pathlib import Path
@@ -22,7 +21,7 @@ from partmorph.augment import (
 from partmorph.database import mesh_files, random_pairs, shape_name
 from partmorph.errors import PartmorphError
 from partmorph.meshio import read_mesh
-from partmorph.interpolate import METHODS, PATH_METHODS
+from partmorph.query import METHODS, PATH_METHODS, config_query
 from partmorph.metrics import default_cache
 from partmorph.segmentation import read_label_file
 from partmorph.provenance import files_digest, source_digest, stage_version, verify_outputs
@@ -127,8 +126,10 @@ if ALIGN.get("reference") is not None and ALIGN["reference"] not in NAMES:
 # stage's parameters.
 GRAPHS = {key: config["graphs"][key] for key in ("neighbours", "dense_max_shapes")}
 INTERPOLATE = config["interpolate"]
-if not math.isfinite(INTERPOLATE["prune_factor"]):  # the schema lets .inf pass
-    _fail(f"interpolate.prune_factor: must be finite, got {INTERPOLATE['prune_factor']}")
+try:  # what the schema cannot say (a finite prune factor: it lets .inf pass)
+    config_query(INTERPOLATE)
+except PartmorphError as error:
+    _fail(error)
 QUERY = {
     key: INTERPOLATE[key]
     for key in (

@@ -7,9 +7,9 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout'
 
 import numpy as np  # noqa: E402
 
-from partmorph.align import rigid_alignment  # noqa: E402
 from partmorph.artifacts import save_npz  # noqa: E402
 from partmorph.database import Database  # noqa: E402
+from partmorph.pipeline import aligned_database  # noqa: E402
 from partmorph.segmentation import Segmentation  # noqa: E402
 from partmorph.workflow import stage  # noqa: E402
 
@@ -19,8 +19,7 @@ with stage(smk) as log:
     seg = Segmentation.load(smk.input.segmentation)
     name = smk.params.align.get("reference")
     reference = 0 if name is None else db.index(name)
-    dominant = np.flatnonzero(seg.labels == seg.dominant)
-    Y, R, t = rigid_alignment(db.X, dominant, reference)
-    Database(Y, db.F, db.names).save(smk.output.aligned)
+    aligned, R, t = aligned_database(db, seg, reference)
+    aligned.save(smk.output.aligned)
     save_npz(smk.output.transforms, {"R": R, "t": t, "reference": np.int64(reference)})
-    log.info("aligned %d shapes on %s", len(Y), db.names[reference])
+    log.info("aligned %d shapes on %s", db.shape_count, db.names[reference])

@@ -5,11 +5,9 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
 
-import time  # noqa: E402
-
 from partmorph.artifacts import write_json  # noqa: E402
 from partmorph.database import Database  # noqa: E402
-from partmorph.graphs import part_graphs  # noqa: E402
+from partmorph.pipeline import segmentation_graphs  # noqa: E402
 from partmorph.segmentation import Segmentation  # noqa: E402
 from partmorph.workflow import stage  # noqa: E402
 
@@ -17,12 +15,9 @@ smk = snakemake  # noqa: F821
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     seg = Segmentation.load(smk.input.segmentation)
-    start = time.perf_counter()
-    graphs = part_graphs(
-        db.X, seg.labels, seg.part_count,
-        smk.params.graphs["neighbours"], smk.params.graphs["dense_max_shapes"],
-    )  # fmt: skip
-    weights_ms = 1e3 * (time.perf_counter() - start)
+    graphs, weights_ms = segmentation_graphs(
+        db, seg, smk.params.graphs["neighbours"], smk.params.graphs["dense_max_shapes"]
+    )
     graphs.save(smk.output.graphs)
     write_json(smk.output.timings, {"edge_weights_ms": weights_ms})
     write_json(smk.output.summary, graphs.summary())

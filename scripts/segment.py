@@ -9,36 +9,24 @@ import numpy as np  # noqa: E402
 
 from partmorph.artifacts import write_json  # noqa: E402
 from partmorph.database import Database  # noqa: E402
-from partmorph.errors import PartmorphError  # noqa: E402
-from partmorph.segmentation import (  # noqa: E402
-    Segmentation,
-    label_agreement,
-    read_label_file,
-    rigid_segmentation,
-    segmentation_from_labels,
-)
+from partmorph.pipeline import database_segmentation  # noqa: E402
+from partmorph.segmentation import label_agreement, read_label_file  # noqa: E402
 from partmorph.workflow import stage  # noqa: E402
 
 smk = snakemake  # noqa: F821
 params = smk.params.segment
 with stage(smk) as log:
     db = Database.load(smk.input.database)
-    dominant = params.get("dominant")
-    if smk.input.inherit:  # an augmented database keeps its origin's parts
-        origin = Segmentation.load(smk.input.inherit[0])
-        if len(origin.labels) != db.vertex_count:
-            raise PartmorphError(
-                f"{smk.input.inherit[0]}: {len(origin.labels)} labels for "
-                f"{db.vertex_count} vertices"
-            )
-        labels, names = origin.labels, origin.part_names
-        dominant = origin.part_names[origin.dominant]
-    elif params.get("labels"):
-        labels, names = read_label_file(params["labels"], db.vertex_count)
-    else:
-        labels = rigid_segmentation(db.X, db.F, params["parts"], params["max_shapes"])
-        names = None
-    seg = segmentation_from_labels(labels, db.X[0], db.F, names, dominant)
+    seg = database_segmentation(
+        db,
+        reference=0,
+        parts=params.get("parts"),
+        labels=params.get("labels") or None,
+        dominant=params.get("dominant"),
+        max_shapes=params.get("max_shapes"),
+        # An augmented database keeps its origin's parts.
+        inherit=smk.input.inherit[0] if smk.input.inherit else None,
+    )
     seg.save(smk.output.segmentation)
     report = {
         "parts": [

@@ -6,7 +6,8 @@ from conftest import bent_tubes
 
 from partmorph.errors import PartmorphError
 from partmorph.graphs import edge_weights, part_graphs, shortest_part_paths
-from partmorph.interpolate import METHODS, Interpolator
+from partmorph.interpolate import Interpolator
+from partmorph.query import METHODS, Query
 from partmorph.segmentation import segmentation_from_labels
 
 
@@ -14,7 +15,7 @@ from partmorph.segmentation import segmentation_from_labels
 def interpolator():
     X, F, labels = bent_tubes(m=12, seed=3)
     seg = segmentation_from_labels(labels, X[0], F)
-    return Interpolator.prepare(X, F, seg, edge_weights(X, labels), seam_width=2)
+    return Interpolator.prepare(X, F, seg, edge_weights(X, labels))
 
 
 STEPS = {
@@ -28,7 +29,7 @@ STEPS = {
 
 @pytest.mark.parametrize("method", METHODS)
 def test_endpoints_are_the_source_and_target(interpolator, method):
-    seq = interpolator.interpolate(2, 9, np.array([0.0, 0.25, 0.5, 1.0]), method)
+    seq = interpolator.interpolate(2, 9, np.array([0.0, 0.25, 0.5, 1.0]), Query(method))
     X = interpolator.X
     assert np.array_equal(seq.frames[0], X[2])
     assert np.array_equal(seq.frames[-1], X[9])
@@ -38,9 +39,9 @@ def test_endpoints_are_the_source_and_target(interpolator, method):
 def test_parts_and_paper_walk_the_same_part_paths(interpolator):
     alphas = np.array([0.5])
     ours = interpolator.interpolate(
-        0, 11, alphas, "parts", avoid_self_intersecting=False
+        0, 11, alphas, Query("parts", avoid_self_intersecting=False)
     )
-    paper = interpolator.interpolate(0, 11, alphas, "paper")
+    paper = interpolator.interpolate(0, 11, alphas, Query("paper"))
     assert ours.paths == paper.paths
     assert len(ours.paths) == interpolator.segmentation.part_count
     assert not np.allclose(ours.frames, paper.frames)
@@ -49,21 +50,21 @@ def test_parts_and_paper_walk_the_same_part_paths(interpolator):
 def test_parts_avoid_the_shapes_their_part_self_intersects_in(interpolator):
     K, m = interpolator.W.shape[:2]
     free = interpolator.interpolate(
-        0, 11, np.array([0.5]), "parts", avoid_self_intersecting=False
+        0, 11, np.array([0.5]), Query("parts", avoid_self_intersecting=False)
     )
     k = int(np.argmax([len(p.shapes) for p in free.paths]))
     hit = np.zeros((K, m), dtype=bool)
     hit[k, list(free.paths[k].shapes[1:-1])] = True  # as if they intersected
     known = dataclasses.replace(interpolator, self_intersecting=hit)
-    ours = known.interpolate(0, 11, np.array([0.5]), "parts")
+    ours = known.interpolate(0, 11, np.array([0.5]), Query("parts"))
     assert ours.avoided_self_intersecting
     assert not set(ours.paths[k].shapes[1:-1]) & set(np.flatnonzero(hit[k]))
     # The paper's method avoids nothing unless asked.
-    paper = known.interpolate(0, 11, np.array([0.5]), "paper")
+    paper = known.interpolate(0, 11, np.array([0.5]), Query("paper"))
     assert not paper.avoided_self_intersecting
     assert paper.paths[k] == free.paths[k]
     asked = known.interpolate(
-        0, 11, np.array([0.5]), "paper", avoid_self_intersecting=True
+        0, 11, np.array([0.5]), Query("paper", avoid_self_intersecting=True)
     )
     assert asked.paths[k] == ours.paths[k]
     with pytest.raises(PartmorphError, match="self-intersection mask"):
@@ -94,22 +95,20 @@ def test_testing_only_the_shapes_on_the_paths_avoids_as_the_full_test(
     lazy = Interpolator.prepare(X, F, seg, W)
     known = Interpolator.prepare(X, F, seg, W, self_intersecting=truth)
     alphas = np.array([0.5])
-    lazy.interpolate(0, 29, alphas, "parts", factor)
+    lazy.interpolate(0, 29, alphas, Query("parts", factor))
     # A query tests only the shapes its paths pass through, not all m.
     assert 0 < len(tested) == len(lazy._tested_shapes) < m
     detours = fallbacks = 0
     for s, t in [(0, 29), (3, 17), (11, 2), (25, 8)]:
         for method in ("parts", "whole"):
-            a = lazy.interpolate(
-                s, t, alphas, method, factor, avoid_self_intersecting=True
-            )
-            b = known.interpolate(
-                s, t, alphas, method, factor, avoid_self_intersecting=True
-            )
+            avoiding = Query(method, factor, avoid_self_intersecting=True)
+            a = lazy.interpolate(s, t, alphas, avoiding)
+            b = known.interpolate(s, t, alphas, avoiding)
             assert a.paths == b.paths
             assert np.array_equal(a.frames, b.frames)
-            free = known.interpolate(s, t, alphas, method, factor,
-                                     avoid_self_intersecting=False)  # fmt: skip
+            free = known.interpolate(
+                s, t, alphas, Query(method, factor, avoid_self_intersecting=False)
+            )
             detours += a.paths != free.paths
             fallbacks += any(p.fallback for p in a.paths)
     # The mask mattered, and so did the fallback at the low factor.
@@ -121,7 +120,7 @@ def test_testing_only_the_shapes_on_the_paths_avoids_as_the_full_test(
 
 def test_linear_is_eq_1(interpolator):
     alphas = np.linspace(0, 1, 5)
-    seq = interpolator.interpolate(1, 7, alphas, "linear")
+    seq = interpolator.interpolate(1, 7, alphas, Query("linear"))
     X = interpolator.X
     expected = (1 - alphas)[:, None, None] * X[1] + alphas[:, None, None] * X[7]
     np.testing.assert_allclose(seq.frames, expected, atol=1e-14)
@@ -129,33 +128,34 @@ def test_linear_is_eq_1(interpolator):
 
 
 def test_whole_uses_the_shortest_path_of_the_summed_weights(interpolator):
-    seq = interpolator.interpolate(0, 5, np.array([0.5]), "whole")
+    seq = interpolator.interpolate(0, 5, np.array([0.5]), Query("whole"))
     (expected,) = shortest_part_paths(interpolator.W.sum(axis=0, keepdims=True), 0, 5)
     assert seq.paths[0].shapes == expected.shapes
 
 
 def test_avoided_shapes_stay_off_every_path(interpolator):
-    free = interpolator.interpolate(0, 11, np.array([0.5]), "parts")
+    free = interpolator.interpolate(0, 11, np.array([0.5]), Query("parts"))
     K, m = interpolator.W.shape[:2]
     k = int(np.argmax([len(p.shapes) for p in free.paths]))
     avoid = np.zeros((K, m), dtype=bool)
     avoid[k, list(free.paths[k].shapes[1:-1])] = True  # part k's intermediates
     assert avoid.any()
-    seq = interpolator.interpolate(0, 11, np.array([0.5]), "parts", avoid=avoid)
+    seq = interpolator.interpolate(0, 11, np.array([0.5]), Query("parts"), avoid)
     assert not set(seq.paths[k].shapes[1:-1]) & set(np.flatnonzero(avoid[k]))
     others = [j for j in range(K) if j != k]
     assert [seq.paths[j] for j in others] == [free.paths[j] for j in others]
     # The whole shape (M1) avoids a shape when any part does.
-    whole = interpolator.interpolate(0, 11, np.array([0.5]), "whole", avoid=avoid)
+    whole = interpolator.interpolate(0, 11, np.array([0.5]), Query("whole"), avoid)
     assert not set(whole.paths[0].shapes[1:-1]) & set(np.flatnonzero(avoid[k]))
 
 
 def test_every_part_shares_one_alpha_whatever_its_path_length():
     X, F, labels = bent_tubes(m=12, seed=3)
     seg = segmentation_from_labels(labels, X[0], F)
-    interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, labels), 2, 3)
+    interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, labels))
     alphas = np.array([0.3, 0.6])
-    seq = interpolator.interpolate(0, 11, alphas, "paper", taubin_passes=0)
+    query = Query("paper", seam_width=2, blend_width=3, taubin_passes=0)
+    seq = interpolator.interpolate(0, 11, alphas, query)
     assert len({len(p.shapes) for p in seq.paths}) > 1  # paths differ in length
     # Away from the seams (neither smoothed nor blended) and on the dominant
     # part (never translated), every vertex sits on its own part's Bezier
@@ -163,7 +163,8 @@ def test_every_part_shares_one_alpha_whatever_its_path_length():
     from partmorph.bezier import bezier_frames
 
     dom = interpolator.segmentation.dominant
-    near_seams = np.union1d(interpolator.smoother.region, interpolator.blend.vertices)
+    smoother, blend = interpolator.seam_operators(2, 3)
+    near_seams = np.union1d(smoother.region, blend.vertices)
     v = np.setdiff1d(
         np.flatnonzero(interpolator.segmentation.labels == dom), near_seams
     )
@@ -196,7 +197,7 @@ def test_part_based_keeps_segment_lengths_better_than_linear():
 
     errors = {
         method: length_error(
-            interpolator.interpolate(0, 8, np.linspace(0, 1, 9), method).frames
+            interpolator.interpolate(0, 8, np.linspace(0, 1, 9), Query(method)).frames
         )
         for method in ("parts", "paper", "linear")
     }
@@ -205,25 +206,20 @@ def test_part_based_keeps_segment_lengths_better_than_linear():
 
 
 def test_bad_queries_are_refused(interpolator):
-    with pytest.raises(PartmorphError, match="unknown method 'magic'"):
-        interpolator.interpolate(0, 1, np.array([0.5]), "magic")
     with pytest.raises(PartmorphError, match=r"within \[0, 1\]"):
         interpolator.interpolate(0, 1, np.array([1.5]))
     with pytest.raises(PartmorphError, match="source index 40"):
         interpolator.interpolate(40, 1, np.array([0.5]))
-    with pytest.raises(PartmorphError, match="unknown stretch 'wide'"):
-        interpolator.interpolate(0, 1, np.array([0.5]), stretch="wide")
 
 
 def test_seam_blending_keeps_the_endpoints():
     X, F, labels = bent_tubes(m=12, seed=3)
     seg = segmentation_from_labels(labels, X[0], F)
-    blended = Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=3)
-    seq = blended.interpolate(2, 9, np.array([0.0, 0.5, 1.0]), "paper")
+    interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, labels))
+    blended = Query("paper", blend_width=3)
+    seq = interpolator.interpolate(2, 9, np.array([0.0, 0.5, 1.0]), blended)
     assert np.array_equal(seq.frames[0], X[2])
     assert np.array_equal(seq.frames[-1], X[9])
-    with pytest.raises(PartmorphError, match="blend width"):
-        Interpolator.prepare(X, F, seg, edge_weights(X, labels), blend_width=-1)
 
 
 @pytest.mark.parametrize("method", ["parts", "paper", "whole"])
@@ -240,8 +236,8 @@ def test_a_sparse_graph_widened_across_clusters_gives_the_dense_sequence(method)
     alphas = np.array([0.0, 0.5, 1.0])
     names = tuple(f"s{i}" for i in range(12))
     for s, t in ((1, 10), (8, 3)):
-        expected = dense.interpolate(s, t, alphas, method)
-        seq = sparse.interpolate(s, t, alphas, method)
+        expected = dense.interpolate(s, t, alphas, Query(method))
+        seq = sparse.interpolate(s, t, alphas, Query(method))
         assert np.array_equal(seq.frames, expected.frames)
         assert [p.shapes for p in seq.paths] == [p.shapes for p in expected.paths]
         summary = seq.summary(names, seg.part_names)
@@ -251,5 +247,6 @@ def test_a_sparse_graph_widened_across_clusters_gives_the_dense_sequence(method)
         assert all(p["fallback"] for p in summary["paths"])
         assert "widened_neighbours" not in str(expected.summary(names, seg.part_names))
     # Inside a cluster the 2 neighbours answer (when no shape is avoided).
-    seq = sparse.interpolate(0, 5, alphas, method, avoid_self_intersecting=False)
+    free = Query(method, avoid_self_intersecting=False)
+    seq = sparse.interpolate(0, 5, alphas, free)
     assert all(p.neighbours is None for p in seq.paths)

@@ -28,11 +28,12 @@ from partmorph.graphs import (
     MAX_DENSE_SHAPES,
     MAX_NEIGHBOURS,
 )
-from partmorph.interpolate import MAX_FRAMES, METHODS
+from partmorph.interpolate import MAX_FRAMES
 from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from partmorph.meshio import write_mesh
 from partmorph.metrics import VOLUME_METHODS
 from partmorph.provenance import sha256_file
+from partmorph.query import METHODS
 from partmorph.render import MAX_GIF_STEPS, MAX_HEIGHT
 from partmorph.segmentation import (
     MAX_PARTS,
@@ -493,7 +494,8 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
     assert result.returncode != 0 and "unknown shape names 'nobody'" in result.stderr
     bad = override(tmp_path, "inf", {"interpolate": {"prune_factor": float("inf")}})
     result = snakemake(tmp_path, "--configfile", bad, check=False)
-    assert result.returncode != 0 and "prune_factor: must be finite" in result.stderr
+    assert result.returncode != 0
+    assert "interpolate.prune_factor must be a positive finite number" in result.stderr
     assert not (tmp_path / "results").exists()
 
 

@@ -5,16 +5,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
-from .align import rigid_alignment
 from .artifacts import (
     Terminated,
     ensure_new_directory,
@@ -31,21 +28,18 @@ from .graphs import (
     MAX_DENSE_SHAPES,
     MAX_NEIGHBOURS,
     avoided_shapes,
-    part_graphs,
 )
-from .interpolate import MAX_FRAMES, METHODS, PATH_METHODS, STRETCHES, Interpolator
+from .interpolate import MAX_FRAMES
 from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from .meshio import read_mesh
 from .metrics import BACKENDS, default_cache, score_sequence
-from .segmentation import (
-    MAX_PARTS,
-    read_label_file,
-    rigid_segmentation,
-    segmentation_from_labels,
-)
+from .pipeline import DEFAULT_PARTS, Pipeline, build_pipeline
+from .query import METHODS, PATH_METHODS, STRETCHES, Query, QueryError
+from .segmentation import MAX_PARTS
 from .synthetic import KINDS, MAX_SHAPES, articulated_family, truth_labels
 
-DEFAULT_PARTS = 6
+QUERY = Query()
+"""The defaults of the query options."""
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -54,14 +48,22 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=__version__)
     sub = parser.add_subparsers(dest="command", required=True)
+    _add_interpolate_parser(sub)
+    _add_generate_parser(sub)
+    _add_metrics_parser(sub)
+    return parser
+
+
+def _add_interpolate_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "interpolate",
         help="interpolate between two shapes of a database directory",
         description=(
             "Interpolate from SOURCE to TARGET through the shapes of DB_DIR "
             "(OFF/OBJ/PLY meshes in one-to-one vertex correspondence). Frames are "
-            "written in the source's input coordinates: frame 0 is the source, "
-            "the last frame the target rigidly aligned to it."
+            "written in the reference's input coordinates (by default the "
+            "source's: frame 0 is the source, the last frame the target rigidly "
+            "aligned to it)."
         ),
     )
     p.add_argument("db_dir", metavar="DB_DIR", type=Path)
@@ -69,6 +71,18 @@ def _parser() -> argparse.ArgumentParser:
         "--source", required=True, help="source shape name (file name without suffix)"
     )
     p.add_argument("--target", required=True, help="target shape name")
+    p.add_argument(
+        "--reference",
+        help="shape every other one is aligned to, whose areas also choose the "
+        "dominant part (default: the source)",
+    )
+    _add_part_options(p)
+    _add_query_options(p)
+    _add_output_options(p)
+
+
+def _add_part_options(p: argparse.ArgumentParser) -> None:
+    """Where the parts come from, and the dominant one."""
     parts = p.add_mutually_exclusive_group()
     parts.add_argument(
         "--labels",
@@ -87,10 +101,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--dominant", help="name of the dominant part (default: largest part)"
     )
+
+
+def _add_query_options(p: argparse.ArgumentParser) -> None:
+    """The method, its graphs and its `query.Query` parameters."""
     p.add_argument(
         "--method",
         choices=METHODS,
-        default="parts",
+        default=QUERY.method,
         help="parts (gradient-domain part-based, the default), paper (the paper's "
         "method as published), whole (M1), linear (M2) or arap (M5)",
     )
@@ -101,20 +119,10 @@ def _parser() -> argparse.ArgumentParser:
         help=f"number of frames N, 2..{MAX_FRAMES} (alpha = i / (N - 1))",
     )
     p.add_argument(
-        "--out",
-        type=Path,
-        required=True,
-        help="output directory (must not exist, or be an empty folder other than "
-        "the current directory)",
-    )
-    p.add_argument(
-        "--format", choices=MESH_FORMATS, default="ply", help="frame mesh format"
-    )
-    p.add_argument(
         "--prune-factor",
         type=float,
-        default=1.5,
-        help="prune edges heavier than this x the mean (default 1.5)",
+        default=QUERY.prune_factor,
+        help=f"prune edges heavier than this x the mean (default {QUERY.prune_factor})",
     )
     p.add_argument(
         "--neighbours",
@@ -141,14 +149,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--avoid-self-intersecting",
         action=argparse.BooleanOptionalAction,
-        default=None,
+        default=QUERY.avoid_self_intersecting,
         help="every part avoids the shapes in which that part self-intersects "
         "(default: yes for parts, no for paper and whole)",
     )
     p.add_argument(
         "--stretch",
         choices=STRETCHES,
-        default="ends",
+        default=QUERY.stretch,
         help="method parts: each face's stretch goes straight from the source's "
         "to the target's (ends, the default), or its shape follows the path and "
         "only its scale goes from end to end (path; for databases of one subject)",
@@ -156,24 +164,38 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--seam-width",
         type=int,
-        default=2,
+        default=QUERY.seam_width,
         help=f"method paper: vertex rings smoothed on each side of a seam, "
-        f"0..{MAX_SEAM_WIDTH} (default 2)",
+        f"0..{MAX_SEAM_WIDTH} (default {QUERY.seam_width})",
     )
     p.add_argument(
         "--blend-width",
         type=int,
-        default=0,
+        default=QUERY.blend_width,
         help=f"method paper: rings on each side of a seam that blend the "
-        f"neighbouring parts' motions, 0..{MAX_BLEND_WIDTH} (default 0, the "
-        "paper's merge)",
+        f"neighbouring parts' motions, 0..{MAX_BLEND_WIDTH} (default "
+        f"{QUERY.blend_width}, the paper's merge)",
     )
     p.add_argument(
         "--taubin-passes",
         type=int,
-        default=20,
+        default=QUERY.taubin_passes,
         help=f"method paper: at most this many Taubin passes, "
-        f"0..{MAX_TAUBIN_PASSES} (default 20)",
+        f"0..{MAX_TAUBIN_PASSES} (default {QUERY.taubin_passes})",
+    )
+
+
+def _add_output_options(p: argparse.ArgumentParser) -> None:
+    """Where the frames go, in which format, with which extras."""
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        help="output directory (must not exist, or be an empty folder other than "
+        "the current directory)",
+    )
+    p.add_argument(
+        "--format", choices=MESH_FORMATS, default="ply", help="frame mesh format"
     )
     p.add_argument(
         "--export",
@@ -187,6 +209,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--view", help="axis towards the camera in pictures (default: auto)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def _add_generate_parser(sub: argparse._SubParsersAction) -> None:
     g = sub.add_parser(
         "generate",
         help="write a generated articulated family as a database directory",
@@ -210,6 +235,9 @@ def _parser() -> argparse.ArgumentParser:
         "--out", type=Path, required=True, help="output directory (new or empty)"
     )
     g.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def _add_metrics_parser(sub: argparse._SubParsersAction) -> None:
     m = sub.add_parser(
         "metrics",
         help="score any mesh sequence: volume change V and self-intersection P",
@@ -232,7 +260,6 @@ def _parser() -> argparse.ArgumentParser:
         "exactly (fTetWild is not deterministic; default %(default)s, the "
         "workflow's)",
     )
-    return parser
 
 
 def metrics_command(args: argparse.Namespace) -> None:
@@ -351,85 +378,22 @@ def _write_exports(directory: Path, kinds: list[str], frames, F, alphas, args) -
 
 
 def interpolate_command(args: argparse.Namespace) -> None:
-    from .render import axis_vector, view_direction
-    from .viewer import bundle_path
-
-    # Everything that can be checked before any work is.
-    ensure_new_directory(args.out)
-    kinds = _exports(args.export)
-    up, view = (None if a is None else axis_vector(a) for a in (args.up, args.view))
-    if up is not None and view is not None:
-        view_direction(up, view)
-    if "viewer" in kinds:
-        bundle_path()
-    # The caps are the config schema's maxima too (the library's constants).
-    _check_ranges(
-        ("--frames", args.frames, 2, MAX_FRAMES),
-        ("--parts", args.parts, 1, MAX_PARTS),
-        ("--seam-width", args.seam_width, 0, MAX_SEAM_WIDTH),
-        ("--blend-width", args.blend_width, 0, MAX_BLEND_WIDTH),
-        ("--taubin-passes", args.taubin_passes, 0, MAX_TAUBIN_PASSES),
-        ("--neighbours", args.neighbours, 1, MAX_NEIGHBOURS),
-        ("--dense-max-shapes", args.dense_max_shapes, 0, MAX_DENSE_SHAPES),
-    )
-    if not (math.isfinite(args.prune_factor) and args.prune_factor > 0):
-        raise PartmorphError(
-            f"--prune-factor must be a positive finite number, got {args.prune_factor}"
-        )
+    kinds, query = _checked_request(args)
     db = ingest(args.db_dir)
     source, target = db.index(args.source), db.index(args.target)
     if source == target:
         raise PartmorphError(
             f"--source and --target are both {args.source!r}: nothing to interpolate"
         )
-    avoided = [name.strip() for name in args.avoid.split(",") if name.strip()]
-    avoided_index = [db.index(name) for name in avoided]
-    if args.labels is not None:
-        labels, names = read_label_file(args.labels, db.vertex_count)
-        parts_from = str(args.labels)
-    else:
-        K = DEFAULT_PARTS if args.parts is None else args.parts
-        labels, names = rigid_segmentation(db.X, db.F, K), None
-        parts_from = f"automatic, K={K}"
-        found = int(labels.max()) + 1
-        if found < K and not args.quiet:
-            # Pieces too small to stay connected join a neighbour.
-            print(f"partmorph: found {found} connected parts of the {K} asked for",
-                  file=sys.stderr)  # fmt: skip
-    segmentation = segmentation_from_labels(
-        labels, db.X[source], db.F, names, args.dominant
+    avoided = _avoided_shapes(args.avoid, db, query, source, target)
+    reference = source if args.reference is None else db.index(args.reference)
+    pipeline, parts_from = _pipeline(args, db, reference)
+    segmentation = pipeline.segmentation
+    avoid = avoided_shapes(
+        segmentation.part_count, db.shape_count, [db.index(n) for n in avoided]
     )
-    dominant = np.flatnonzero(segmentation.labels == segmentation.dominant)
-    X, _, _ = rigid_alignment(db.X, dominant, reference=source)
-
-    start = time.perf_counter()
-    graphs = part_graphs(
-        X, segmentation.labels, segmentation.part_count, args.neighbours,
-        args.dense_max_shapes,
-    )  # fmt: skip
-    weights_ms = 1e3 * (time.perf_counter() - start)
-    interpolator = Interpolator.prepare(
-        X, db.F, segmentation, graphs.W, args.seam_width, args.blend_width,
-        whole_W=graphs.whole,
-    )  # fmt: skip
-    # Linear and ARAP take no path, so they avoid nothing; the ends never are.
-    takes_path = args.method in PATH_METHODS
-    kept = {name: i for name, i in zip(avoided, avoided_index, strict=True)
-            if takes_path and i not in (source, target)}  # fmt: skip
-    avoided, avoided_index = list(kept), list(kept.values())
-    avoid = avoided_shapes(segmentation.part_count, len(X), avoided_index)
     alphas = np.linspace(0.0, 1.0, args.frames)
-    sequence = interpolator.interpolate(
-        source,
-        target,
-        alphas,
-        args.method,
-        args.prune_factor,
-        args.taubin_passes,
-        avoid,
-        args.avoid_self_intersecting,
-        args.stretch,
-    )
+    sequence = pipeline.interpolator.interpolate(source, target, alphas, query, avoid)
     summary = {
         "partmorph": __version__,
         "database": str(args.db_dir),
@@ -440,10 +404,10 @@ def interpolate_command(args: argparse.Namespace) -> None:
             "parts": list(segmentation.part_names),
             "dominant": segmentation.part_names[segmentation.dominant],
         },
-        "graphs": graphs.summary(),
+        "graphs": pipeline.graphs.summary(),
         **sequence.summary(db.names, segmentation.part_names),
     }
-    summary["timings_ms"] = {"edge_weights": weights_ms, **sequence.timings_ms}
+    summary["timings_ms"] = {"edge_weights": pipeline.weights_ms, **sequence.timings_ms}
     write_sequence(
         args.out,
         sequence.frames,
@@ -459,6 +423,72 @@ def interpolate_command(args: argparse.Namespace) -> None:
     if not args.quiet:
         extra = f" and {', '.join(kinds)}" if kinds else ""
         print(f"wrote {args.frames} frames{extra} to {args.out}")
+
+
+def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
+    """Everything of an interpolation that can be checked before any work:
+    the output folder, the extras, the axes, the ranges; the extras and the
+    query."""
+    from .render import axis_vector, view_direction
+    from .viewer import bundle_path
+
+    ensure_new_directory(args.out)
+    kinds = _exports(args.export)
+    up, view = (None if a is None else axis_vector(a) for a in (args.up, args.view))
+    if up is not None and view is not None:
+        view_direction(up, view)
+    if "viewer" in kinds:
+        bundle_path()
+    # The caps are the config schema's maxima too (the library's constants).
+    _check_ranges(
+        ("--frames", args.frames, 2, MAX_FRAMES),
+        ("--parts", args.parts, 1, MAX_PARTS),
+        ("--neighbours", args.neighbours, 1, MAX_NEIGHBOURS),
+        ("--dense-max-shapes", args.dense_max_shapes, 0, MAX_DENSE_SHAPES),
+    )
+    try:
+        query = Query(
+            args.method, args.prune_factor, args.seam_width, args.blend_width,
+            args.taubin_passes, args.avoid_self_intersecting, args.stretch,
+        )  # fmt: skip
+    except QueryError as error:
+        option = f"--{error.field.replace('_', '-')}"
+        raise PartmorphError(error.named(option)) from None
+    return kinds, query
+
+
+def _avoided_shapes(
+    text: str, db: Database, query: Query, source: int, target: int
+) -> list[str]:
+    """The names of `--avoid` that the query avoids: every one is checked,
+    but linear and ARAP take no path, so they avoid nothing, and the ends
+    never are."""
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    indices = [db.index(name) for name in names]
+    takes_path = query.method in PATH_METHODS
+    kept = {name: i for name, i in zip(names, indices, strict=True)
+            if takes_path and i not in (source, target)}  # fmt: skip
+    return list(kept)
+
+
+def _pipeline(
+    args: argparse.Namespace, db: Database, reference: int
+) -> tuple[Pipeline, str]:
+    """The database segmented (`--labels` or `--parts`), aligned on the
+    reference and weighed; and where its parts came from."""
+    K = DEFAULT_PARTS if args.parts is None else args.parts
+    pipeline = build_pipeline(
+        db, reference, K, args.labels, args.dominant,
+        neighbours=args.neighbours, dense_max_shapes=args.dense_max_shapes,
+    )  # fmt: skip
+    if args.labels is not None:
+        return pipeline, str(args.labels)
+    found = pipeline.segmentation.part_count
+    if found < K and not args.quiet:
+        # Pieces too small to stay connected join a neighbour.
+        print(f"partmorph: found {found} connected parts of the {K} asked for",
+              file=sys.stderr)  # fmt: skip
+    return pipeline, f"automatic, K={K}"
 
 
 def main(argv: list[str] | None = None) -> int:

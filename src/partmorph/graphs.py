@@ -24,6 +24,9 @@ DEFAULT_NEIGHBOURS = 32
 MAX_DENSE_SHAPES = 10_000
 """Largest `dense_max_shapes` (`--dense-max-shapes`, `graphs.dense_max_shapes`):
 a complete graph holds 8 m**2 bytes per part, 800 MB at 10**4 shapes."""
+PRUNE_FACTOR = 1.5
+"""The paper's pruning: a part's edges heavier than 1.5 x its mean edge
+weight are pruned (`shortest_part_paths`; `query.Query.prune_factor`)."""
 MAX_NEIGHBOURS = 1000
 """Most neighbours of a `knn_graphs` graph (`--neighbours`,
 `graphs.neighbours`): 16 m k bytes per part for the neighbour lists and
@@ -360,7 +363,7 @@ def shortest_part_paths(
     W: np.ndarray | KnnGraphs,
     source: int,
     target: int,
-    factor: float = 1.5,
+    factor: float = PRUNE_FACTOR,
     avoid: np.ndarray | None = None,
     widen: Widen | None = None,
 ) -> list[PartPath]:
@@ -370,7 +373,8 @@ def shortest_part_paths(
     ----------
     W : (K, m, m) part weights from `edge_weights`, or `KnnGraphs` of K parts.
     source, target : shape indices.
-    factor : prune edges heavier than factor x the mean edge weight.
+    factor : prune edges heavier than factor x the mean edge weight; positive
+        and finite (`query.Query` checks the queries').
     avoid : (m,) or (K, m) bool, shapes a part's path must not pass through
         (for example `self_intersecting_parts`); the source and target are
         always allowed. The pruning threshold is still that of the whole
@@ -400,10 +404,6 @@ def shortest_part_paths(
     for name, index in (("source", source), ("target", target)):
         if not 0 <= index < m:
             raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
-    if not (np.isfinite(factor) and factor > 0):
-        raise PartmorphError(
-            f"the prune factor must be a positive finite number, got {factor}"
-        )
     blocked = np.zeros((K, m), dtype=bool)
     if avoid is not None:
         avoid = np.asarray(avoid, dtype=bool)

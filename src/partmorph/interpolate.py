@@ -28,20 +28,9 @@ from .merge import (
     seam_smoother,
 )
 from .poisson import MeshOrdering, mesh_ordering
+from .query import PART_METHODS, PATH_METHODS, Query
 from .segmentation import Segmentation, segmentation_from_labels
 
-METHODS = ("parts", "paper", "whole", "linear", "arap")
-"""parts: gradient-domain part-based interpolation (`gradient`, the default);
-paper: the paper's method exactly (position Bezier, merge, seam Taubin);
-whole: M1 (the paper's machinery on one part); linear: M2 (Eq. 1);
-arap: M5 (as-rigid-as-possible morphing)."""
-PATH_METHODS = ("parts", "paper", "whole")
-"""The methods that walk a shortest path through the database (the others
-go straight from source to target)."""
-PART_METHODS = ("parts", "paper")
-"""The methods with one path per part (the others treat the shape as one)."""
-STRETCHES = ("ends", "path")
-"""Where the method "parts" takes each face's stretch from (`gradient`)."""
 MAX_FRAMES = 10_000
 """Most frames of a sequence (`--frames`, `interpolate.frames`); also the
 most samples per augmentation pair (`augment.samples`)."""
@@ -56,7 +45,7 @@ class Sequence:
     frames : (T, n, 3) vertex positions, in the aligned database's frame.
     alphas : (T,) times.
     paths : one `PartPath` per part (a single one for whole / linear).
-    method : one of `METHODS`.
+    method : one of `query.METHODS`.
     avoided_self_intersecting : the paths kept off the database shapes in
         which their part self-intersects.
     stretch : the method "parts"'s source of stretch (None for the others).
@@ -127,8 +116,6 @@ class Interpolator:
     segmentation : the parts.
     W : (K, m, m) part weights (`graphs.edge_weights`) or their
         `graphs.KnnGraphs`.
-    smoother : seam smoothing of the segmentation.
-    blend : seam blending of the method "paper" (None: the paper's merge).
     self_intersecting : (K, m) bool, the parts of the shapes that
         self-intersect (`graphs.self_intersecting_parts`), if known; else
         found when first needed.
@@ -140,8 +127,6 @@ class Interpolator:
     F: np.ndarray
     segmentation: Segmentation
     W: np.ndarray | KnnGraphs
-    smoother: SeamSmoother
-    blend: SeamBlend | None = None
     self_intersecting: np.ndarray | None = None
     whole_W: np.ndarray | KnnGraphs | None = None
 
@@ -152,12 +137,10 @@ class Interpolator:
         F: np.ndarray,
         segmentation: Segmentation,
         W: np.ndarray | KnnGraphs,
-        seam_width: int = 2,
-        blend_width: int = 0,
         self_intersecting: np.ndarray | None = None,
         whole_W: np.ndarray | KnnGraphs | None = None,
     ) -> Interpolator:
-        """Prepare the seam operators for a database and its segmentation.
+        """Check a database, its segmentation and graphs for queries.
 
         Parameters
         ----------
@@ -165,10 +148,6 @@ class Interpolator:
         F : (f, 3) triangles.
         segmentation : the parts.
         W : (K, m, m) part weights, or their `graphs.KnnGraphs`.
-        seam_width : vertex rings smoothed on each side of a seam.
-        blend_width : rings on each side of a seam that blend the two parts'
-            motions (`merge.seam_blend`) in the method "paper"; 0 is the
-            paper's merge.
         self_intersecting : (K, m) bool `graphs.self_intersecting_parts` of
             the database, when already at hand (the workflow's artifact).
         whole_W : the whole shape's graph (`graphs.PartGraphs.whole_graph`);
@@ -183,19 +162,44 @@ class Interpolator:
                 )
         if isinstance(W, KnnGraphs) and whole_W is None:
             raise PartmorphError("sparse part graphs need the whole shape's graph")
-        if seam_width < 0:
-            raise PartmorphError(f"seam width must be >= 0, got {seam_width}")
-        if blend_width < 0:
-            raise PartmorphError(f"blend width must be >= 0, got {blend_width}")
-        smoother = seam_smoother(X[0], F, segmentation.labels, seam_width)
-        blend = seam_blend(F, segmentation.labels, blend_width) if blend_width else None
         K = segmentation.part_count
         if self_intersecting is not None and np.shape(self_intersecting) != (K, m):
             raise PartmorphError(
                 f"self-intersection mask of shape {np.shape(self_intersecting)} does "
                 f"not match {K} parts and {m} shapes"
             )
-        return cls(X, F, segmentation, W, smoother, blend, self_intersecting, whole_W)
+        return cls(X, F, segmentation, W, self_intersecting, whole_W)
+
+    @cached_property
+    def _seams(self) -> dict[tuple[int, int], tuple[SeamSmoother, SeamBlend | None]]:
+        """(seam width, blend width) -> `seam_operators`, as made."""
+        return {}
+
+    def seam_operators(
+        self, seam_width: int, blend_width: int
+    ) -> tuple[SeamSmoother, SeamBlend | None]:
+        """The seam smoothing and blending of the method "paper" (made once
+        per pair of widths).
+
+        Parameters
+        ----------
+        seam_width : vertex rings smoothed on each side of a seam.
+        blend_width : rings on each side of a seam that blend the two parts'
+            motions (`merge.seam_blend`); 0 is the paper's merge.
+
+        Returns
+        -------
+        The `merge.SeamSmoother` and the `merge.SeamBlend` (None for a blend
+        width of 0).
+        """
+        key = (seam_width, blend_width)
+        if key not in self._seams:
+            labels = self.segmentation.labels
+            self._seams[key] = (
+                seam_smoother(self.X[0], self.F, labels, seam_width),
+                seam_blend(self.F, labels, blend_width) if blend_width else None,
+            )
+        return self._seams[key]
 
     @cached_property
     def part_vertices(self) -> list[np.ndarray]:
@@ -244,7 +248,6 @@ class Interpolator:
             self.F,
             one,
             self.W.sum(axis=0, keepdims=True) if self.whole_W is None else self.whole_W,
-            seam_smoother(self.X[0], self.F, labels, 0),
         )
 
     @cached_property
@@ -311,12 +314,8 @@ class Interpolator:
         source: int,
         target: int,
         alphas: np.ndarray,
-        method: str = "parts",
-        prune_factor: float = 1.5,
-        taubin_passes: int = 20,
+        query: Query | None = None,
         avoid: np.ndarray | None = None,
-        avoid_self_intersecting: bool | None = None,
-        stretch: str = "ends",
     ) -> Sequence:
         """Interpolate from shape `source` to shape `target`.
 
@@ -324,31 +323,19 @@ class Interpolator:
         ----------
         source, target : shape indices into X.
         alphas : (T,) times in [0, 1]; 0 gives the source, 1 the target.
-        method : one of `METHODS`.
-        prune_factor : graph pruning factor (the paper: 1.5).
-        taubin_passes : at most this many seam smoothing passes ("paper").
+        query : the method and its parameters (default: `query.Query()`);
+            with `Query.avoids_self_intersecting`, every part's path also
+            avoids the shapes in which that part self-intersects
+            (`intersecting_parts`).
         avoid : (m,) or (K, m) bool, shapes the paths must not pass through
             (`graphs.shortest_part_paths`); for "whole" a shape is avoided
             when any of its parts is.
-        avoid_self_intersecting : every part's path also avoids the shapes in
-            which that part self-intersects (`intersecting_parts`). None: the
-            method's own choice, True for "parts" (whose parts are aware of
-            each other this way), False for the paper's methods.
-        stretch : "ends" or "path", the method "parts"'s source of each face's
-            stretch (`gradient.GradientParts.frames`).
 
         Returns
         -------
         The `Sequence`.
         """
-        if method not in METHODS:
-            raise PartmorphError(
-                f"unknown method {method!r}; choose one of {', '.join(METHODS)}"
-            )
-        if stretch not in STRETCHES:
-            raise PartmorphError(
-                f"unknown stretch {stretch!r}; choose one of {', '.join(STRETCHES)}"
-            )
+        query = Query() if query is None else query
         alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
         if alphas.size == 0 or not np.all((alphas >= 0) & (alphas <= 1)):
             raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
@@ -356,9 +343,7 @@ class Interpolator:
         for name, index in (("source", source), ("target", target)):
             if not 0 <= index < m:
                 raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
-        if avoid_self_intersecting is None:
-            avoid_self_intersecting = method == "parts"
-        avoid_self_intersecting = avoid_self_intersecting and method in PATH_METHODS
+        avoid_self_intersecting = query.avoids_self_intersecting
         # Known for every shape (the workflow's artifact, or computed once):
         # avoided like any shape. Else only the shapes a path passes through
         # are tested (`_paths`), which gives the same paths.
@@ -367,36 +352,20 @@ class Interpolator:
             hit = self.intersecting_parts
             avoid = hit if avoid is None else np.broadcast_to(avoid, hit.shape) | hit
         lazy = avoid_self_intersecting and not known
-        if method not in PART_METHODS:
+        if query.method not in PART_METHODS:
             if avoid is not None and np.ndim(avoid) == 2:
                 avoid = np.any(avoid, axis=0)
-            sequence = self.whole._run(
-                source, target, alphas, method, prune_factor, taubin_passes, avoid,
-                avoid_intersecting=lazy,
-            )  # fmt: skip
+            sequence = self.whole._run(source, target, alphas, query, avoid, lazy)
         else:
-            sequence = self._run(
-                source, target, alphas, method, prune_factor, taubin_passes, avoid,
-                stretch, lazy,
-            )  # fmt: skip
+            sequence = self._run(source, target, alphas, query, avoid, lazy)
         return replace(
             sequence,
             avoided_self_intersecting=avoid_self_intersecting,
-            stretch=stretch if method == "parts" else None,
+            stretch=query.stretch if query.method == "parts" else None,
         )
 
-    def _run(
-        self,
-        source,
-        target,
-        alphas,
-        method,
-        prune_factor,
-        taubin_passes,
-        avoid,
-        stretch="ends",
-        avoid_intersecting=False,
-    ):
+    def _run(self, source, target, alphas, query, avoid, avoid_intersecting):
+        method, prune_factor = query.method, query.prune_factor
         timings = {}
         start = time.perf_counter()
         if method == "arap":
@@ -416,7 +385,7 @@ class Interpolator:
         timings["paths"] = 1e3 * (time.perf_counter() - start)
         if method == "parts":
             frames = self.gradient.frames(
-                [p.shapes for p in paths], alphas, stretch, timings
+                [p.shapes for p in paths], alphas, query.stretch, timings
             )
             return Sequence(frames, alphas, paths, method, timings)
 
@@ -427,6 +396,8 @@ class Interpolator:
             frames[:, vertices] = bezier_frames(control, alphas)
         timings["bezier"] = 1e3 * (time.perf_counter() - start)
 
+        if len(paths) > 1:  # made once, outside the timing (as the graphs are)
+            smoother, blend = self.seam_operators(query.seam_width, query.blend_width)
         start = time.perf_counter()
         if len(paths) > 1:
             frames = merge_parts(
@@ -435,10 +406,10 @@ class Interpolator:
                 [p.shapes for p in paths],
                 alphas,
                 self.segmentation,
-                self.smoother,
-                taubin_passes,
+                smoother,
+                query.taubin_passes,
                 self.centroids,
-                self.blend,
+                blend,
             )
         timings["merge"] = 1e3 * (time.perf_counter() - start)
         return Sequence(frames, alphas, paths, method, timings)

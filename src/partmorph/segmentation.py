@@ -36,6 +36,8 @@ its own."""
 MAX_SEGMENTATION_SHAPES = 1000
 """Most shapes that feed the automatic segmentation (`segment.max_shapes`):
 its features hold nine numbers per face and shape."""
+SEGMENTATION_SHAPES = 64
+"""Shapes that feed the automatic segmentation by default (`segment.max_shapes`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -409,7 +411,7 @@ def _connected_parts(labels: np.ndarray, E: np.ndarray, n: int) -> np.ndarray:
 
 
 def rigid_segmentation(
-    X: np.ndarray, F: np.ndarray, K: int, max_shapes: int = 64
+    X: np.ndarray, F: np.ndarray, K: int, max_shapes: int = SEGMENTATION_SHAPES
 ) -> np.ndarray:
     """Find K connected, near-rigid parts from the motion across the database.
 

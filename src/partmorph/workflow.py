@@ -6,6 +6,7 @@ import contextlib
 import logging
 import sys
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -14,8 +15,10 @@ import numpy as np
 from .artifacts import sigterm_raises
 from .database import Database
 from .graphs import PartGraphs, SelfIntersections, avoided_shapes
-from .interpolate import Interpolator, Sequence
+from .interpolate import Sequence
+from .pipeline import graphs_interpolator
 from .provenance import now, point_latest, write_manifest
+from .query import config_query
 from .segmentation import Segmentation
 
 
@@ -73,34 +76,27 @@ def run_query(
     by each of `methods` (the database and graphs loaded once for all).
 
     The rule has ``input.aligned``, ``input.segmentation``, ``input.graphs``,
-    ``input.intersections`` and ``params.query`` (seam_width, blend_width,
-    prune_factor, taubin_passes, stretch, optionally avoid and
-    avoid_self_intersecting).
+    ``input.intersections`` and ``params.query`` (the `query.Query` fields
+    but the method, the shapes to avoid, and the frames, which are unused).
     """
-    query = snakemake.params.query
     db = Database.load(snakemake.input.aligned)
     seg = Segmentation.load(snakemake.input.segmentation)
     graphs = PartGraphs.load(snakemake.input.graphs)
     hit = SelfIntersections.load(snakemake.input.intersections).hit
-    interpolator = Interpolator.prepare(
-        db.X, db.F, seg, graphs.W, query["seam_width"], query["blend_width"], hit,
-        graphs.whole,
-    )  # fmt: skip
+    interpolator = graphs_interpolator(db, seg, graphs, hit)
+    params = snakemake.params.query
+    query = config_query(params)
     avoid = avoided_shapes(
         seg.part_count, db.shape_count,
-        [db.index(name) for name in query.get("avoid", [])],
+        [db.index(name) for name in params.get("avoid", [])],
     )  # fmt: skip
     sequences = {
         method: interpolator.interpolate(
             db.index(snakemake.wildcards.source),
             db.index(snakemake.wildcards.target),
             np.asarray(alphas, dtype=np.float64),
-            method,
-            query["prune_factor"],
-            query["taubin_passes"],
+            replace(query, method=method),
             avoid,
-            query.get("avoid_self_intersecting"),
-            query["stretch"],
         )
         for method in methods
     }

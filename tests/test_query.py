@@ -1,0 +1,79 @@
+import dataclasses
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROOT
+
+from partmorph.errors import PartmorphError
+from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
+from partmorph.pipeline import DEFAULT_PARTS
+from partmorph.query import METHODS, STRETCHES, Query, QueryError, config_query
+from partmorph.segmentation import SEGMENTATION_SHAPES
+
+SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
+
+
+def test_the_schema_defaults_are_the_query_defaults():
+    interpolate = SCHEMA["properties"]["interpolate"]["properties"]
+    # The config runs several methods (interpolate.methods), the rest is one
+    # query's.
+    names = [f.name for f in dataclasses.fields(Query) if f.name != "method"]
+    assert {name: interpolate[name]["default"] for name in names} == {
+        name: getattr(Query(), name) for name in names
+    }
+    assert interpolate["methods"]["items"]["enum"] == list(METHODS)
+    assert interpolate["stretch"]["enum"] == list(STRETCHES)
+    segment = SCHEMA["properties"]["segment"]["properties"]
+    assert segment["parts"]["default"] == DEFAULT_PARTS
+    assert segment["max_shapes"]["default"] == SEGMENTATION_SHAPES
+
+
+@pytest.mark.parametrize(
+    "field, cap",
+    [("seam_width", MAX_SEAM_WIDTH), ("blend_width", MAX_BLEND_WIDTH),
+     ("taubin_passes", MAX_TAUBIN_PASSES)],
+)  # fmt: skip
+def test_integer_parameters_are_refused_outside_zero_to_their_cap(field, cap):
+    assert getattr(Query(**{field: cap}), field) == cap
+    assert getattr(Query(**{field: 0}), field) == 0
+    words = field.replace("_", " ")
+    for bad in (-1, cap + 1):
+        with pytest.raises(QueryError, match=f"{words} must be between 0 and {cap}"):
+            Query(**{field: bad})
+
+
+def test_bad_parameters_are_named_by_whoever_asks():
+    for factor in (0, -1, np.inf, np.nan):
+        with pytest.raises(PartmorphError, match="the prune factor must be a "):
+            Query(prune_factor=factor)
+    with pytest.raises(QueryError) as error:
+        Query(prune_factor=np.inf)
+    assert error.value.field == "prune_factor"
+    assert error.value.named("--prune-factor") == (
+        "--prune-factor must be a positive finite number, got inf"
+    )
+    with pytest.raises(PartmorphError, match="unknown method 'magic'; choose one"):
+        Query("magic")
+    with pytest.raises(PartmorphError, match="unknown stretch 'wide'; choose one"):
+        Query(stretch="wide")
+    # The workflow's config names its key, and reads only the query's keys.
+    with pytest.raises(PartmorphError) as error:
+        config_query({"frames": 7, "seam_width": 2, "taubin_passes": -1})
+    assert str(error.value) == (
+        f"interpolate.taubin_passes must be between 0 and {MAX_TAUBIN_PASSES}, got -1"
+    )
+    assert config_query({"frames": 7, "stretch": "path"}) == Query(stretch="path")
+
+
+@pytest.mark.parametrize(
+    "method, asked, avoids",
+    [("parts", None, True), ("paper", None, False), ("whole", None, False),
+     ("paper", True, True), ("parts", False, False), ("linear", True, False),
+     ("arap", True, False)],
+)  # fmt: skip
+def test_each_method_avoids_self_intersecting_shapes_as_documented(
+    method, asked, avoids
+):
+    query = Query(method, avoid_self_intersecting=asked)
+    assert query.avoids_self_intersecting is avoids
