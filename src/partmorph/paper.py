@@ -6,6 +6,8 @@ Source: Part-based data-driven shape interpolation, Computer-Aided Design
 
 from __future__ import annotations
 
+TABLE1_STEP_METHODS = ("paper", "whole")
+"""The methods whose step timings Table 1 gives (`TABLE1_STEPS`)."""
 # Table 1 (ms, Intel i7 2.4 GHz): per (database, parts) the edge weights,
 # path computations and Bezier computations of the paper's method ("paper";
 # one part: M1).

@@ -8,9 +8,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .artifacts import atomic_path
-from .interpolate import PATH_METHODS
 from .metrics import volume_changes
-from .paper import METHOD_NAMES, TABLE1_STEPS
+from .paper import METHOD_NAMES, TABLE1_STEP_METHODS, TABLE1_STEPS
+from .query import PATH_METHODS
 
 
 def _pyplot():
@@ -164,7 +164,7 @@ def timings_plot(path: str | os.PathLike, rows: Sequence[Mapping], title: str) -
             continue
         # The paper's steps are its own method's (and M1's); ours has no Bezier.
         paper = TABLE1_STEPS.get((row["database"], row["parts"]))
-        if code not in ("paper", "whole"):
+        if code not in TABLE1_STEP_METHODS:
             paper = None
         for i, step in enumerate(steps):
             label = f"{row['method']} {row['parts']}p: {step[:-3].replace('_', ' ')}"

@@ -6,8 +6,14 @@ import math
 import statistics
 from collections.abc import Mapping, Sequence
 
-from .interpolate import PART_METHODS, PATH_METHODS
-from .paper import METHOD_NAMES, TABLE1_FRAME, TABLE1_STEPS, TABLE2
+from .paper import (
+    METHOD_NAMES,
+    TABLE1_FRAME,
+    TABLE1_STEP_METHODS,
+    TABLE1_STEPS,
+    TABLE2,
+)
+from .query import PART_METHODS, PATH_METHODS
 
 TABLE1_COLUMNS = ("database", "parts", "method")
 TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "setup_ms", "frame_ms")
@@ -137,7 +143,7 @@ def table1_markdown(rows: Sequence[Mapping]) -> str:
     for row in rows:
         db, parts, code = row["database"], row["parts"], _code(row["method"])
         # The paper's step timings are of its own method and of M1.
-        steps = TABLE1_STEPS.get((db, parts)) if code in ("paper", "whole") else None
+        steps = TABLE1_STEPS.get((db, parts)) if code in TABLE1_STEP_METHODS else None
         paper_frame = TABLE1_FRAME.get(db, {}).get(code)
         cells = []
         for i, key in enumerate(("edge_weights_ms", "paths_ms", "bezier_ms")):
