@@ -215,6 +215,34 @@ def test_default_run_draws_its_default_pair(default_run):
         assert (glb / "sequence.glb").stat().st_size > 0
 
 
+def test_the_command_line_gives_the_workflow_frames_for_the_same_reference(
+    default_run, tmp_path
+):
+    # The workflow's meshes, parts, query and reference (shape 0, which the
+    # command line takes when asked): the same pipeline, so the same frames.
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    query = config["interpolate"]
+    results = default_run / "results" / "humanoid"
+    for method in METHODS:
+        out = tmp_path / method
+        subprocess.run(
+            [sys.executable, "-m", "partmorph.cli", "interpolate",
+             str(results / "synthesize" / "latest" / "meshes"),
+             "--source", "pose_001", "--target", "pose_007", "--reference",
+             "pose_000", "--parts", str(config["segment"]["parts"]),
+             "--frames", str(query["frames"]), "--method", method, "--out", str(out),
+             "--quiet"],
+            check=True,
+        )  # fmt: skip
+        ours = results / "interpolate" / "latest" / method / "pose_001" / "pose_007"
+        assert np.array_equal(
+            np.load(out / "frames.npz")["frames"],
+            np.load(ours / "frames.npz")["frames"],
+        ), method
+        paths = json.loads((out / "summary.json").read_text())["paths"]
+        assert paths == json.loads((ours / "summary.json").read_text())["paths"]
+
+
 def test_generated_database_is_watertight_and_its_parts_are_recovered(default_run):
     results = default_run / "results" / "humanoid"
     meshes = sorted((results / "synthesize" / "latest" / "meshes").glob("*.ply"))
