@@ -390,7 +390,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
     pipeline, parts_from = _pipeline(args, db, reference)
     segmentation = pipeline.segmentation
     avoid = avoided_shapes(
-        segmentation.part_count, db.shape_count, [db.index(n) for n in avoided]
+        segmentation.part_count, db.shape_count, list(avoided.values())
     )
     alphas = np.linspace(0.0, 1.0, args.frames)
     sequence = pipeline.interpolator.interpolate(source, target, alphas, query, avoid)
@@ -398,7 +398,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
         "partmorph": __version__,
         "database": str(args.db_dir),
         "frames": args.frames,
-        "avoid": {"shapes": avoided},
+        "avoid": {"shapes": list(avoided)},
         "segmentation": {
             "from": parts_from,
             "parts": list(segmentation.part_names),
@@ -459,16 +459,16 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
 
 def _avoided_shapes(
     text: str, db: Database, query: Query, source: int, target: int
-) -> list[str]:
-    """The names of `--avoid` that the query avoids: every one is checked,
-    but linear and ARAP take no path, so they avoid nothing, and the ends
-    never are."""
+) -> dict[str, int]:
+    """The shapes of `--avoid` that the query avoids, name -> index: every
+    one is checked, but linear and ARAP take no path, so they avoid nothing,
+    and the ends never are."""
     names = [name.strip() for name in text.split(",") if name.strip()]
     indices = [db.index(name) for name in names]
     takes_path = query.method in PATH_METHODS
     kept = {name: i for name, i in zip(names, indices, strict=True)
             if takes_path and i not in (source, target)}  # fmt: skip
-    return list(kept)
+    return kept
 
 
 def _pipeline(
