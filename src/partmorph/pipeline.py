@@ -33,10 +33,10 @@ DEFAULT_PARTS = 6
 def database_segmentation(
     db: Database,
     reference: int,
-    parts: int = DEFAULT_PARTS,
+    parts: int | None = DEFAULT_PARTS,
     labels: np.ndarray | str | os.PathLike | None = None,
     dominant: str | None = None,
-    max_shapes: int = SEGMENTATION_SHAPES,
+    max_shapes: int | None = SEGMENTATION_SHAPES,
     inherit: str | os.PathLike | None = None,
 ) -> Segmentation:
     """The parts of a database: inherited, from labels, or found automatically.
@@ -47,8 +47,8 @@ def database_segmentation(
     reference : index of the shape whose areas choose the dominant part
         (`segmentation.segmentation_from_labels`).
     parts : K, the number of automatic near-rigid parts
-        (`segmentation.rigid_segmentation`), when neither `labels` nor
-        `inherit` is given.
+        (`segmentation.rigid_segmentation`); read (as `max_shapes`) only
+        when neither `labels` nor `inherit` is given.
     labels : (n,) part index per vertex, or a label file
         (`segmentation.read_label_file`), instead of automatic parts.
     dominant : name of the dominant part (default: the largest part).
