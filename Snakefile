@@ -23,7 +23,7 @@ include: "rules/evaluate.smk"
 include: "rules/render.smk"
 
 
-if AUGMENTS:
+if AUGMENTATION_ON:
 
     include: "rules/augment.smk"
 

@@ -122,7 +122,7 @@ rule augment_database:
         shapes=f"{AUGMENT_DIR}/database/shapes.json",
         manifest=f"{AUGMENT_DIR}/database/manifest.json",
     params:
-        name=AUGMENTED,
+        name=AUGMENTED_DB,
         version=V_AUGMENT,
     log:
         f"{RESULTS}/logs/augment/{V_AUGMENT}/database.log",
@@ -148,21 +148,21 @@ rule augment_comparison:
         shapes=settled(rules.augment_database.output.shapes),
     output:
         csv=report(
-            f"{ROOT}/{AUGMENTED}/comparison/{V_COMPARISON}/comparison.csv",
+            f"{ROOT}/{AUGMENTED_DB}/comparison/{V_COMPARISON}/comparison.csv",
             caption="../report/comparison.rst",
             category="Augmentation",
         ),
-        md=f"{ROOT}/{AUGMENTED}/comparison/{V_COMPARISON}/comparison.md",
-        manifest=f"{ROOT}/{AUGMENTED}/comparison/{V_COMPARISON}/manifest.json",
+        md=f"{ROOT}/{AUGMENTED_DB}/comparison/{V_COMPARISON}/comparison.md",
+        manifest=f"{ROOT}/{AUGMENTED_DB}/comparison/{V_COMPARISON}/manifest.json",
     params:
-        databases=[DB, AUGMENTED],
+        databases=[DB, AUGMENTED_DB],
         parts=SEGMENT["parts"],
         methods=[m for m in PATH_METHODS if m in EVALUATE["methods"]],
         version=V_COMPARISON,
     log:
-        f"{ROOT}/{AUGMENTED}/logs/comparison/{V_COMPARISON}.log",
+        f"{ROOT}/{AUGMENTED_DB}/logs/comparison/{V_COMPARISON}.log",
     benchmark:
-        f"{ROOT}/{AUGMENTED}/logs/comparison/{V_COMPARISON}.benchmark.tsv"
+        f"{ROOT}/{AUGMENTED_DB}/logs/comparison/{V_COMPARISON}.benchmark.tsv"
     threads: 1
     conda:
         ENV

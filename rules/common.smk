@@ -290,12 +290,16 @@ if not PAIRS:
     _fail("interpolate: no pairs (set interpolate.pairs or interpolate.random_pairs)")
 
 # Augmentation (rules/augment.smk): pairs of the original database whose
-# sampled sequences feed a new database, AUGMENTED, with a chain of its own
-# at the main part count; its segmentation is the main one, transferred.
+# sampled sequences feed a new database with a chain of its own at the main
+# part count; its segmentation is the main one, transferred. AUGMENT is the
+# config section (as SEGMENT, ALIGN, ... are theirs), AUGMENTATION_ON whether
+# it asks for any pairs (then rules/augment.smk is included), AUGMENTED_DB the
+# new database's name and AUGMENTED_CHAIN its stage versions (as MAIN is the
+# original's).
 AUGMENT = config["augment"]
-AUGMENTS = AUGMENT["pairs"] > 0
+AUGMENTATION_ON = AUGMENT["pairs"] > 0
 AUGMENT_PAIRS = []
-if AUGMENTS:
+if AUGMENTATION_ON:
     try:
         AUGMENT_PAIRS = [
             (NAMES[s], NAMES[t])
@@ -312,18 +316,18 @@ if AUGMENTS:
         _fail(f"augment: {error}")
     if "parts" not in EVALUATE["methods"]:
         _fail("augment: evaluate.methods must include parts to compare the databases")
-    AUGMENTED = AUGMENT["name"] or f"{DB}-A"
-    if AUGMENTED == DB:
+    AUGMENTED_DB = AUGMENT["name"] or f"{DB}-A"
+    if AUGMENTED_DB == DB:
         _fail(f"augment.name: the augmented database cannot be called {DB!r} too")
     V_AUGMENT = _version(
-        "augment", {**AUGMENT, "name": AUGMENTED}, [MAIN["interpolate"]]
+        "augment", {**AUGMENT, "name": AUGMENTED_DB}, [MAIN["interpolate"]]
     )
     AUGMENT_DIR = f"{RESULTS}/augment/{V_AUGMENT}"
     V_INGEST_AUGMENTED = _version("ingest", {}, [V_AUGMENT])
     INGEST_INPUTS[V_INGEST_AUGMENTED] = [f"{AUGMENT_DIR}/database/meshes"]
     INHERITED = artifact("segment", MAIN, "segmentation.npz")
     AUGMENTED_CHAIN = _chain(
-        AUGMENTED,
+        AUGMENTED_DB,
         V_INGEST_AUGMENTED,
         SEGMENT["parts"],
         {"inherit": MAIN["segment"]},
@@ -353,17 +357,17 @@ V_TABLES = _version(
 )
 TABLE_SETS[V_TABLES] = (DB, list(CHAINS.values()))
 DATABASES = [DB]
-if AUGMENTS:
+if AUGMENTATION_ON:
     V_TABLES_AUGMENTED = _version(
         "tables", {"pairs": EVALUATION_PAIRS}, [AUGMENTED_CHAIN["evaluate"]]
     )
-    TABLE_SETS[V_TABLES_AUGMENTED] = (AUGMENTED, [AUGMENTED_CHAIN])
+    TABLE_SETS[V_TABLES_AUGMENTED] = (AUGMENTED_DB, [AUGMENTED_CHAIN])
     V_COMPARISON = _version(
         "comparison",
         {"pairs": EVALUATION_PAIRS},
         [MAIN["evaluate"], AUGMENTED_CHAIN["evaluate"]],
     )
-    DATABASES.append(AUGMENTED)
+    DATABASES.append(AUGMENTED_DB)
 
 
 wildcard_constraints:
@@ -485,14 +489,14 @@ def evaluation_sequences(wildcards):
 def _version_directories():
     """The folders of every stage version this config reads or writes."""
     dirs = [SYNTHESIZED] if GENERATE is not None else []
-    chains = [*CHAINS.values(), *([AUGMENTED_CHAIN] if AUGMENTS else [])]
+    chains = [*CHAINS.values(), *([AUGMENTED_CHAIN] if AUGMENTATION_ON else [])]
     for chain in chains:
         dirs.append(f"{ROOT}/{chain['db']}/ingest/{chain['ingest']}")
         dirs += [artifact(stage, chain, "") for stage in CHAIN_STAGES]
     dirs += [f"{ROOT}/{db}/tables/{version}" for version, (db, _) in TABLE_SETS.items()]
     dirs.append(f"{RESULTS}/provenance/{V_PROVENANCE}")
-    if AUGMENTS:
-        dirs += [AUGMENT_DIR, f"{ROOT}/{AUGMENTED}/comparison/{V_COMPARISON}"]
+    if AUGMENTATION_ON:
+        dirs += [AUGMENT_DIR, f"{ROOT}/{AUGMENTED_DB}/comparison/{V_COMPARISON}"]
     return list(dict.fromkeys(d.rstrip("/") for d in dirs))
 
 
