@@ -48,7 +48,7 @@ most samples per augmentation pair (`augment.samples`)."""
 
 
 @dataclass(frozen=True, eq=False)
-class Sequence:
+class InterpolatedSequence:
     """An interpolated sequence.
 
     Attributes
@@ -317,7 +317,7 @@ class Interpolator:
         avoid: np.ndarray | None = None,
         avoid_self_intersecting: bool | None = None,
         stretch: str = "ends",
-    ) -> Sequence:
+    ) -> InterpolatedSequence:
         """Interpolate from shape `source` to shape `target`.
 
         Parameters
@@ -339,7 +339,7 @@ class Interpolator:
 
         Returns
         -------
-        The `Sequence`.
+        The `InterpolatedSequence`.
         """
         if method not in METHODS:
             raise PartmorphError(
@@ -408,7 +408,7 @@ class Interpolator:
             frames = morph.frames(alphas)
             timings["frames"] = 1e3 * (time.perf_counter() - start)
             direct = PartPath((source, target), prune_factor, False)
-            return Sequence(frames, alphas, [direct], method, timings)
+            return InterpolatedSequence(frames, alphas, [direct], method, timings)
         if method == "linear":
             paths = [PartPath((source, target), prune_factor, False)]
         else:
@@ -418,7 +418,7 @@ class Interpolator:
             frames = self.gradient.frames(
                 [p.shapes for p in paths], alphas, stretch, timings
             )
-            return Sequence(frames, alphas, paths, method, timings)
+            return InterpolatedSequence(frames, alphas, paths, method, timings)
 
         start = time.perf_counter()
         frames = np.empty((len(alphas), *self.X.shape[1:]))
@@ -441,4 +441,4 @@ class Interpolator:
                 self.blend,
             )
         timings["merge"] = 1e3 * (time.perf_counter() - start)
-        return Sequence(frames, alphas, paths, method, timings)
+        return InterpolatedSequence(frames, alphas, paths, method, timings)

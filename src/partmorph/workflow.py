@@ -14,7 +14,7 @@ import numpy as np
 from .artifacts import sigterm_raises
 from .database import Database
 from .graphs import PartGraphs, SelfIntersections, avoided_shapes
-from .interpolate import Interpolator, Sequence
+from .interpolate import InterpolatedSequence, Interpolator
 from .provenance import now, point_latest, write_manifest
 from .segmentation import Segmentation
 
@@ -68,7 +68,7 @@ def stage(snakemake: Any) -> Iterator[logging.Logger]:
 
 def run_query(
     snakemake: Any, alphas: Any, methods: list[str]
-) -> tuple[Database, Segmentation, dict[str, Sequence]]:
+) -> tuple[Database, Segmentation, dict[str, InterpolatedSequence]]:
     """The pair of the rule's wildcards interpolated with the rule's query,
     by each of `methods` (the database and graphs loaded once for all).
 
