@@ -71,7 +71,7 @@ def main() -> None:
     start = time.perf_counter()
     interp.intersecting_parts  # noqa: B018 (once per database, as the workflow)
     intersections_ms = 1e3 * (time.perf_counter() - start)
-    interp.whole  # noqa: B018 (prepare the single-part baselines outside the timing)
+    interp.single_part  # noqa: B018 (prepare the single-part baselines outside the timing)
 
     pairs = random_pairs(len(X), args.repeats, 0)
     alphas = np.linspace(0, 1, args.frames)

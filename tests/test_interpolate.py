@@ -114,9 +114,10 @@ def test_testing_only_the_shapes_on_the_paths_avoids_as_the_full_test(
             fallbacks += any(p.fallback for p in a.paths)
     # The mask mattered, and so did the fallback at the low factor.
     assert detours > 0 and (fallbacks > 0) == (factor < 1)
-    # Each shape tested once per interpolator (the parts' and the whole's),
-    # and the known mask needs no test.
-    assert len(tested) == len(lazy._tested_shapes) + len(lazy.whole._tested_shapes)
+    # Each shape tested once per interpolator (the parts' and the single
+    # part's), and the known mask needs no test.
+    single = lazy.single_part
+    assert len(tested) == len(lazy._tested_shapes) + len(single._tested_shapes)
 
 
 def test_linear_is_eq_1(interpolator):
@@ -126,6 +127,16 @@ def test_linear_is_eq_1(interpolator):
     expected = (1 - alphas)[:, None, None] * X[1] + alphas[:, None, None] * X[7]
     np.testing.assert_allclose(seq.frames, expected, atol=1e-14)
     assert [p.shapes for p in seq.paths] == [(1, 7)]
+
+
+def test_arap_needs_no_single_part(interpolator):
+    interpolator.interpolate(1, 7, np.array([0.5]), "arap")
+    # ARAP runs on the database's own mesh ordering (the method parts'), not
+    # on a one-part copy, which only the methods whole and linear build.
+    assert "ordering" in vars(interpolator)
+    assert "single_part" not in vars(interpolator)
+    interpolator.interpolate(1, 7, np.array([0.5]), "linear")
+    assert "single_part" in vars(interpolator)
 
 
 def test_whole_uses_the_shortest_path_of_the_summed_weights(interpolator):

@@ -235,8 +235,9 @@ class Interpolator:
         )
 
     @cached_property
-    def whole(self) -> Interpolator:
-        """The same database as a single part (the M1 and M2 baselines)."""
+    def single_part(self) -> Interpolator:
+        """The same database as one part: the methods whole (M1) and linear
+        (M2) run on it."""
         labels = np.zeros(len(self.segmentation.labels), dtype=np.int64)
         one = segmentation_from_labels(labels, self.X[0], self.F, ("whole",))
         return Interpolator(
@@ -367,10 +368,12 @@ class Interpolator:
             hit = self.intersecting_parts
             avoid = hit if avoid is None else np.broadcast_to(avoid, hit.shape) | hit
         lazy = avoid_self_intersecting and not known
-        if method not in PART_METHODS:
+        if method == "arap":
+            sequence = self._arap(source, target, alphas, prune_factor)
+        elif method not in PART_METHODS:
             if avoid is not None and np.ndim(avoid) == 2:
                 avoid = np.any(avoid, axis=0)
-            sequence = self.whole._run(
+            sequence = self.single_part._run(
                 source, target, alphas, method, prune_factor, taubin_passes, avoid,
                 avoid_intersecting=lazy,
             )  # fmt: skip
@@ -385,6 +388,20 @@ class Interpolator:
             stretch=stretch if method == "parts" else None,
         )
 
+    def _arap(
+        self, source: int, target: int, alphas: np.ndarray, prune_factor: float
+    ) -> InterpolatedSequence:
+        """The method "arap": straight from source to target, no graph and no
+        parts (the mesh ordering is the one the method "parts" uses)."""
+        start = time.perf_counter()
+        morph = ArapMorph.prepare(self.X[source], self.X[target], self.F, self.ordering)
+        timings = {"setup": 1e3 * (time.perf_counter() - start)}
+        start = time.perf_counter()
+        frames = morph.frames(alphas)
+        timings["frames"] = 1e3 * (time.perf_counter() - start)
+        direct = PartPath((source, target), prune_factor, False)
+        return InterpolatedSequence(frames, alphas, [direct], "arap", timings)
+
     def _run(
         self,
         source,
@@ -397,18 +414,10 @@ class Interpolator:
         stretch="ends",
         avoid_intersecting=False,
     ):
+        """The methods on paths of shapes: "parts" and "paper" on the parts,
+        "whole" and "linear" on `single_part`."""
         timings = {}
         start = time.perf_counter()
-        if method == "arap":
-            morph = ArapMorph.prepare(
-                self.X[source], self.X[target], self.F, self.ordering
-            )
-            timings["setup"] = 1e3 * (time.perf_counter() - start)
-            start = time.perf_counter()
-            frames = morph.frames(alphas)
-            timings["frames"] = 1e3 * (time.perf_counter() - start)
-            direct = PartPath((source, target), prune_factor, False)
-            return InterpolatedSequence(frames, alphas, [direct], method, timings)
         if method == "linear":
             paths = [PartPath((source, target), prune_factor, False)]
         else:
