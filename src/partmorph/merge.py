@@ -339,34 +339,78 @@ def merge_parts(
     optionally blended across the seams, then the seams are smoothed. Every
     part's curve passes through the source at alpha = 0 and the target at
     alpha = 1, so neither the translations nor the blending change the
-    endpoints. The smoothing acts on the deviation from the
-    linear blend of source and target: that blend has no seams, so seams that
-    already agree (alpha = 0 and 1) are left exactly as they are, and only
-    the mismatch the parts introduce is smoothed.
+    endpoints. The smoothing acts on the deviation from the straight line
+    between source and target (Eq. 1, the method linear): that line has no
+    seams, so seams that already agree (alpha = 0 and 1) are left exactly as
+    they are, and only the mismatch the parts introduce is smoothed.
     """
     if centroids is None:
         centroids = interface_centroids(X, segmentation)
     shift = interface_translations(centroids, paths, segmentation, alphas)
     merged = frames + shift[:, segmentation.labels]
     if blend is not None and len(blend.vertices):
-        across = np.empty((len(alphas), len(blend.vertices), 3))
-        for k in np.unique(blend.other):
-            sel = blend.other == k
-            control = X[np.ix_(paths[k], blend.vertices[sel])]
-            across[:, sel] = bezier_frames(control, alphas) + shift[:, k, None]
-        # Written as a correction so that where both agree (the endpoints)
-        # the result is bit-for-bit unchanged.
-        w = blend.weight[None, :, None]
-        merged[:, blend.vertices] += w * (across - merged[:, blend.vertices])
+        _blend_across_seams(merged, X, paths, alphas, shift, blend)
+    _smooth_seams(merged, X[paths[0][0]], X[paths[0][-1]], alphas, smoother, passes)
+    return merged
+
+
+def _blend_across_seams(
+    merged: np.ndarray,
+    X: np.ndarray,
+    paths: list[tuple[int, ...]],
+    alphas: np.ndarray,
+    shift: np.ndarray,
+    blend: SeamBlend,
+) -> None:
+    """Mix, in place, each vertex near a seam with where the part across it
+    would put it (`merge_parts`' `blend`).
+
+    Parameters
+    ----------
+    merged : (T, n, 3) the translated parts, changed in place.
+    X : (m, n, 3) aligned database.
+    paths : K part paths.
+    alphas : (T,) times.
+    shift : (T, K, 3) the parts' translations (`interface_translations`).
+    blend : from `seam_blend`.
+    """
+    across = np.empty((len(alphas), len(blend.vertices), 3))
+    for k in np.unique(blend.other):
+        sel = blend.other == k
+        control = X[np.ix_(paths[k], blend.vertices[sel])]
+        across[:, sel] = bezier_frames(control, alphas) + shift[:, k, None]
+    # Written as a correction so that where both agree (the endpoints)
+    # the result is bit-for-bit unchanged.
+    w = blend.weight[None, :, None]
+    merged[:, blend.vertices] += w * (across - merged[:, blend.vertices])
+
+
+def _smooth_seams(
+    merged: np.ndarray,
+    source: np.ndarray,
+    target: np.ndarray,
+    alphas: np.ndarray,
+    smoother: SeamSmoother,
+    passes: int,
+) -> None:
+    """Taubin-smooth, in place, the seam region's deviation from the straight
+    line between source and target (`merge_parts`' Notes).
+
+    Parameters
+    ----------
+    merged : (T, n, 3) merged frames, changed in place on ``smoother.region``.
+    source, target : (n, 3) the sequence's ends.
+    alphas : (T,) times.
+    smoother : from `seam_smoother`.
+    passes : Taubin passes (0 disables smoothing).
+    """
     region, ring = smoother.region, smoother.ring
     a = np.asarray(alphas, dtype=np.float64)[:, None, None]
-    source, target = X[paths[0][0]], X[paths[0][-1]]
-    blend_region = (1.0 - a) * source[region] + a * target[region]
-    blend_ring = (1.0 - a) * source[ring] + a * target[ring]
-    merged[:, region] = blend_region + taubin_seams(
-        merged[:, region] - blend_region,
+    straight_region = (1.0 - a) * source[region] + a * target[region]
+    straight_ring = (1.0 - a) * source[ring] + a * target[ring]
+    merged[:, region] = straight_region + taubin_seams(
+        merged[:, region] - straight_region,
         smoother,
         passes=passes,
-        ring=merged[:, ring] - blend_ring,
+        ring=merged[:, ring] - straight_ring,
     )
-    return merged
