@@ -69,14 +69,47 @@ def write_glb(
     duration : seconds from the first frame to the last.
     name : the mesh's name.
     """
+    frames = _checked_frames(frames)
+    gltf = gl.GLTF2(asset=gl.Asset(generator="partmorph", version="2.0"))
+    buffer = _Buffer(gltf)
+    # The mesh's data first, then the animation's: the order of the binary.
+    gltf.meshes.append(_morph_mesh(buffer, frames, F, name))
+    gltf.materials.append(_material())
+    gltf.nodes.append(gl.Node(mesh=0, name=name))
+    gltf.scenes.append(gl.Scene(nodes=[0]))
+    gltf.scene = 0
+    gltf.animations.append(_frame_animation(buffer, len(frames), duration))
+    gltf.buffers.append(gl.Buffer(byteLength=buffer.size))
+    gltf.set_binary_blob(b"".join(buffer.chunks))
+    with atomic_path(path) as tmp:
+        gltf.save_binary(str(tmp))
+    return Path(path)
+
+
+def _checked_frames(frames: np.ndarray) -> np.ndarray:
+    """(T, n, 3) float64 `frames`, refused unless T >= 2 and all finite."""
     frames = np.asarray(frames, dtype=np.float64)
     if frames.ndim != 3 or frames.shape[2] != 3 or len(frames) < 2:
         raise PartmorphError(f"need (T >= 2, n, 3) frames, got {frames.shape}")
     if not np.isfinite(frames).all():
         raise PartmorphError("frames have non-finite coordinates")
+    return frames
+
+
+def _morph_mesh(
+    buffer: _Buffer, frames: np.ndarray, F: np.ndarray, name: str
+) -> gl.Mesh:
+    """The mesh: frame 0 as the base, frame i > 0 as morph target i - 1.
+
+    Parameters
+    ----------
+    buffer : where the triangles, the base's positions and normals, and each
+        target's offsets from them go.
+    frames : (T, n, 3) vertex positions.
+    F : (f, 3) triangles.
+    name : the mesh's name.
+    """
     T = len(frames)
-    gltf = gl.GLTF2(asset=gl.Asset(generator="partmorph", version="2.0"))
-    buffer = _Buffer(gltf)
     base = frames[0].astype(np.float32)
     normals = [vertex_normals(V, F).astype(np.float32) for V in frames]
     indices = buffer.add(
@@ -98,56 +131,58 @@ def write_glb(
         }
         for i in range(1, T)
     ]
+    return gl.Mesh(
+        name=name,
+        primitives=[
+            gl.Primitive(
+                attributes=gl.Attributes(POSITION=position, NORMAL=normal),
+                indices=indices,
+                targets=[gl.Attributes(**t) for t in targets],
+                material=0,
+            )
+        ],
+        weights=[0.0] * (T - 1),
+        extras={"targetNames": [f"frame_{i:03d}" for i in range(1, T)]},
+    )
+
+
+def _material() -> gl.Material:
+    """The mesh's one material: a matte clay colour, both sides shaded."""
+    return gl.Material(
+        pbrMetallicRoughness=gl.PbrMetallicRoughness(
+            baseColorFactor=[0.8, 0.7, 0.6, 1.0], metallicFactor=0.0
+        ),
+        doubleSided=True,
+    )
+
+
+def _frame_animation(buffer: _Buffer, T: int, duration: float) -> gl.Animation:
+    """The animation that plays the T frames over `duration` seconds: at
+    keyframe i target i - 1 has weight 1 and every other target 0.
+
+    Parameters
+    ----------
+    buffer : where the keyframe times and weights go.
+    T : number of frames.
+    duration : seconds from the first frame to the last.
+    """
     times = buffer.add(
         np.linspace(0.0, duration, T, dtype=np.float32), gl.SCALAR, gl.FLOAT
     )
     weights = np.zeros((T, T - 1), dtype=np.float32)
     weights[np.arange(1, T), np.arange(T - 1)] = 1.0
     outputs = buffer.add(weights.reshape(-1), gl.SCALAR, gl.FLOAT)
-    gltf.meshes.append(
-        gl.Mesh(
-            name=name,
-            primitives=[
-                gl.Primitive(
-                    attributes=gl.Attributes(POSITION=position, NORMAL=normal),
-                    indices=indices,
-                    targets=[gl.Attributes(**t) for t in targets],
-                    material=0,
-                )
-            ],
-            weights=[0.0] * (T - 1),
-            extras={"targetNames": [f"frame_{i:03d}" for i in range(1, T)]},
-        )
+    return gl.Animation(
+        name="interpolation",
+        samplers=[
+            gl.AnimationSampler(input=times, output=outputs, interpolation="LINEAR")
+        ],
+        channels=[
+            gl.AnimationChannel(
+                sampler=0, target=gl.AnimationChannelTarget(node=0, path="weights")
+            )
+        ],
     )
-    gltf.materials.append(
-        gl.Material(
-            pbrMetallicRoughness=gl.PbrMetallicRoughness(
-                baseColorFactor=[0.8, 0.7, 0.6, 1.0], metallicFactor=0.0
-            ),
-            doubleSided=True,
-        )
-    )
-    gltf.nodes.append(gl.Node(mesh=0, name=name))
-    gltf.scenes.append(gl.Scene(nodes=[0]))
-    gltf.scene = 0
-    gltf.animations.append(
-        gl.Animation(
-            name="interpolation",
-            samplers=[
-                gl.AnimationSampler(input=times, output=outputs, interpolation="LINEAR")
-            ],
-            channels=[
-                gl.AnimationChannel(
-                    sampler=0, target=gl.AnimationChannelTarget(node=0, path="weights")
-                )
-            ],
-        )
-    )
-    gltf.buffers.append(gl.Buffer(byteLength=buffer.size))
-    gltf.set_binary_blob(b"".join(buffer.chunks))
-    with atomic_path(path) as tmp:
-        gltf.save_binary(str(tmp))
-    return Path(path)
 
 
 def _accessor_array(gltf: gl.GLTF2, blob: bytes, index: int) -> np.ndarray:
