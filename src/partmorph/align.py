@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .geometry import nearest_rotations
+
 
 def kabsch(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Optimal rotations and translations mapping point sets A onto B.
@@ -22,11 +24,8 @@ def kabsch(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ca, cb = A.mean(axis=-2), B.mean(axis=-2)
     H = np.swapaxes(A - ca[..., None, :], -1, -2) @ (B - cb[..., None, :])
     U, _, Vt = np.linalg.svd(H)
-    d = np.sign(np.linalg.det(np.swapaxes(Vt, -1, -2) @ np.swapaxes(U, -1, -2)))
-    d = np.where(d == 0, 1.0, d)
-    D = np.broadcast_to(np.eye(3), H.shape).copy()
-    D[..., 2, 2] = d
-    R = np.swapaxes(Vt, -1, -2) @ D @ np.swapaxes(U, -1, -2)
+    # The rotation nearest H^T = V S U^T.
+    R = nearest_rotations(np.swapaxes(Vt, -1, -2), np.swapaxes(U, -1, -2))
     t = cb - np.einsum("...ij,...j->...i", R, ca)
     return R, t
 

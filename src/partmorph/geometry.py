@@ -128,11 +128,28 @@ def polar(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     S : (..., 3, 3) symmetric stretches, ``S = R.T @ J``.
     """
     U, _, Vt = np.linalg.svd(J)
+    R = nearest_rotations(U, Vt)
+    return R, np.swapaxes(R, -1, -2) @ J
+
+
+def nearest_rotations(U: np.ndarray, Vt: np.ndarray) -> np.ndarray:
+    """The proper rotations nearest the matrices ``U S Vt``, from their SVD.
+
+    Parameters
+    ----------
+    U, Vt : (..., 3, 3) the singular vectors (`numpy.linalg.svd`).
+
+    Returns
+    -------
+    (..., 3, 3) ``U D Vt`` with ``D = diag(1, 1, d)``, ``d = det(U Vt)``:
+    where ``U Vt`` is a reflection, the last singular vector is flipped (the
+    reflection guard), so that every result has det +1.
+    """
     d = np.sign(np.linalg.det(U @ Vt))
     d = np.where(d == 0, 1.0, d)
+    U = np.array(U)  # a copy: the caller's factors stay as they are
     U[..., :, 2] *= d[..., None]
-    R = U @ Vt
-    return R, np.swapaxes(R, -1, -2) @ J
+    return U @ Vt
 
 
 @functools.lru_cache(maxsize=8)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .bezier import bernstein_basis
+from .geometry import nearest_rotations
 
 
 def entries(M: np.ndarray) -> np.ndarray:
@@ -166,9 +167,7 @@ def polar_rotation_entries(
     out[:, good] = Y
     # Flipped or degenerate maps: the SVD's guarded factor.
     U, _, Vt = np.linalg.svd(matrices(M[:, ~good]))
-    flip = np.where(np.linalg.det(U @ Vt) < 0, -1.0, 1.0)
-    U[..., :, 2] *= flip[:, None]
-    out[:, ~good] = entries(U @ Vt)
+    out[:, ~good] = entries(nearest_rotations(U, Vt))
     return out.reshape(shape)
 
 
