@@ -40,11 +40,18 @@ def vertex_components(E: np.ndarray, n: int) -> tuple[int, np.ndarray]:
     return connected_components(A, directed=False)
 
 
-def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(..., f) triangle areas of one mesh V (n, 3) or a batch (..., n, 3)."""
+def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(..., f, 3) ``e1 x e2`` of every triangle of V (n, 3) or (..., n, 3):
+    the normal of length twice the triangle's area (``e1 = v1 - v0``,
+    ``e2 = v2 - v0``)."""
     e1 = V[..., F[:, 1], :] - V[..., F[:, 0], :]
     e2 = V[..., F[:, 2], :] - V[..., F[:, 0], :]
-    return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=-1)
+    return np.cross(e1, e2)
+
+
+def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(..., f) triangle areas of one mesh V (n, 3) or a batch (..., n, 3)."""
+    return 0.5 * np.linalg.norm(face_normals(V, F), axis=-1)
 
 
 def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -52,7 +59,7 @@ def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
     Isolated vertices get (0, 0, 1).
     """
-    face = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    face = face_normals(V, F)
     N = np.zeros_like(V)
     for k in range(3):
         np.add.at(N, F[:, k], face)

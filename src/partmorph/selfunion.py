@@ -40,7 +40,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .geometry import half_edges
+from .geometry import face_normals, half_edges
 
 log = logging.getLogger(__name__)
 
@@ -483,7 +483,7 @@ def _union_areas(
     """`union_face_areas`, and the unit face normals (f, 3) it computed."""
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     neighbours = face_neighbours(F)
-    cross = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    cross = face_normals(V, F)
     double_area = np.linalg.norm(cross, axis=1)
     if np.any(double_area == 0):
         log.debug("degenerate: a zero-area face")

@@ -44,7 +44,7 @@ import numpy as np
 import pymeshlab
 
 from .artifacts import cached, user_cache
-from .geometry import half_edges, signed_volume, vertex_components
+from .geometry import face_areas, half_edges, signed_volume, vertex_components
 
 __all__ = ["KINDS", "SyntheticFamily", "articulated_family"]
 
@@ -584,9 +584,7 @@ def _is_closed_sphere(V: np.ndarray, F: np.ndarray) -> bool:
         return False
     if n - len(E) // 2 + len(F) != 2:
         return False
-    area = np.linalg.norm(
-        np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1
-    )
+    area = face_areas(V, F)
     return bool(area.min() > 1e-8 * area.mean())
 
 
