@@ -14,6 +14,7 @@ from partmorph.segmentation import (
     read_label_file,
     rigid_segmentation,
     segmentation_from_labels,
+    vertices_by_part,
 )
 from partmorph.segmentation import label_agreement as agreement
 
@@ -191,3 +192,13 @@ def test_a_face_belongs_to_the_part_of_most_of_its_vertices():
     labels = np.array([0, 0, 1, 1, 2])
     F = np.array([[0, 1, 2], [2, 0, 3], [4, 2, 3], [0, 2, 4]])
     assert face_parts(F, labels).tolist() == [0, 1, 1, 0]  # all differ: the first
+
+
+def test_vertices_by_part_lists_each_part_in_vertex_order():
+    labels = np.random.default_rng(8).integers(0, 5, size=200)
+    labels[labels == 3] = 4  # part 3 is empty
+    order, bounds = vertices_by_part(labels, 6)
+    assert len(bounds) == 7 and bounds[0] == 0 and bounds[-1] == 200
+    for k in range(6):
+        expected = np.flatnonzero(labels == k)
+        assert order[bounds[k] : bounds[k + 1]].tolist() == expected.tolist()

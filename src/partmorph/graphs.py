@@ -14,7 +14,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 from .artifacts import load_npz, save_npz
 from .errors import PartmorphError
 from .geometry import self_intersecting_faces
-from .segmentation import face_parts
+from .segmentation import face_parts, vertices_by_part
 
 DENSE_MAX_SHAPES = 2000
 """Largest database whose part graphs are complete (`edge_weights`, as in
@@ -43,8 +43,7 @@ def _part_coordinates(
     bounds : (K + 1,) vertex offsets of the parts.
     """
     m, n, _ = X.shape
-    order = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[order], np.arange(K + 1))
+    order, bounds = vertices_by_part(labels, K)
     # Gathering columns of the flat (m, 3n) view is far faster than
     # fancy-indexing the vertex axis of (m, n, 3); `take` keeps the rows
     # contiguous (``[:, columns]`` returns a column-major array, whose rows

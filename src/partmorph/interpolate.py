@@ -28,7 +28,7 @@ from .merge import (
     seam_smoother,
 )
 from .poisson import MeshOrdering, mesh_ordering
-from .segmentation import Segmentation, segmentation_from_labels
+from .segmentation import Segmentation, segmentation_from_labels, vertices_by_part
 
 METHODS = ("parts", "paper", "whole", "linear", "arap")
 """parts: gradient-domain part-based interpolation (`gradient`, the default);
@@ -200,11 +200,8 @@ class Interpolator:
     @cached_property
     def part_vertices(self) -> list[np.ndarray]:
         """Vertex indices of each part."""
-        labels = self.segmentation.labels
-        order = np.argsort(labels, kind="stable")
-        bounds = np.searchsorted(
-            labels[order], np.arange(self.segmentation.part_count + 1)
-        )
+        seg = self.segmentation
+        order, bounds = vertices_by_part(seg.labels, seg.part_count)
         return [order[lo:hi] for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
 
     @cached_property

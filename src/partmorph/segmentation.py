@@ -489,6 +489,24 @@ def face_parts(F: np.ndarray, labels: np.ndarray) -> np.ndarray:
     return np.where(L[:, 1] == L[:, 2], L[:, 1], L[:, 0])
 
 
+def vertices_by_part(labels: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices grouped by part.
+
+    Parameters
+    ----------
+    labels : (n,) part index per vertex, in 0..K-1.
+    K : number of parts.
+
+    Returns
+    -------
+    order : (n,) vertex indices, part by part, each part's in increasing order.
+    bounds : (K + 1,) offsets into `order`: part k's vertices are
+        ``order[bounds[k]:bounds[k + 1]]``.
+    """
+    order = np.argsort(labels, kind="stable")
+    return order, np.searchsorted(labels[order], np.arange(K + 1))
+
+
 def label_agreement(found: np.ndarray, truth: np.ndarray) -> float:
     """Fraction of vertices in the majority true part of their found part.
 
