@@ -220,8 +220,11 @@ def test_bad_queries_are_refused(interpolator):
         interpolator.interpolate(0, 1, np.array([0.5]), "magic")
     with pytest.raises(PartmorphError, match=r"within \[0, 1\]"):
         interpolator.interpolate(0, 1, np.array([1.5]))
-    with pytest.raises(PartmorphError, match="source index 40"):
+    with pytest.raises(PartmorphError, match=r"source index 40 outside 0\.\.11$"):
         interpolator.interpolate(40, 1, np.array([0.5]))
+    # ARAP reads no graph, whose paths check the indices too.
+    with pytest.raises(PartmorphError, match=r"target index -1 outside 0\.\.11$"):
+        interpolator.interpolate(0, -1, np.array([0.5]), "arap")
     with pytest.raises(PartmorphError, match="unknown stretch 'wide'"):
         interpolator.interpolate(0, 1, np.array([0.5]), stretch="wide")
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .artifacts import atomic_directory, load_npz, save_npz
-from .errors import PartmorphError
+from .errors import PartmorphError, indices_outside
 from .meshio import MESH_SUFFIXES, coordinate_problem, read_mesh, write_mesh
 
 MAX_PAIRS = 10_000
@@ -89,7 +89,7 @@ def validate_database(X: np.ndarray, F: np.ndarray, names: tuple[str, ...]) -> N
         raise PartmorphError("shape names must be unique")
     if X.shape[0] < 2:
         raise PartmorphError("a database needs at least two shapes")
-    if F.min() < 0 or F.max() >= X.shape[1]:
+    if indices_outside(F, X.shape[1]):
         raise PartmorphError(
             f"face indices must lie in [0, {X.shape[1] - 1}], "
             f"found [{F.min()}, {F.max()}]"

@@ -1,5 +1,27 @@
-"""The one exception type users see."""
+"""The one exception type users see, and the index checks that raise it."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
 
 
 class PartmorphError(Exception):
     """A problem with the user's input: the message names the file, shape or key."""
+
+
+def indices_outside(indices: np.ndarray | Sequence[int] | int, count: int) -> bool:
+    """Whether any of the (non-empty) `indices` lies outside 0..count-1."""
+    return bool(np.min(indices) < 0 or np.max(indices) >= count)
+
+
+def check_index(what: str, index: int, count: int) -> None:
+    """Refuse an index outside 0..count-1.
+
+    Raises
+    ------
+    PartmorphError : "<what> index <index> outside 0..<count - 1>".
+    """
+    if indices_outside(index, count):
+        raise PartmorphError(f"{what} index {index} outside 0..{count - 1}")

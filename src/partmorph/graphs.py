@@ -12,7 +12,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from .artifacts import load_npz, save_npz
-from .errors import PartmorphError
+from .errors import PartmorphError, check_index
 from .geometry import self_intersecting_faces
 from .segmentation import face_parts, vertices_by_part
 
@@ -396,9 +396,8 @@ def shortest_part_paths(
     the source to the target, which are never avoided.
     """
     K, m, _ = W.shape
-    for name, index in (("source", source), ("target", target)):
-        if not 0 <= index < m:
-            raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
+    check_index("source", source, m)
+    check_index("target", target, m)
     if not (np.isfinite(factor) and factor > 0):
         raise PartmorphError(
             f"the prune factor must be a positive finite number, got {factor}"

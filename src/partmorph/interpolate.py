@@ -10,7 +10,7 @@ import numpy as np
 
 from .arap import ArapMorph
 from .bezier import bezier_frames
-from .errors import PartmorphError
+from .errors import PartmorphError, check_index
 from .gradient import GradientParts
 from .graphs import (
     KnnGraphs,
@@ -350,10 +350,8 @@ class Interpolator:
         alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
         if alphas.size == 0 or not np.all((alphas >= 0) & (alphas <= 1)):
             raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
-        m = len(self.X)
-        for name, index in (("source", source), ("target", target)):
-            if not 0 <= index < m:
-                raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
+        check_index("source", source, len(self.X))
+        check_index("target", target, len(self.X))
         if avoid_self_intersecting is None:
             avoid_self_intersecting = method == "parts"
         avoid_self_intersecting = avoid_self_intersecting and method in PATH_METHODS

@@ -13,7 +13,7 @@ import numpy as np
 import trimesh
 
 from .artifacts import atomic_path
-from .errors import PartmorphError
+from .errors import PartmorphError, indices_outside
 
 MESH_SUFFIXES = (".off", ".obj", ".ply")
 
@@ -154,7 +154,7 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     problem = coordinate_problem(V)
     if problem is not None:
         raise PartmorphError(f"{path}: has {problem[1]}")
-    if F.min() < 0 or F.max() >= len(V):
+    if indices_outside(F, len(V)):
         raise PartmorphError(f"{path}: face indices out of range")
     # trimesh skips face lines it cannot read, ignores missing ones and splits
     # polygons into triangles: what was read must be what the file announces.

@@ -19,7 +19,7 @@ import scipy.sparse as sp
 import yaml
 
 from .artifacts import load_npz, save_npz
-from .errors import PartmorphError
+from .errors import PartmorphError, indices_outside
 from .geometry import (
     deformation_gradients,
     face_areas,
@@ -262,7 +262,7 @@ def read_label_file(
                     f"{path}: part {name!r} needs a non-empty list of integer "
                     "vertex indices"
                 )
-            if min(indices) < 0 or max(indices) >= n:
+            if indices_outside(indices, n):
                 raise PartmorphError(
                     f"{path}: part {name!r} has vertex indices outside 0..{n - 1}"
                 )
