@@ -1,5 +1,7 @@
 import math
 
+from partmorph import interpolate
+from partmorph.paper import METHOD_NAMES, method_code
 from partmorph.tables import (
     TABLE1_COLUMNS,
     TABLE2_COLUMNS,
@@ -110,3 +112,9 @@ def test_table1_takes_medians_and_per_frame_times():
         "| scape | 9 | Paper | 12.5 (2126) | 1 (470.7) | 2 (36.7) | - | 1 |" in markdown
     )
     assert "| scape | 9 | Ours | 12.5 | 1 | - | 3 | 1 |" in markdown
+
+
+def test_a_table_name_reads_back_as_its_method():
+    every = interpolate.METHODS
+    assert [method_code(METHOD_NAMES[m]) for m in every] == list(every)
+    assert method_code("M9") == "M9"  # no method's name: as it is

@@ -96,3 +96,9 @@ METHOD_NAMES = {
 }
 """The methods' names in the tables: Ours is the gradient-domain `parts`,
 Paper the paper's method as published."""
+
+
+def method_code(name: str) -> str:
+    """The method whose table name is `name` (`METHOD_NAMES` read backwards);
+    a name that is no method's is returned as it is."""
+    return {v: k for k, v in METHOD_NAMES.items()}.get(name, name)

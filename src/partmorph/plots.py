@@ -10,7 +10,7 @@ import numpy as np
 from .artifacts import atomic_path
 from .interpolate import PATH_METHODS
 from .metrics import volume_changes
-from .paper import METHOD_NAMES, TABLE1_STEPS
+from .paper import METHOD_NAMES, TABLE1_STEPS, method_code
 
 
 def _pyplot():
@@ -159,7 +159,7 @@ def timings_plot(path: str | os.PathLike, rows: Sequence[Mapping], title: str) -
     steps = ("edge_weights_ms", "paths_ms", "bezier_ms")
     bars = []
     for row in rows:
-        code = {v: k for k, v in METHOD_NAMES.items()}.get(row["method"], row["method"])
+        code = method_code(row["method"])
         if code not in PATH_METHODS:
             continue
         # The paper's steps are its own method's (and M1's); ours has no Bezier.

@@ -7,7 +7,7 @@ import statistics
 from collections.abc import Mapping, Sequence
 
 from .interpolate import PART_METHODS, PATH_METHODS
-from .paper import METHOD_NAMES, TABLE1_FRAME, TABLE1_STEPS, TABLE2
+from .paper import METHOD_NAMES, TABLE1_FRAME, TABLE1_STEPS, TABLE2, method_code
 
 TABLE1_COLUMNS = ("database", "parts", "method")
 TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "setup_ms", "frame_ms")
@@ -123,10 +123,6 @@ def _format(value) -> str:
     return str(value)
 
 
-def _code(method_name: str) -> str:
-    return {v: k for k, v in METHOD_NAMES.items()}.get(method_name, method_name)
-
-
 def table1_markdown(rows: Sequence[Mapping]) -> str:
     """Table 1 with the paper's figures in brackets."""
     lines = [
@@ -135,7 +131,7 @@ def table1_markdown(rows: Sequence[Mapping]) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
-        db, parts, code = row["database"], row["parts"], _code(row["method"])
+        db, parts, code = row["database"], row["parts"], method_code(row["method"])
         # The paper's step timings are of its own method and of M1.
         steps = TABLE1_STEPS.get((db, parts)) if code in ("paper", "whole") else None
         paper_frame = TABLE1_FRAME.get(db, {}).get(code)
@@ -170,7 +166,7 @@ def table2_markdown(rows: Sequence[Mapping]) -> str:
         "|---|---|---|---|---|---|---|" + "---|" * len(counts),
     ]
     for row in rows:
-        paper = TABLE2.get(row["database"], {}).get(_code(row["method"]))
+        paper = TABLE2.get(row["database"], {}).get(method_code(row["method"]))
         cells = [
             _with_paper(row["V"], paper[0] if paper else None),
             _with_paper(row["V_lerp"], None),
