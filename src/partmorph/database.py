@@ -13,7 +13,7 @@ import numpy as np
 
 from .artifacts import atomic_directory, load_npz, save_npz
 from .errors import PartmorphError, indices_outside
-from .meshio import MESH_SUFFIXES, coordinate_problem, read_mesh, write_mesh
+from .meshio import MESH_SUFFIXES, coordinate_problem, read_mesh, write_meshes
 
 MAX_PAIRS = 10_000
 """Most pairs a config draws or renders (`interpolate.random_pairs`,
@@ -250,10 +250,7 @@ def write_database(
         directory's temporary stand-in before it is renamed into place.
     """
     with atomic_directory(directory) as tmp:
-        for i, (name, V) in enumerate(zip(db.names, db.X, strict=True)):
-            write_mesh(tmp / f"{name}.ply", V, db.F)
-            if progress is not None:
-                progress(i + 1, db.shape_count)
+        write_meshes(tmp, [f"{name}.ply" for name in db.names], db.X, db.F, progress)
         if extras is not None:
             extras(tmp)
     return Path(directory)

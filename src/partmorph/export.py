@@ -11,7 +11,7 @@ import numpy as np
 
 from .artifacts import atomic_directory, save_npz, write_json
 from .errors import PartmorphError
-from .meshio import write_mesh
+from .meshio import write_meshes
 
 MESH_FORMATS = ("ply", "obj", "off")
 
@@ -32,10 +32,8 @@ def _write_meshes(
             f"unknown mesh format {fmt!r}; choose one of {', '.join(MESH_FORMATS)}"
         )
     digits = max(3, len(str(len(frames) - 1)))
-    for i, V in enumerate(frames):
-        write_mesh(directory / f"frame_{i:0{digits}d}.{fmt}", V, F)
-        if progress is not None:
-            progress(i + 1, len(frames))
+    names = [f"frame_{i:0{digits}d}.{fmt}" for i in range(len(frames))]
+    write_meshes(directory, names, frames, F, progress)
 
 
 def write_frames(

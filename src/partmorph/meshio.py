@@ -1,4 +1,4 @@
-"""Reading and writing single meshes, keeping the vertex order."""
+"""Reading and writing meshes, keeping the vertex order."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import math
 import os
 import re
 import warnings
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -202,3 +203,26 @@ def write_mesh(path: str | os.PathLike, V: np.ndarray, F: np.ndarray) -> None:
         else:
             mesh = trimesh.Trimesh(vertices=V, faces=F, process=False)
             mesh.export(tmp, file_type=kind, digits=17)
+
+
+def write_meshes(
+    directory: Path,
+    names: Sequence[str],
+    X: np.ndarray,
+    F: np.ndarray,
+    progress: Callable[[int, int], None] | None = None,
+) -> None:
+    """Write mesh i of a sequence as ``directory / names[i]`` (`write_mesh`).
+
+    Parameters
+    ----------
+    directory : an existing directory.
+    names : one file name per mesh; its suffix chooses the format.
+    X : (m, n, 3) vertex positions.
+    F : (f, 3) triangle indices, shared.
+    progress : optional callable(done, m) after each mesh.
+    """
+    for i, (name, V) in enumerate(zip(names, X, strict=True)):
+        write_mesh(directory / name, V, F)
+        if progress is not None:
+            progress(i + 1, len(X))
