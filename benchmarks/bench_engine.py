@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from experiments import experiment_parts
 
 from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
@@ -47,7 +48,7 @@ def median_ms(fn, repeats: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("db_dir", nargs="?", default=ROOT.parent / "shared/data/scape")
-    parser.add_argument("--parts", type=int, default=9)
+    parser.add_argument("--parts", type=int, default=experiment_parts("scape"))
     parser.add_argument("--repeats", type=int, default=30)
     parser.add_argument("--frames", type=int, default=7)
     args = parser.parse_args()

@@ -15,6 +15,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from experiments import experiment_parts
 
 from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
@@ -24,7 +25,6 @@ from partmorph.metrics import default_cache, score_sequence
 from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
 
 ROOT = Path(__file__).resolve().parents[1]
-PARTS = {"horse": 7, "dancer": 7, "cat": 5, "hand": 11, "faust": 9, "scape": 9}
 
 
 def main() -> None:
@@ -37,7 +37,7 @@ def main() -> None:
     out = {}
     for name in args.names:
         db = ingest(args.data / name)
-        labels = rigid_segmentation(db.X, db.F, PARTS[name])
+        labels = rigid_segmentation(db.X, db.F, experiment_parts(name))
         seg = segmentation_from_labels(labels, db.X[0], db.F)
         X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
         W = edge_weights(X, labels)

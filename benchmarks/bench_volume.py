@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from experiments import experiment_parts
 
 from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
@@ -62,7 +63,7 @@ def backends_on_meshes(data: Path) -> dict:
 
 def backends_on_sequences(data: Path, pairs: int) -> dict:
     db = ingest(data / "hand")
-    labels = rigid_segmentation(db.X, db.F, 11)
+    labels = rigid_segmentation(db.X, db.F, experiment_parts("hand"))
     seg = segmentation_from_labels(labels, db.X[0], db.F)
     X, _, _ = rigid_alignment(db.X, np.flatnonzero(labels == seg.dominant))
     interp = Interpolator.prepare(X, db.F, seg, edge_weights(X, labels))

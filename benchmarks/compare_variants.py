@@ -26,7 +26,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-import yaml
+from experiments import DATABASES, experiment
 
 from partmorph.align import rigid_alignment
 from partmorph.augment import augmentation_pairs, evaluation_pairs
@@ -38,7 +38,6 @@ from partmorph.metrics import self_intersection_percent
 from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
 
 ROOT = Path(__file__).resolve().parents[1]
-DATABASES = ("scape", "hand", "faust", "cat", "horse", "dancer")
 VARIANTS = {
     "parts": ("parts", {}),
     "parts, stretch path": ("parts", {"stretch": "path"}),
@@ -50,7 +49,7 @@ ALPHAS = np.linspace(0.0, 1.0, 7)
 
 
 def measure(name: str, data: Path) -> dict:
-    config = yaml.safe_load((ROOT / f"config/experiments/{name}.yaml").read_text())
+    config = experiment(name)
     db = ingest(data / name)
     K = config["segment"]["parts"]
     labels = rigid_segmentation(db.X, db.F, K)

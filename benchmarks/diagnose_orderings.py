@@ -38,6 +38,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from experiments import DATABASES, experiment_parts
 
 from partmorph.align import rigid_alignment
 from partmorph.database import ingest, random_pairs
@@ -57,7 +58,6 @@ from partmorph.segmentation import (
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-PARTS = {"scape": 9, "hand": 11, "faust": 9, "cat": 5, "horse": 7, "dancer": 7}
 ALPHAS = np.linspace(0.0, 1.0, 7)
 
 
@@ -131,9 +131,9 @@ def paired_interval(a, b, seed=0, draws=10000):
 
 def census(data):
     out = {}
-    for name in PARTS:
+    for name in DATABASES:
         db = ingest(data / name)
-        labels = rigid_segmentation(db.X, db.F, PARTS[name])
+        labels = rigid_segmentation(db.X, db.F, experiment_parts(name))
         P = np.array([self_intersection_percent(V, db.F) for V in db.X])
         volume = np.array([enclosed_volume(V, db.F) for V in db.X])
         out[name] = {
@@ -150,7 +150,7 @@ def census(data):
 
 def p_rows(data, name, count):
     db = ingest(data / name)
-    labels = rigid_segmentation(db.X, db.F, PARTS[name])
+    labels = rigid_segmentation(db.X, db.F, experiment_parts(name))
     interp = prepared(db.X, db.F, labels)
     pairs = random_pairs(len(db.X), count, seed=0)
     cache = default_cache()
@@ -176,7 +176,7 @@ def p_rows(data, name, count):
 
 def faust_rows(data, count):
     db = ingest(data / "faust")
-    labels = rigid_segmentation(db.X, db.F, PARTS["faust"])
+    labels = rigid_segmentation(db.X, db.F, experiment_parts("faust"))
     interp = prepared(db.X, db.F, labels)
     pairs = random_pairs(len(db.X), count, seed=0)
     cache = default_cache()

@@ -19,6 +19,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from experiments import experiment_parts
 
 from partmorph.align import rigid_alignment
 from partmorph.database import ingest
@@ -36,7 +37,7 @@ def main() -> None:
     parser.add_argument("db_dir", nargs="?", default=ROOT.parent / "shared/data/scape")
     parser.add_argument("--source", default="mesh016")
     parser.add_argument("--target", default="mesh007")
-    parser.add_argument("--parts", type=int, default=9)
+    parser.add_argument("--parts", type=int, default=experiment_parts("scape"))
     parser.add_argument("--frames", type=int, default=7)
     parser.add_argument("--stretch", choices=STRETCHES, default="ends")
     args = parser.parse_args()

@@ -86,7 +86,6 @@ TABLE2 = {
         "arap": (10, 0.5),
     },
 }
-TABLE2_PARTS = {"scape": 9, "faust": 9, "hand": 11, "cat": 5, "horse": 7, "dancer": 7}
 METHOD_NAMES = {
     "parts": "Ours",
     "paper": "Paper",
