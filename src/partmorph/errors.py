@@ -12,12 +12,24 @@ class PartmorphError(Exception):
 
 
 def indices_outside(indices: np.ndarray | Sequence[int] | int, count: int) -> bool:
-    """Whether any of the (non-empty) `indices` lies outside 0..count-1."""
+    """Whether any of the indices lies outside 0..count-1.
+
+    Parameters
+    ----------
+    indices : an index, or a non-empty array or list of them (any shape).
+    count : how many things they index.
+    """
     return bool(np.min(indices) < 0 or np.max(indices) >= count)
 
 
 def check_index(what: str, index: int, count: int) -> None:
     """Refuse an index outside 0..count-1.
+
+    Parameters
+    ----------
+    what : what it indexes, for the message ("source", "target").
+    index : the index.
+    count : how many things it indexes.
 
     Raises
     ------

@@ -409,8 +409,8 @@ class Interpolator:
         stretch="ends",
         avoid_intersecting=False,
     ):
-        """The methods on paths of shapes: "parts" and "paper" on the parts,
-        "whole" and "linear" on `single_part`."""
+        """The methods "parts" and "paper" (on the parts), and "whole" and
+        "linear" (on `single_part`)."""
         timings = {}
         start = time.perf_counter()
         if method == "linear":
