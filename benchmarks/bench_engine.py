@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from experiments import experiment_parts
 
 from partmorph.database import ingest, random_pairs
 from partmorph.pipeline import (
@@ -50,7 +51,7 @@ def median_ms(fn, repeats: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("db_dir", nargs="?", default=ROOT.parent / "shared/data/scape")
-    parser.add_argument("--parts", type=int, default=9)
+    parser.add_argument("--parts", type=int, default=experiment_parts("scape"))
     parser.add_argument("--repeats", type=int, default=30)
     parser.add_argument("--frames", type=int, default=7)
     args = parser.parse_args()
@@ -77,7 +78,7 @@ def main() -> None:
     start = time.perf_counter()
     interp.intersecting_parts  # noqa: B018 (once per database, as the workflow)
     intersections_ms = 1e3 * (time.perf_counter() - start)
-    interp.whole  # noqa: B018 (prepare the single-part baselines outside the timing)
+    interp.single_part  # noqa: B018 (prepare the single-part baselines outside the timing)
 
     pairs = random_pairs(len(X), args.repeats, 0)
     alphas = np.linspace(0, 1, args.frames)

@@ -15,6 +15,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from experiments import experiment_parts
 
 from partmorph.database import ingest, random_pairs
 from partmorph.metrics import default_cache, score_sequence
@@ -22,7 +23,6 @@ from partmorph.pipeline import build_pipeline
 from partmorph.query import Query
 
 ROOT = Path(__file__).resolve().parents[1]
-PARTS = {"horse": 7, "dancer": 7, "cat": 5, "hand": 11, "faust": 9, "scape": 9}
 
 
 def main() -> None:
@@ -35,7 +35,7 @@ def main() -> None:
     out = {}
     for name in args.names:
         db = ingest(args.data / name)
-        pipeline = build_pipeline(db, 0, PARTS[name])
+        pipeline = build_pipeline(db, 0, experiment_parts(name))
         X, interp = pipeline.aligned.X, pipeline.interpolator
         variants = {
             "paper_merge": Query("paper", blend_width=0),

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from experiments import experiment_parts
 
 from partmorph.database import ingest, random_pairs
 from partmorph.metrics import enclosed_volume, score_sequence, tetwild_volume
@@ -60,7 +61,7 @@ def backends_on_meshes(data: Path) -> dict:
 
 def backends_on_sequences(data: Path, pairs: int) -> dict:
     db = ingest(data / "hand")
-    pipeline = build_pipeline(db, 0, 11)
+    pipeline = build_pipeline(db, 0, experiment_parts("hand"))
     X, interp = pipeline.aligned.X, pipeline.interpolator
     alphas = np.linspace(0, 1, 7)
     methods = METHODS

@@ -26,7 +26,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-import yaml
+from experiments import DATABASES, experiment
 
 from partmorph.augment import augmentation_pairs, evaluation_pairs
 from partmorph.database import ingest
@@ -36,7 +36,6 @@ from partmorph.pipeline import build_pipeline
 from partmorph.query import Query
 
 ROOT = Path(__file__).resolve().parents[1]
-DATABASES = ("scape", "hand", "faust", "cat", "horse", "dancer")
 VARIANTS = {
     "parts": Query("parts"),
     "parts, stretch path": Query("parts", stretch="path"),
@@ -48,7 +47,7 @@ ALPHAS = np.linspace(0.0, 1.0, 7)
 
 
 def measure(name: str, data: Path) -> dict:
-    config = yaml.safe_load((ROOT / f"config/experiments/{name}.yaml").read_text())
+    config = experiment(name)
     db = ingest(data / name)
     pipeline = build_pipeline(db, 0, config["segment"]["parts"])
     X, seg, interp = pipeline.aligned.X, pipeline.segmentation, pipeline.interpolator

@@ -40,11 +40,18 @@ def vertex_components(E: np.ndarray, n: int) -> tuple[int, np.ndarray]:
     return connected_components(A, directed=False)
 
 
-def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(..., f) triangle areas of one mesh V (n, 3) or a batch (..., n, 3)."""
+def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(..., f, 3) ``e1 x e2`` of every triangle of V (n, 3) or (..., n, 3):
+    the normal of length twice the triangle's area (``e1 = v1 - v0``,
+    ``e2 = v2 - v0``)."""
     e1 = V[..., F[:, 1], :] - V[..., F[:, 0], :]
     e2 = V[..., F[:, 2], :] - V[..., F[:, 0], :]
-    return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=-1)
+    return np.cross(e1, e2)
+
+
+def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(..., f) triangle areas of one mesh V (n, 3) or a batch (..., n, 3)."""
+    return 0.5 * np.linalg.norm(face_normals(V, F), axis=-1)
 
 
 def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -52,7 +59,7 @@ def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
     Isolated vertices get (0, 0, 1).
     """
-    face = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    face = face_normals(V, F)
     N = np.zeros_like(V)
     for k in range(3):
         np.add.at(N, F[:, k], face)
@@ -128,11 +135,28 @@ def polar(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     S : (..., 3, 3) symmetric stretches, ``S = R.T @ J``.
     """
     U, _, Vt = np.linalg.svd(J)
+    R = nearest_rotations(U, Vt)
+    return R, np.swapaxes(R, -1, -2) @ J
+
+
+def nearest_rotations(U: np.ndarray, Vt: np.ndarray) -> np.ndarray:
+    """The proper rotations nearest the matrices ``U S Vt``, from their SVD.
+
+    Parameters
+    ----------
+    U, Vt : (..., 3, 3) the singular vectors (`numpy.linalg.svd`).
+
+    Returns
+    -------
+    (..., 3, 3) ``U D Vt`` with ``D = diag(1, 1, d)``, ``d = det(U Vt)``:
+    where ``U Vt`` is a reflection, the last singular vector is flipped (the
+    reflection guard), so that every result has det +1.
+    """
     d = np.sign(np.linalg.det(U @ Vt))
     d = np.where(d == 0, 1.0, d)
+    U = np.array(U)  # a copy: the caller's factors stay as they are
     U[..., :, 2] *= d[..., None]
-    R = U @ Vt
-    return R, np.swapaxes(R, -1, -2) @ J
+    return U @ Vt
 
 
 @functools.lru_cache(maxsize=8)

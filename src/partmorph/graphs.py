@@ -12,9 +12,9 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from .artifacts import load_npz, save_npz
-from .errors import PartmorphError
+from .errors import PartmorphError, check_index
 from .geometry import self_intersecting_faces
-from .segmentation import face_parts
+from .segmentation import face_parts, vertices_by_part
 
 DENSE_MAX_SHAPES = 2000
 """Largest database whose part graphs are complete (`edge_weights`, as in
@@ -46,8 +46,7 @@ def _part_coordinates(
     bounds : (K + 1,) vertex offsets of the parts.
     """
     m, n, _ = X.shape
-    order = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[order], np.arange(K + 1))
+    order, bounds = vertices_by_part(labels, K)
     # Gathering columns of the flat (m, 3n) view is far faster than
     # fancy-indexing the vertex axis of (m, n, 3); `take` keeps the rows
     # contiguous (``[:, columns]`` returns a column-major array, whose rows
@@ -401,9 +400,8 @@ def shortest_part_paths(
     the source to the target, which are never avoided.
     """
     K, m, _ = W.shape
-    for name, index in (("source", source), ("target", target)):
-        if not 0 <= index < m:
-            raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
+    check_index("source", source, m)
+    check_index("target", target, m)
     blocked = np.zeros((K, m), dtype=bool)
     if avoid is not None:
         avoid = np.asarray(avoid, dtype=bool)

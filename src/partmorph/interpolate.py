@@ -10,7 +10,7 @@ import numpy as np
 
 from .arap import ArapMorph
 from .bezier import bezier_frames
-from .errors import PartmorphError
+from .errors import PartmorphError, check_index
 from .gradient import GradientParts
 from .graphs import (
     KnnGraphs,
@@ -29,7 +29,7 @@ from .merge import (
 )
 from .poisson import MeshOrdering, mesh_ordering
 from .query import PART_METHODS, PATH_METHODS, Query
-from .segmentation import Segmentation, segmentation_from_labels
+from .segmentation import Segmentation, segmentation_from_labels, vertices_by_part
 
 MAX_FRAMES = 10_000
 """Most frames of a sequence (`--frames`, `interpolate.frames`); also the
@@ -37,7 +37,7 @@ most samples per augmentation pair (`augment.samples`)."""
 
 
 @dataclass(frozen=True, eq=False)
-class Sequence:
+class InterpolatedSequence:
     """An interpolated sequence.
 
     Attributes
@@ -204,11 +204,8 @@ class Interpolator:
     @cached_property
     def part_vertices(self) -> list[np.ndarray]:
         """Vertex indices of each part."""
-        labels = self.segmentation.labels
-        order = np.argsort(labels, kind="stable")
-        bounds = np.searchsorted(
-            labels[order], np.arange(self.segmentation.part_count + 1)
-        )
+        seg = self.segmentation
+        order, bounds = vertices_by_part(seg.labels, seg.part_count)
         return [order[lo:hi] for lo, hi in zip(bounds[:-1], bounds[1:], strict=True)]
 
     @cached_property
@@ -239,8 +236,9 @@ class Interpolator:
         )
 
     @cached_property
-    def whole(self) -> Interpolator:
-        """The same database as a single part (the M1 and M2 baselines)."""
+    def single_part(self) -> Interpolator:
+        """The same database as one part: the methods whole (M1) and linear
+        (M2) run on it."""
         labels = np.zeros(len(self.segmentation.labels), dtype=np.int64)
         one = segmentation_from_labels(labels, self.X[0], self.F, ("whole",))
         return Interpolator(
@@ -316,7 +314,7 @@ class Interpolator:
         alphas: np.ndarray,
         query: Query | None = None,
         avoid: np.ndarray | None = None,
-    ) -> Sequence:
+    ) -> InterpolatedSequence:
         """Interpolate from shape `source` to shape `target`.
 
         Parameters
@@ -333,16 +331,14 @@ class Interpolator:
 
         Returns
         -------
-        The `Sequence`.
+        The `InterpolatedSequence`.
         """
         query = Query() if query is None else query
         alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
         if alphas.size == 0 or not np.all((alphas >= 0) & (alphas <= 1)):
             raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
-        m = len(self.X)
-        for name, index in (("source", source), ("target", target)):
-            if not 0 <= index < m:
-                raise PartmorphError(f"{name} index {index} outside 0..{m - 1}")
+        check_index("source", source, len(self.X))
+        check_index("target", target, len(self.X))
         avoid_self_intersecting = query.avoids_self_intersecting
         # Known for every shape (the workflow's artifact, or computed once):
         # avoided like any shape. Else only the shapes a path passes through
@@ -352,10 +348,12 @@ class Interpolator:
             hit = self.intersecting_parts
             avoid = hit if avoid is None else np.broadcast_to(avoid, hit.shape) | hit
         lazy = avoid_self_intersecting and not known
-        if query.method not in PART_METHODS:
+        if query.method == "arap":
+            sequence = self._arap(source, target, alphas, query.prune_factor)
+        elif query.method not in PART_METHODS:
             if avoid is not None and np.ndim(avoid) == 2:
                 avoid = np.any(avoid, axis=0)
-            sequence = self.whole._run(source, target, alphas, query, avoid, lazy)
+            sequence = self.single_part._run(source, target, alphas, query, avoid, lazy)
         else:
             sequence = self._run(source, target, alphas, query, avoid, lazy)
         return replace(
@@ -364,20 +362,26 @@ class Interpolator:
             stretch=query.stretch if query.method == "parts" else None,
         )
 
+    def _arap(
+        self, source: int, target: int, alphas: np.ndarray, prune_factor: float
+    ) -> InterpolatedSequence:
+        """The method "arap": straight from source to target, no graph and no
+        parts (the mesh ordering is the one the method "parts" uses)."""
+        start = time.perf_counter()
+        morph = ArapMorph.prepare(self.X[source], self.X[target], self.F, self.ordering)
+        timings = {"setup": 1e3 * (time.perf_counter() - start)}
+        start = time.perf_counter()
+        frames = morph.frames(alphas)
+        timings["frames"] = 1e3 * (time.perf_counter() - start)
+        direct = PartPath((source, target), prune_factor, False)
+        return InterpolatedSequence(frames, alphas, [direct], "arap", timings)
+
     def _run(self, source, target, alphas, query, avoid, avoid_intersecting):
+        """The methods "parts" and "paper" (on the parts), and "whole" and
+        "linear" (on `single_part`)."""
         method, prune_factor = query.method, query.prune_factor
         timings = {}
         start = time.perf_counter()
-        if method == "arap":
-            morph = ArapMorph.prepare(
-                self.X[source], self.X[target], self.F, self.ordering
-            )
-            timings["setup"] = 1e3 * (time.perf_counter() - start)
-            start = time.perf_counter()
-            frames = morph.frames(alphas)
-            timings["frames"] = 1e3 * (time.perf_counter() - start)
-            direct = PartPath((source, target), prune_factor, False)
-            return Sequence(frames, alphas, [direct], method, timings)
         if method == "linear":
             paths = [PartPath((source, target), prune_factor, False)]
         else:
@@ -387,7 +391,7 @@ class Interpolator:
             frames = self.gradient.frames(
                 [p.shapes for p in paths], alphas, query.stretch, timings
             )
-            return Sequence(frames, alphas, paths, method, timings)
+            return InterpolatedSequence(frames, alphas, paths, method, timings)
 
         start = time.perf_counter()
         frames = np.empty((len(alphas), *self.X.shape[1:]))
@@ -412,4 +416,4 @@ class Interpolator:
                 blend,
             )
         timings["merge"] = 1e3 * (time.perf_counter() - start)
-        return Sequence(frames, alphas, paths, method, timings)
+        return InterpolatedSequence(frames, alphas, paths, method, timings)

@@ -88,7 +88,6 @@ TABLE2 = {
         "arap": (10, 0.5),
     },
 }
-TABLE2_PARTS = {"scape": 9, "faust": 9, "hand": 11, "cat": 5, "horse": 7, "dancer": 7}
 METHOD_NAMES = {
     "parts": "Ours",
     "paper": "Paper",
@@ -98,3 +97,9 @@ METHOD_NAMES = {
 }
 """The methods' names in the tables: Ours is the gradient-domain `parts`,
 Paper the paper's method as published."""
+
+
+def method_code(name: str) -> str:
+    """The method whose table name is `name` (`METHOD_NAMES` read backwards);
+    a name that is no method's is returned as it is."""
+    return {v: k for k, v in METHOD_NAMES.items()}.get(name, name)

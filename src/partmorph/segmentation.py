@@ -19,7 +19,7 @@ import scipy.sparse as sp
 import yaml
 
 from .artifacts import load_npz, save_npz
-from .errors import PartmorphError
+from .errors import PartmorphError, indices_outside
 from .geometry import (
     deformation_gradients,
     face_areas,
@@ -264,7 +264,7 @@ def read_label_file(
                     f"{path}: part {name!r} needs a non-empty list of integer "
                     "vertex indices"
                 )
-            if min(indices) < 0 or max(indices) >= n:
+            if indices_outside(indices, n):
                 raise PartmorphError(
                     f"{path}: part {name!r} has vertex indices outside 0..{n - 1}"
                 )
@@ -489,6 +489,24 @@ def face_parts(F: np.ndarray, labels: np.ndarray) -> np.ndarray:
     """
     L = labels[F]
     return np.where(L[:, 1] == L[:, 2], L[:, 1], L[:, 0])
+
+
+def vertices_by_part(labels: np.ndarray, K: int) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices grouped by part.
+
+    Parameters
+    ----------
+    labels : (n,) part index per vertex, in 0..K-1.
+    K : number of parts.
+
+    Returns
+    -------
+    order : (n,) vertex indices, part by part, each part's in increasing order.
+    bounds : (K + 1,) offsets into `order`: part k's vertices are
+        ``order[bounds[k]:bounds[k + 1]]``.
+    """
+    order = np.argsort(labels, kind="stable")
+    return order, np.searchsorted(labels[order], np.arange(K + 1))
 
 
 def label_agreement(found: np.ndarray, truth: np.ndarray) -> float:
