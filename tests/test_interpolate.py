@@ -129,12 +129,12 @@ def test_linear_is_eq_1(interpolator):
 
 
 def test_arap_needs_no_single_part(interpolator):
-    interpolator.interpolate(1, 7, np.array([0.5]), "arap")
+    interpolator.interpolate(1, 7, np.array([0.5]), Query("arap"))
     # ARAP runs on the database's own mesh ordering (the method parts'), not
     # on a one-part copy, which only the methods whole and linear build.
     assert "ordering" in vars(interpolator)
     assert "single_part" not in vars(interpolator)
-    interpolator.interpolate(1, 7, np.array([0.5]), "linear")
+    interpolator.interpolate(1, 7, np.array([0.5]), Query("linear"))
     assert "single_part" in vars(interpolator)
 
 

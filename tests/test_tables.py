@@ -1,6 +1,6 @@
 import math
 
-from partmorph import interpolate
+from partmorph import query
 from partmorph.paper import METHOD_NAMES, method_code
 from partmorph.tables import (
     TABLE1_COLUMNS,
@@ -115,6 +115,6 @@ def test_table1_takes_medians_and_per_frame_times():
 
 
 def test_a_table_name_reads_back_as_its_method():
-    every = interpolate.METHODS
+    every = query.METHODS
     assert [method_code(METHOD_NAMES[m]) for m in every] == list(every)
     assert method_code("M9") == "M9"  # no method's name: as it is
