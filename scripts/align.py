@@ -2,18 +2,18 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from partmorph.align import rigid_alignment  # noqa: E402
-from partmorph.artifacts import save_npz  # noqa: E402
-from partmorph.database import Database  # noqa: E402
-from partmorph.segmentation import Segmentation  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.align import rigid_alignment
+from partmorph.artifacts import save_npz
+from partmorph.database import Database
+from partmorph.segmentation import Segmentation
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.database)
     seg = Segmentation.load(smk.input.segmentation)

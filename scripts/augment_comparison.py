@@ -2,21 +2,21 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import json  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+from pathlib import Path
 
-from partmorph.tables import (  # noqa: E402
+from partmorph.tables import (
     TABLE2_COLUMNS,
     csv_text,
     table2_markdown,
     table2_rows,
 )
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     original, augmented = smk.params.databases
     parts, methods = smk.params.parts, smk.params.methods

@@ -2,19 +2,19 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import json  # noqa: E402
-from dataclasses import asdict  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+from dataclasses import asdict
+from pathlib import Path
 
-from partmorph.artifacts import load_npz, write_json  # noqa: E402
-from partmorph.augment import Sample, augmented_database  # noqa: E402
-from partmorph.database import Database, write_database  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.artifacts import load_npz, write_json
+from partmorph.augment import Sample, augmented_database
+from partmorph.database import Database, write_database
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     admitted = json.loads(Path(smk.input.admitted).read_text())["admitted"]

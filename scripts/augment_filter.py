@@ -2,18 +2,18 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import json  # noqa: E402
-from dataclasses import asdict  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+from dataclasses import asdict
+from pathlib import Path
 
-from partmorph.artifacts import write_json  # noqa: E402
-from partmorph.augment import Sample, admission_count, lowest_volume_change  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.artifacts import write_json
+from partmorph.augment import Sample, admission_count, lowest_volume_change
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     samples = []
     for path in smk.input.scores:

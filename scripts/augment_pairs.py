@@ -2,13 +2,13 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import write_json  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.artifacts import write_json
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     pairs = [{"source": s, "target": t} for s, t in smk.params.pairs]
     write_json(smk.output.pairs, {"seed": smk.params.seed, "pairs": pairs})

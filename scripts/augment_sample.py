@@ -2,13 +2,13 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import save_npz  # noqa: E402
-from partmorph.workflow import run_query, stage  # noqa: E402
+from partmorph.artifacts import save_npz
+from partmorph.workflow import run_query, stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     _, _, sequences = run_query(smk, smk.params.alphas, ["parts"])
     sequence = sequences["parts"]

@@ -2,15 +2,15 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import load_npz, write_json  # noqa: E402
-from partmorph.database import Database  # noqa: E402
-from partmorph.metrics import score_sequence, volume_changes  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.artifacts import load_npz, write_json
+from partmorph.database import Database
+from partmorph.metrics import score_sequence, volume_changes
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     samples = load_npz(smk.input.samples, "augmentation samples")

@@ -2,18 +2,18 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import time  # noqa: E402
+import time
 
-from partmorph.artifacts import write_json  # noqa: E402
-from partmorph.database import Database  # noqa: E402
-from partmorph.graphs import part_graphs  # noqa: E402
-from partmorph.segmentation import Segmentation  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.artifacts import write_json
+from partmorph.database import Database
+from partmorph.graphs import part_graphs
+from partmorph.segmentation import Segmentation
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     seg = Segmentation.load(smk.input.segmentation)

@@ -2,15 +2,15 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from pathlib import Path  # noqa: E402
+from pathlib import Path
 
-from partmorph.database import ingest  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.database import ingest
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     # The generated directory itself, or the files of a database directory.
     meshes = [Path(p) for p in smk.input.meshes]

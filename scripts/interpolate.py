@@ -2,15 +2,15 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from partmorph.artifacts import save_npz, write_json  # noqa: E402
-from partmorph.workflow import run_query, stage  # noqa: E402
+from partmorph.artifacts import save_npz, write_json
+from partmorph.workflow import run_query, stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     alphas = np.linspace(0.0, 1.0, smk.params.query["frames"])
     db, seg, sequences = run_query(smk, alphas, smk.params.methods)

@@ -2,16 +2,16 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from pathlib import Path  # noqa: E402
+from pathlib import Path
 
-from partmorph.artifacts import write_json  # noqa: E402
-from partmorph.provenance import git_commit, package_versions  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.artifacts import write_json
+from partmorph.provenance import git_commit, package_versions
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk):
     write_json(
         smk.output.provenance,

@@ -2,19 +2,19 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import json  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+import time
+from pathlib import Path
 
-from partmorph.artifacts import load_npz, write_json  # noqa: E402
-from partmorph.database import Database  # noqa: E402
-from partmorph.interpolate import PATH_METHODS  # noqa: E402
-from partmorph.paper import METHOD_NAMES  # noqa: E402
-from partmorph.plots import path_map_plot  # noqa: E402
-from partmorph.render import (  # noqa: E402
+from partmorph.artifacts import load_npz, write_json
+from partmorph.database import Database
+from partmorph.interpolate import PATH_METHODS
+from partmorph.paper import METHOD_NAMES
+from partmorph.plots import path_map_plot
+from partmorph.render import (
     filmstrip_and_animation,
     fit_camera,
     frame_labels,
@@ -23,10 +23,10 @@ from partmorph.render import (  # noqa: E402
     save_gif,
     save_png,
 )
-from partmorph.viewer import bundle_path, write_viewer  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.viewer import bundle_path, write_viewer
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 params, methods = smk.params.render, smk.params.methods
 source, target = smk.wildcards.source, smk.wildcards.target
 with stage(smk) as log:

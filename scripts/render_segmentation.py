@@ -2,21 +2,21 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.database import Database  # noqa: E402
-from partmorph.render import (  # noqa: E402
+from partmorph.database import Database
+from partmorph.render import (
     fit_camera,
     grid,
     part_colors,
     render_frames,
     save_png,
 )
-from partmorph.segmentation import Segmentation  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.segmentation import Segmentation
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 params = smk.params.render
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)

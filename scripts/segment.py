@@ -2,24 +2,24 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from partmorph.artifacts import write_json  # noqa: E402
-from partmorph.database import Database  # noqa: E402
-from partmorph.errors import PartmorphError  # noqa: E402
-from partmorph.segmentation import (  # noqa: E402
+from partmorph.artifacts import write_json
+from partmorph.database import Database
+from partmorph.errors import PartmorphError
+from partmorph.segmentation import (
     Segmentation,
     label_agreement,
     read_label_file,
     rigid_segmentation,
     segmentation_from_labels,
 )
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 params = smk.params.segment
 with stage(smk) as log:
     db = Database.load(smk.input.database)

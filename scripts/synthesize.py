@@ -2,15 +2,15 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import write_json  # noqa: E402
-from partmorph.database import Database, write_database  # noqa: E402
-from partmorph.synthetic import articulated_family, truth_labels  # noqa: E402
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.artifacts import write_json
+from partmorph.database import Database, write_database
+from partmorph.synthetic import articulated_family, truth_labels
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk) as log:
     family = articulated_family(**smk.params.generate)
     write_database(Database(family.X, family.F, family.names), smk.output.meshes)

@@ -2,14 +2,14 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import json  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+from pathlib import Path
 
-from partmorph.plots import frame_metrics_plot, timings_plot  # noqa: E402
-from partmorph.tables import (  # noqa: E402
+from partmorph.plots import frame_metrics_plot, timings_plot
+from partmorph.tables import (
     TABLE1_COLUMNS,
     TABLE2_COLUMNS,
     csv_text,
@@ -18,9 +18,9 @@ from partmorph.tables import (  # noqa: E402
     table2_markdown,
     table2_rows,
 )
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
 with stage(smk):
     parts = smk.params.parts
     pairs = smk.params.pairs
