@@ -11,9 +11,8 @@ from pathlib import Path
 
 from partmorph.artifacts import load_npz, write_json
 from partmorph.database import Database
-from partmorph.interpolate import PATH_METHODS
 from partmorph.paper import METHOD_NAMES
-from partmorph.plots import path_map_plot
+from partmorph.plots import path_map_paths, path_map_plot
 from partmorph.render import (
     filmstrip_and_animation,
     fit_camera,
@@ -58,18 +57,10 @@ with stage(smk) as log:
         ),
     )
     save_gif(smk.output.gif, animation)
-    # The main method's part paths and M1's over the database (Paper's may
-    # differ from Ours': Ours avoids self-intersecting shapes).
     summaries = {
-        m: json.loads(Path(smk.input[f"{m}_summary"]).read_text())
-        for m in dict.fromkeys([main, "whole"])
-        if m in methods and m in PATH_METHODS
+        m: json.loads(Path(smk.input[f"{m}_summary"]).read_text()) for m in methods
     }
-    paths = {}
-    for m, summary in summaries.items():
-        for p in summary["paths"]:
-            name = "whole (M1)" if m == "whole" else p["part"]
-            paths[name] = [db.index(s) for s in p["shapes"]]
+    paths = path_map_paths(summaries, main, db.index)
     if paths:
         path_map_plot(
             smk.output.paths,

@@ -32,3 +32,35 @@ def test_the_shape_map_is_classical_scaling_of_the_whole_shape_distances(monkeyp
     # The iterative SVD for large databases gives the same map.
     monkeypatch.setattr(plots, "GRAM_MAX_SHAPES", 10)
     assert np.allclose(plots.shape_map(X), xy, atol=1e-8)
+
+
+def test_the_path_map_shows_the_main_methods_parts_and_m1s_whole_path():
+    names = ["a", "b", "c", "d"]
+
+    def summary(*paths):
+        return {"paths": [{"part": p, "shapes": shapes} for p, shapes in paths]}
+
+    summaries = {
+        "parts": summary(("torso", ["a", "c", "d"]), ("arm", ["a", "b", "d"])),
+        "paper": summary(("torso", ["a", "d"]), ("arm", ["a", "d"])),
+        "whole": summary(("whole", ["a", "b", "d"])),
+        "linear": summary(("whole", ["a", "d"])),
+    }
+    expected = {"torso": [0, 2, 3], "arm": [0, 1, 3], "whole (M1)": [0, 1, 3]}
+    paths = plots.path_map_paths(summaries, "parts", names.index)
+    assert paths == expected and list(paths) == list(expected)  # in this order
+    assert plots.path_map_paths(summaries, "paper", names.index) == {
+        "torso": [0, 3], "arm": [0, 3], "whole (M1)": [0, 1, 3],
+    }  # fmt: skip
+    # A main method without paths shows M1's alone; M1 as main, once.
+    assert plots.path_map_paths(summaries, "linear", names.index) == {
+        "whole (M1)": [0, 1, 3]
+    }
+    assert plots.path_map_paths(summaries, "whole", names.index) == {
+        "whole (M1)": [0, 1, 3]
+    }
+    # Methods that were not run are not shown: no paths, no map.
+    assert (
+        plots.path_map_paths({"linear": summaries["linear"]}, "linear", names.index)
+        == {}
+    )

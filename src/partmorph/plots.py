@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -144,6 +144,36 @@ def path_map_plot(
     ax.set(title=title, xticks=[], yticks=[])
     ax.legend(fontsize=7, ncol=2, loc="best", title="part paths")
     _save(fig, path)
+
+
+def path_map_paths(
+    summaries: Mapping[str, Mapping],
+    main: str,
+    index: Callable[[str], int],
+) -> dict[str, list[int]]:
+    """The paths a pair's path map draws (`path_map_plot`): each part's path
+    of the main method, and M1's path of the whole shape.
+
+    Parameters
+    ----------
+    summaries : method -> its sequence's summary (`Sequence.summary`), for
+        the methods that were run.
+    main : the method whose parts are shown (its paths may differ from
+        Paper's: Ours avoids self-intersecting shapes).
+    index : shape name -> its index in the database (`Database.index`).
+
+    Returns
+    -------
+    label -> shape indices from source to target: the part names, and
+    "whole (M1)"; empty when neither method has paths.
+    """
+    paths = {}
+    for method in dict.fromkeys([main, "whole"]):
+        if method in summaries and method in PATH_METHODS:
+            for path in summaries[method]["paths"]:
+                label = "whole (M1)" if method == "whole" else path["part"]
+                paths[label] = [index(name) for name in path["shapes"]]
+    return paths
 
 
 def timings_plot(path: str | os.PathLike, rows: Sequence[Mapping], title: str) -> None:
