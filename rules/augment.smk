@@ -105,18 +105,22 @@ rule augment_filter:
         "../scripts/augment_filter.py"
 
 
+def augment_samples(wildcards):
+    """Input function of augment_database: every pair's samples, named
+    samples/<source>/<target>."""
+    return {
+        f"samples/{s}/{t}": settled(
+            expand(rules.augment_sample.output.samples, source=s, target=t)[0]
+        )
+        for s, t in AUGMENT_PAIRS
+    }
+
+
 rule augment_database:
     input:
+        unpack(augment_samples),
         admitted=settled(rules.augment_filter.output.admitted),
         aligned=artifact("align", MAIN, "aligned.npz"),
-        samples=settled(
-            expand(
-                rules.augment_sample.output.samples,
-                zip,
-                source=[s for s, _ in AUGMENT_PAIRS],
-                target=[t for _, t in AUGMENT_PAIRS],
-            )
-        ),
     output:
         meshes=directory(f"{AUGMENT_DIR}/database/meshes"),
         shapes=f"{AUGMENT_DIR}/database/shapes.json",

@@ -454,22 +454,22 @@ def segment_inputs(wildcards):
 
 
 def table_inputs(wildcards):
-    """Input function of tables: scores, timings and graph timings of a set."""
-    _, chains = TABLE_SETS[wildcards.version]
-    return {
-        "scores": [
-            artifact("evaluate", chain, f"{source}/{target}/scores.json")
-            for chain in chains
-            for source, target in EVALUATION_PAIRS
-        ],
-        "timings": [
-            artifact("interpolate", chain, f"{method}/{source}/{target}/timings.json")
-            for chain in chains
-            for source, target in EVALUATION_PAIRS
-            for method in EVALUATE["methods"]
-        ],
-        "graphs": [artifact("graphs", chain, "timings.json") for chain in chains],
-    }
+    """Input function of tables: per part count and evaluation pair its scores
+    and every method's timings, and per part count its graphs' timings, each
+    named by what it is (scores/<parts>/<source>/<target>,
+    timings/<parts>/<method>/<source>/<target>, graphs/<parts>)."""
+    out = {}
+    for chain in TABLE_SETS[wildcards.version][1]:
+        parts = chain["parts"]
+        for source, target in EVALUATION_PAIRS:
+            pair = f"{source}/{target}"
+            out[f"scores/{parts}/{pair}"] = artifact("evaluate", chain, f"{pair}/scores.json")
+            for method in EVALUATE["methods"]:
+                out[f"timings/{parts}/{method}/{pair}"] = artifact(
+                    "interpolate", chain, f"{method}/{pair}/timings.json"
+                )
+        out[f"graphs/{parts}"] = artifact("graphs", chain, "timings.json")
+    return out
 
 
 def evaluation_sequences(wildcards):

@@ -65,7 +65,7 @@ rule tables:
         database=lambda wildcards: TABLE_SETS[wildcards.version][0],
         methods=EVALUATE["methods"],
         parts=lambda wildcards: [c["parts"] for c in TABLE_SETS[wildcards.version][1]],
-        pairs=len(EVALUATION_PAIRS),
+        pairs=EVALUATION_PAIRS,
         version=lambda wildcards: wildcards.version,
     log:
         f"{ROOT}/{{db}}/logs/tables/{{version}}.log",

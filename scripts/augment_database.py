@@ -19,13 +19,10 @@ with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     admitted = json.loads(Path(smk.input.admitted).read_text())["admitted"]
     admitted = [Sample(**{k: v for k, v in s.items() if k != "name"}) for s in admitted]
-    wanted = {(s.source, s.target) for s in admitted}
-    frames = {}
-    for path in smk.input.samples:
-        source, target = Path(path).parts[-3:-1]
-        if (source, target) in wanted:
-            data = load_npz(path, "augmentation samples")
-            frames[(source, target)] = (data["alphas"], data["frames"])
+    frames = {}  # the admitted samples' pairs: (source, target) -> alphas, frames
+    for source, target in dict.fromkeys((s.source, s.target) for s in admitted):
+        data = load_npz(smk.input[f"samples/{source}/{target}"], "augmentation samples")
+        frames[(source, target)] = (data["alphas"], data["frames"])
     augmented = augmented_database(db, admitted, frames)
     write_database(augmented, smk.output.meshes)
     write_json(

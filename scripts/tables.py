@@ -21,22 +21,25 @@ from partmorph.tables import (
 from partmorph.workflow import stage
 
 smk = snakemake
+
+
+def read(name):
+    """The JSON input called `name` (rules/common.smk's `table_inputs`)."""
+    return json.loads(Path(smk.input[name]).read_text())
+
+
 with stage(smk):
-    parts = smk.params.parts
-    pairs = smk.params.pairs
-    methods = smk.params.methods
-    loaded = [json.loads(Path(p).read_text()) for p in smk.input.scores]
-    timings = iter(
-        json.loads(Path(p).read_text())["timings_ms"] for p in smk.input.timings
-    )
-    for pair in loaded:  # the inputs list timings pair by pair, method by method
-        for method in methods:
-            pair[method]["timings_ms"] = next(timings)
-    scores = {k: loaded[i * pairs : (i + 1) * pairs] for i, k in enumerate(parts)}
-    weights = {
-        k: json.loads(Path(p).read_text())["edge_weights_ms"]
-        for k, p in zip(parts, smk.input.graphs, strict=True)
-    }
+    parts, pairs, methods = smk.params.parts, smk.params.pairs, smk.params.methods
+    scores = {}
+    for k in parts:
+        scores[k] = []
+        for source, target in pairs:
+            pair = read(f"scores/{k}/{source}/{target}")
+            for method in methods:
+                timings = read(f"timings/{k}/{method}/{source}/{target}")
+                pair[method]["timings_ms"] = timings["timings_ms"]
+            scores[k].append(pair)
+    weights = {k: read(f"graphs/{k}")["edge_weights_ms"] for k in parts}
     rows2 = table2_rows(smk.params.database, scores, methods)
     rows1 = table1_rows(smk.params.database, scores, weights, methods)
     Path(smk.output.table2_csv).write_text(csv_text(rows2, TABLE2_COLUMNS))
@@ -47,7 +50,7 @@ with stage(smk):
         smk.output.frames_plot,
         scores[parts[0]],
         methods,
-        f"{smk.params.database}, {parts[0]} parts, {pairs} pairs",
+        f"{smk.params.database}, {parts[0]} parts, {len(pairs)} pairs",
     )
     timings_plot(
         smk.output.timings_plot, rows1, f"{smk.params.database}: Table 1 timings"
