@@ -1,5 +1,7 @@
 # Conda environment of every rule (snakemake --use-conda). The rule scripts
-# import partmorph from the repository's src/, so only its dependencies are here.
+# import partmorph from the repository's src/, so only its dependencies are
+# here: pyproject.toml's, pinned alike, and its `workflow` extra (snakemake,
+# which runs the scripts); tests/test_environment.py checks both ways.
 channels:
   - conda-forge
 dependencies:
@@ -17,4 +19,6 @@ dependencies:
       - pyvista==0.49.3
       - vtk==9.7.2
       - matplotlib==3.11.2
+      - pillow==13.0.0
+      - pygltflib==1.16.5
       - snakemake==9.27.1
