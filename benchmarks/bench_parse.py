@@ -27,11 +27,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-IMPORT = re.compile(r"^\s*from (partmorph(?:\.\w+)*) import", re.MULTILINE)
+IMPORT = re.compile(r"^from (partmorph(?:\.\w+)*) import", re.MULTILINE)
 
 
 def parse_imports(checkout: Path) -> list[str]:
-    """The partmorph modules that the checkout's rule files import at parse."""
+    """The partmorph modules that the checkout's rule files import at parse
+    (at top level: an import inside a function runs only when it is called)."""
     found = IMPORT.findall(
         "".join(p.read_text() for p in sorted((checkout / "rules").glob("*.smk")))
     )

@@ -26,7 +26,7 @@ from partmorph.interpolate import METHODS, PATH_METHODS
 from partmorph.metrics import default_cache
 from partmorph.segmentation import read_label_file
 from partmorph.provenance import files_digest, source_digest, stage_version, verify_outputs
-from partmorph.synthetic import GENERATED_VERTICES_AT_LEAST, shape_names, vertex_count
+from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
 from partmorph.viewer import bundle_path
 
 
@@ -187,6 +187,9 @@ PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
 def _vertex_count():
     """The meshes' vertex count: the first file's, or the generated family's."""
     if GENERATE is not None:
+        # Builds the family's rest mesh (igl, pymeshlab): imported only here.
+        from partmorph.synthetic import vertex_count
+
         return vertex_count(GENERATE["kind"], GENERATE.get("resolution"))
     try:
         return len(read_mesh(MESH_INPUTS[0])[0])

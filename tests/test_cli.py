@@ -547,12 +547,3 @@ def test_generate_writes_the_synthesize_rules_family(tmp_path):
     assert main(["generate", "hand", "--shapes", "1", "--out",
                  str(tmp_path / "one")]) == 1  # fmt: skip
     assert not (tmp_path / "one").exists()
-
-
-def test_generated_names_are_padded_to_the_familys_size():
-    from partmorph.synthetic import shape_names
-
-    assert shape_names(1000)[:2] == ("pose_0000", "pose_0001")
-    names = shape_names(10_000)
-    assert names[1] == "pose_00001" and names[-1] == "pose_09999"
-    assert sorted(names) == list(names)

@@ -9,12 +9,8 @@ import trimesh
 from scipy.sparse.csgraph import connected_components
 
 from partmorph import synthetic
-from partmorph.synthetic import (
-    GENERATED_VERTICES_AT_LEAST,
-    SyntheticFamily,
-    articulated_family,
-    vertex_count,
-)
+from partmorph.families import GENERATED_VERTICES_AT_LEAST
+from partmorph.synthetic import SyntheticFamily, articulated_family, vertex_count
 
 KINDS = ("humanoid", "hand")
 N_PARTS = {"humanoid": 10, "hand": 15}

@@ -864,3 +864,25 @@ def test_the_slurm_profile_spreads_every_pair_as_its_own_job(tmp_path):
         if line.startswith(("augment_sample ", "augment_score ", "evaluate "))
     )
     assert stats == {"augment_sample": "20", "augment_score": "20", "evaluate": "6"}
+
+
+def test_the_parse_does_not_load_the_mesh_libraries():
+    # Every Snakemake run, and every cluster job, parses rules/ first: what
+    # the rule files import at top level is paid each time (a generated
+    # database's parse reads no mesh and builds none).
+    text = "".join(p.read_text() for p in sorted((ROOT / "rules").glob("*.smk")))
+    modules = re.findall(r"^from (partmorph[\w.]*) import", text, re.MULTILINE)
+    assert "partmorph.families" in modules
+    heavy = ("trimesh", "pymeshlab", "pytetwild", "pyvista", "vtk", "matplotlib")
+    code = "; ".join(
+        ["import sys", *(f"import {m}" for m in modules),
+         f"print([m for m in {heavy!r} if m in sys.modules])"]
+    )  # fmt: skip
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        env={**os.environ, "PYTHONPATH": str(ROOT / "src")},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert result.stdout.strip() == "[]"

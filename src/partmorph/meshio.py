@@ -10,7 +10,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from .artifacts import atomic_path
 from .errors import PartmorphError
@@ -130,6 +129,8 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
             f"{path}: its header announces {counts[0]} vertices and {counts[1]} "
             f"faces, more than its {len(data)} bytes can hold"
         )
+    import trimesh  # half a second: not at import (the workflow's parse)
+
     try:
         # Warnings about what is damaged (NaN casts, ...): refused below.
         with warnings.catch_warnings(), np.errstate(all="ignore"):
@@ -200,5 +201,7 @@ def write_mesh(path: str | os.PathLike, V: np.ndarray, F: np.ndarray) -> None:
         if kind == "ply":
             tmp.write_bytes(_ply_bytes(V, F))
         else:
+            import trimesh
+
             mesh = trimesh.Trimesh(vertices=V, faces=F, process=False)
             mesh.export(tmp, file_type=kind, digits=17)

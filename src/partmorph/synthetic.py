@@ -44,6 +44,7 @@ import numpy as np
 import pymeshlab
 
 from .artifacts import cached, user_cache
+from .families import shape_names
 from .geometry import half_edges, signed_volume, vertex_components
 
 __all__ = ["KINDS", "SyntheticFamily", "articulated_family"]
@@ -768,15 +769,6 @@ def articulated_family(
 _CHARACTERS = {"humanoid": _humanoid, "hand": _hand}
 
 
-def shape_names(shapes: int) -> tuple[str, ...]:
-    """The names of a generated family's shapes, zero-padded so that they sort
-    naturally and alphabetically alike: "pose_000" .. "pose_999" below 1000
-    shapes, "pose_00000" .. "pose_09999" for 10,000 (as many digits as
-    `shapes` has)."""
-    width = max(3, len(str(shapes)))
-    return tuple(f"pose_{k:0{width}d}" for k in range(shapes))
-
-
 def truth_labels(family: SyntheticFamily) -> dict[str, list[int]]:
     """The family's ground-truth parts as a label map, part name -> vertex
     indices (`segmentation.read_label_file`'s JSON format)."""
@@ -784,11 +776,6 @@ def truth_labels(family: SyntheticFamily) -> dict[str, list[int]]:
         name: [int(v) for v in np.flatnonzero(family.labels == k)]
         for k, name in enumerate(family.part_names)
     }
-
-
-GENERATED_VERTICES_AT_LEAST = 300
-"""No generated mesh has fewer vertices (the humanoid at the lowest
-resolution has 310; finer grids have more)."""
 
 
 def vertex_count(kind: str, resolution: int | None = None) -> int:
