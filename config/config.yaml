@@ -31,6 +31,10 @@ evaluate:
 export:
   format: ply
 augment:
+  # 20 pairs (the schema's default is 0, off) for the target `augmentation`.
+  # The evaluation never uses an augmentation pair, so augment.pairs and
+  # augment.seed can change evaluate's pairs (config/schema.yaml); these 20
+  # leave its 3 pairs as they are with 0.
   pairs: 20
   seed: 0
   samples: 10

@@ -237,7 +237,9 @@ properties:
         minimum: 1
         maximum: 10000
         default: 20
-        description: Number of random evaluation pairs (capped at all ordered pairs).
+        description: >
+          Number of random evaluation pairs (capped at all ordered pairs);
+          never an augmentation pair, either way round (see augment.pairs).
       seed:
         type: integer
         minimum: 0
@@ -291,7 +293,15 @@ properties:
         minimum: 0
         maximum: 10000
         default: 0
-        description: Number of random unordered pairs (the paper's 100); 0 disables augmentation.
+        description: >
+          Number of random unordered pairs (the paper's 100); 0 disables
+          augmentation. The evaluation avoids them whenever this is not 0,
+          also when the target `augmentation` does not run: an evaluation
+          pair drawn (evaluate.pairs, evaluate.seed) that is one of them, in
+          either direction, is replaced by a further draw, so this count and
+          augment.seed can change the pairs of the main tables. (In
+          config/config.yaml they do not: its 3 evaluation pairs are those
+          of augment.pairs 0.)
       seed:
         type: integer
         minimum: 0

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
-from conftest import bent_tubes
+import yaml
+from conftest import ROOT, bent_tubes
 
 from partmorph.augment import (
     Sample,
@@ -113,3 +114,16 @@ def test_evaluation_pairs_never_hold_an_augmentation_pair_either_way():
     # is capped at all the ordered pairs there are.
     assert evaluation_pairs(10, 5, 0) == random_pairs(10, 5, 0)
     assert len(evaluation_pairs(4, 100, 0, [(0, 1)])) == 4 * 3 - 2
+
+
+def test_the_default_configs_augmentation_leaves_its_evaluation_pairs_alone():
+    # As config/config.yaml and the README say: its augmentation pairs,
+    # excluded from the evaluation, happen to hold none of the 3 drawn.
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    shapes = config["database"]["generate"]["shapes"]
+    evaluate, augment = config["evaluate"], config["augment"]
+    excluded = augmentation_pairs(shapes, augment["pairs"], augment["seed"])
+    drawn = evaluation_pairs(shapes, evaluate["pairs"], evaluate["seed"])
+    assert (
+        evaluation_pairs(shapes, evaluate["pairs"], evaluate["seed"], excluded) == drawn
+    )
