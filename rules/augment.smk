@@ -105,17 +105,6 @@ rule augment_filter:
         "../scripts/augment_filter.py"
 
 
-def augment_samples(wildcards):
-    """Input function of augment_database: every pair's samples, named
-    samples/<source>/<target>."""
-    return {
-        f"samples/{s}/{t}": settled(
-            expand(rules.augment_sample.output.samples, source=s, target=t)[0]
-        )
-        for s, t in AUGMENT_PAIRS
-    }
-
-
 rule augment_database:
     input:
         unpack(augment_samples),

@@ -475,6 +475,17 @@ def table_inputs(wildcards):
     return out
 
 
+def augment_samples(wildcards):
+    """Input function of augment_database: every pair's samples, named
+    samples/<source>/<target>."""
+    return {
+        f"samples/{s}/{t}": settled(
+            expand(rules.augment_sample.output.samples, source=s, target=t)[0]
+        )
+        for s, t in AUGMENT_PAIRS
+    }
+
+
 def evaluation_sequences(wildcards):
     """Input function of evaluate: the pair's frames of every method."""
     chain = chain_of("evaluate", wildcards.version)
