@@ -90,10 +90,12 @@ def dry_runs(
 
 def import_profile(
     checkout: Path, modules: list[str]
-) -> tuple[float, dict[str, float]]:
-    """Seconds to import `modules` from the checkout's library in a fresh
-    interpreter, and the cumulative seconds of each top-level package loaded
-    on the way that is not partmorph or the standard library."""
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Seconds to import each of `modules` from the checkout's library in a
+    fresh interpreter, in turn (what an earlier one imported is not counted
+    again), and the seconds spent in importing each third-party package on
+    the way (what it imports of other packages included: the figures
+    overlap)."""
     code = "; ".join(f"import {m}" for m in modules)
     env = {**os.environ, "PYTHONPATH": str(checkout / "src")}
     result = subprocess.run(
@@ -103,23 +105,33 @@ def import_profile(
         capture_output=True,
         text=True,
     )
-    total, packages = 0.0, {}
+    lines = []
     for line in result.stderr.splitlines():
         match = re.match(r"import time:\s+\d+ \|\s+(\d+) \|( *)(\S+)$", line)
-        if match is None:
-            continue
-        cumulative, depth, name = int(match[1]) / 1e6, len(match[2]), match[3]
+        if match is not None:
+            lines.append((int(match[1]) / 1e6, len(match[2]), match[3]))
+    # A module is listed after what it imports, one level deeper: walking
+    # back, the stack holds a line's importers. A package's time is that of
+    # its modules imported from outside it.
+    own, packages, stack = {}, {}, []
+    for cumulative, depth, name in reversed(lines):
         top = name.split(".")[0]
-        if depth == 1 and top == "partmorph":  # what the code itself imports
-            total += cumulative
-        if (
-            "." not in name
+        while stack and stack[-1][0] >= depth:
+            stack.pop()
+        importer = stack[-1][1] if stack else None
+        stack.append((depth, top))
+        if importer is None and top == "partmorph":  # what the code imports
+            own[name] = cumulative
+        elif (
+            importer != top
             and top != "partmorph"
             and top not in sys.stdlib_module_names
             and not top.startswith("_")
         ):
-            packages[top] = max(packages.get(top, 0.0), cumulative)
-    return total, dict(sorted(packages.items(), key=lambda kv: -kv[1]))
+            packages[top] = packages.get(top, 0.0) + cumulative
+    return dict(reversed(own.items())), dict(
+        sorted(packages.items(), key=lambda kv: -kv[1])
+    )
 
 
 def main() -> None:
@@ -131,14 +143,19 @@ def main() -> None:
     checkout = args.checkout.resolve()
     modules = parse_imports(checkout)
     imports = [import_profile(checkout, modules) for _ in range(args.runs)]
-    seconds = [total for total, _ in imports]
+    seconds = [sum(own.values()) for own, _ in imports]
     print(f"{checkout}: the rule files import {', '.join(modules)}")
     print(
         f"  their import: median {statistics.median(seconds):.3f} s, "
         f"min {min(seconds):.3f} s over {args.runs} fresh interpreters"
     )
+    own = [f"{name} {s:.3f} s" for name, s in imports[-1][0].items() if s >= 0.01]
+    print("  each in turn (last run, >= 10 ms):", ", ".join(own) or "none")
     heavy = [f"{name} {s:.3f} s" for name, s in imports[-1][1].items() if s >= 0.01]
-    print(f"  packages loaded (cumulative, >= 10 ms): {', '.join(heavy) or 'none'}")
+    print(
+        "  packages loaded (with what they import, >= 10 ms):",
+        ", ".join(heavy) or "none",
+    )
     runs = dry_runs(checkout, args.configfile, args.runs)
     for label, seconds in (
         ("snakemake -n", [wall for wall, _ in runs]),
