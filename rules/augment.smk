@@ -107,16 +107,9 @@ rule augment_filter:
 
 rule augment_database:
     input:
+        unpack(augment_samples),
         admitted=settled(rules.augment_filter.output.admitted),
         aligned=artifact("align", MAIN, "aligned.npz"),
-        samples=settled(
-            expand(
-                rules.augment_sample.output.samples,
-                zip,
-                source=[s for s, _ in AUGMENT_PAIRS],
-                target=[t for _, t in AUGMENT_PAIRS],
-            )
-        ),
     output:
         meshes=directory(f"{AUGMENT_DIR}/database/meshes"),
         shapes=f"{AUGMENT_DIR}/database/shapes.json",

@@ -25,7 +25,7 @@ from partmorph.query import METHODS, PATH_METHODS, config_query
 from partmorph.metrics import default_cache
 from partmorph.segmentation import read_label_file
 from partmorph.provenance import files_digest, source_digest, stage_version, verify_outputs
-from partmorph.synthetic import GENERATED_VERTICES_AT_LEAST, shape_names, vertex_count
+from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
 from partmorph.viewer import bundle_path
 
 
@@ -188,6 +188,9 @@ PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
 def _vertex_count():
     """The meshes' vertex count: the first file's, or the generated family's."""
     if GENERATE is not None:
+        # Builds the family's rest mesh (igl, pymeshlab): imported only here.
+        from partmorph.synthetic import vertex_count
+
         return vertex_count(GENERATE["kind"], GENERATE.get("resolution"))
     try:
         return len(read_mesh(MESH_INPUTS[0])[0])
@@ -459,21 +462,32 @@ def segment_inputs(wildcards):
 
 
 def table_inputs(wildcards):
-    """Input function of tables: scores, timings and graph timings of a set."""
-    _, chains = TABLE_SETS[wildcards.version]
+    """Input function of tables: per part count and evaluation pair its scores
+    and every method's timings, and per part count its graphs' timings, each
+    named by what it is (scores/<parts>/<source>/<target>,
+    timings/<parts>/<method>/<source>/<target>, graphs/<parts>)."""
+    out = {}
+    for chain in TABLE_SETS[wildcards.version][1]:
+        parts = chain["parts"]
+        for source, target in EVALUATION_PAIRS:
+            pair = f"{source}/{target}"
+            out[f"scores/{parts}/{pair}"] = artifact("evaluate", chain, f"{pair}/scores.json")
+            for method in EVALUATE["methods"]:
+                out[f"timings/{parts}/{method}/{pair}"] = artifact(
+                    "interpolate", chain, f"{method}/{pair}/timings.json"
+                )
+        out[f"graphs/{parts}"] = artifact("graphs", chain, "timings.json")
+    return out
+
+
+def augment_samples(wildcards):
+    """Input function of augment_database: every pair's samples, named
+    samples/<source>/<target>."""
     return {
-        "scores": [
-            artifact("evaluate", chain, f"{source}/{target}/scores.json")
-            for chain in chains
-            for source, target in EVALUATION_PAIRS
-        ],
-        "timings": [
-            artifact("interpolate", chain, f"{method}/{source}/{target}/timings.json")
-            for chain in chains
-            for source, target in EVALUATION_PAIRS
-            for method in EVALUATE["methods"]
-        ],
-        "graphs": [artifact("graphs", chain, "timings.json") for chain in chains],
+        f"samples/{s}/{t}": settled(
+            expand(rules.augment_sample.output.samples, source=s, target=t)[0]
+        )
+        for s, t in AUGMENT_PAIRS
     }
 
 

@@ -2,14 +2,14 @@
 
 import sys
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # noqa: F821 (the checkout's library)
+sys.stderr = open(snakemake.log[0], "w")
+sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-import json  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+from pathlib import Path
 
-from partmorph.plots import frame_metrics_plot, timings_plot  # noqa: E402
-from partmorph.tables import (  # noqa: E402
+from partmorph.plots import frame_metrics_plot, timings_plot
+from partmorph.tables import (
     TABLE1_COLUMNS,
     TABLE2_COLUMNS,
     csv_text,
@@ -18,25 +18,28 @@ from partmorph.tables import (  # noqa: E402
     table2_markdown,
     table2_rows,
 )
-from partmorph.workflow import stage  # noqa: E402
+from partmorph.workflow import stage
 
-smk = snakemake  # noqa: F821
+smk = snakemake
+
+
+def read(name):
+    """The JSON input called `name` (rules/common.smk's `table_inputs`)."""
+    return json.loads(Path(smk.input[name]).read_text())
+
+
 with stage(smk):
-    parts = smk.params.parts
-    pairs = smk.params.pairs
-    methods = smk.params.methods
-    loaded = [json.loads(Path(p).read_text()) for p in smk.input.scores]
-    timings = iter(
-        json.loads(Path(p).read_text())["timings_ms"] for p in smk.input.timings
-    )
-    for pair in loaded:  # the inputs list timings pair by pair, method by method
-        for method in methods:
-            pair[method]["timings_ms"] = next(timings)
-    scores = {k: loaded[i * pairs : (i + 1) * pairs] for i, k in enumerate(parts)}
-    weights = {
-        k: json.loads(Path(p).read_text())["edge_weights_ms"]
-        for k, p in zip(parts, smk.input.graphs, strict=True)
-    }
+    parts, pairs, methods = smk.params.parts, smk.params.pairs, smk.params.methods
+    scores = {}
+    for k in parts:
+        scores[k] = []
+        for source, target in pairs:
+            pair = read(f"scores/{k}/{source}/{target}")
+            for method in methods:
+                timings = read(f"timings/{k}/{method}/{source}/{target}")
+                pair[method]["timings_ms"] = timings["timings_ms"]
+            scores[k].append(pair)
+    weights = {k: read(f"graphs/{k}")["edge_weights_ms"] for k in parts}
     rows2 = table2_rows(smk.params.database, scores, methods)
     rows1 = table1_rows(smk.params.database, scores, weights, methods)
     Path(smk.output.table2_csv).write_text(csv_text(rows2, TABLE2_COLUMNS))
@@ -47,7 +50,7 @@ with stage(smk):
         smk.output.frames_plot,
         scores[parts[0]],
         methods,
-        f"{smk.params.database}, {parts[0]} parts, {pairs} pairs",
+        f"{smk.params.database}, {parts[0]} parts, {len(pairs)} pairs",
     )
     timings_plot(
         smk.output.timings_plot, rows1, f"{smk.params.database}: Table 1 timings"
