@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 from experiments import experiment_parts
 
-from partmorph.database import ingest, random_pairs
+from partmorph.augment import random_pairs
+from partmorph.database import ingest
 from partmorph.pipeline import (
     aligned_database,
     database_segmentation,

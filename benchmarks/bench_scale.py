@@ -29,7 +29,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from partmorph.database import ingest, random_pairs  # noqa: E402
+from partmorph.artifacts import load_artifact, save_artifact  # noqa: E402
+from partmorph.augment import random_pairs  # noqa: E402
+from partmorph.database import ingest  # noqa: E402
 from partmorph.graphs import (  # noqa: E402
     PartGraphs,
     part_neighbours,
@@ -75,8 +77,10 @@ def stages(directory: Path, source: str, target: str) -> dict:
     # k-NN graph cannot connect a pair), as a workflow job finds them.
     widen = functools.partial(part_neighbours, X, seg.labels)
     with tempfile.TemporaryDirectory() as folder:
-        graphs.save(Path(folder) / "graphs.npz")
-        loaded = timed("graphs_load", PartGraphs.load, Path(folder) / "graphs.npz")
+        save_artifact(Path(folder) / "graphs.npz", graphs)
+        loaded = timed(
+            "graphs_load", load_artifact, Path(folder) / "graphs.npz", PartGraphs
+        )
     queries = []
     for s_, t_ in random_pairs(len(X), QUERIES, 0):
         start = time.perf_counter()

@@ -31,12 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.artifacts import load_npz
+from partmorph.artifacts import DiskCache, load_npz, tetwild_folder  # noqa: E402
 from partmorph.database import Database
 from partmorph.geometry import close_boundaries
 from partmorph.metrics import (
     cgal_union_volume,
-    default_cache,
     measure_frame,
     score_sequence,
     self_intersection_percent,
@@ -120,7 +119,7 @@ def bench_augment(results: Path, db: str) -> dict:
         start = time.perf_counter()
         score_sequence(
             aligned.X[s], aligned.X[t], frames["frames"], aligned.F,
-            cache=default_cache(), unit_mesh=aligned.X[0],
+            cache=DiskCache(tetwild_folder()), unit_mesh=aligned.X[0],
         )  # fmt: skip
         new_s += time.perf_counter() - start
         start = time.perf_counter()

@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 from experiments import experiment_parts
 
-from partmorph.database import ingest, random_pairs
-from partmorph.metrics import default_cache, score_sequence
+from partmorph.artifacts import DiskCache, tetwild_folder
+from partmorph.augment import random_pairs
+from partmorph.database import ingest
+from partmorph.metrics import score_sequence
 from partmorph.pipeline import build_pipeline
 from partmorph.query import Query
 
@@ -48,7 +50,7 @@ def main() -> None:
             for key, query in variants.items():
                 frames = interp.interpolate(s, t, alphas, query).frames[1:-1]
                 result = score_sequence(
-                    X[s], X[t], frames, db.F, "fast", default_cache()
+                    X[s], X[t], frames, db.F, "fast", DiskCache(tetwild_folder())
                 )
                 scores[key]["P"].append(result["P"])
                 scores[key]["V"].append(result["V"])

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 from experiments import experiment_parts
 
-from partmorph.database import ingest, random_pairs
+from partmorph.augment import random_pairs
+from partmorph.database import ingest
 from partmorph.metrics import enclosed_volume, score_sequence, tetwild_volume
 from partmorph.pipeline import build_pipeline
 from partmorph.query import METHODS, Query

@@ -40,11 +40,12 @@ from pathlib import Path
 import numpy as np
 from experiments import DATABASES, experiment_parts
 
-from partmorph.database import Database, ingest, random_pairs
+from partmorph.artifacts import DiskCache, tetwild_folder
+from partmorph.augment import random_pairs
+from partmorph.database import Database, ingest
 from partmorph.geometry import self_intersecting_faces
 from partmorph.graphs import self_intersecting_parts
 from partmorph.metrics import (
-    default_cache,
     enclosed_volume,
     score_sequence,
     self_intersection_percent,
@@ -150,7 +151,7 @@ def p_rows(data, name, count):
     labels = rigid_segmentation(db.X, db.F, experiment_parts(name))
     interp = prepared(db.X, db.F, labels)
     pairs = random_pairs(len(db.X), count, seed=0)
-    cache = default_cache()
+    cache = DiskCache(tetwild_folder())
     avoid = self_intersecting_parts(interp.X, db.F, interp.segmentation.labels)
     runs = {
         "Paper": scores(interp, pairs, "paper", cache),
@@ -176,7 +177,7 @@ def faust_rows(data, count):
     labels = rigid_segmentation(db.X, db.F, experiment_parts("faust"))
     interp = prepared(db.X, db.F, labels)
     pairs = random_pairs(len(db.X), count, seed=0)
-    cache = default_cache()
+    cache = DiskCache(tetwild_folder())
     out = {
         "M1": float(scores(interp, pairs, "whole", cache)[:, 0].mean()),
         "M2": float(scores(interp, pairs, "linear", cache)[:, 0].mean()),

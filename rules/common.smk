@@ -18,12 +18,13 @@ from partmorph.augment import (
     evaluation_pairs,
     sample_alphas,
 )
-from partmorph.database import mesh_files, random_pairs, shape_name
+from partmorph.database import mesh_files, shape_name
+from partmorph.augment import random_pairs
+from partmorph.artifacts import remesh_cache, tetwild_folder
 from partmorph.errors import PartmorphError
 from partmorph.meshio import read_mesh
 from partmorph.query import METHODS, PATH_METHODS, config_query
-from partmorph.metrics import default_cache
-from partmorph.segmentation import read_label_file
+from partmorph.labels import read_label_file
 from partmorph.provenance import files_digest, source_digest, stage_version, verify_outputs
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
 from partmorph.viewer import bundle_path
@@ -148,7 +149,7 @@ if INTERPOLATE["avoid_self_intersecting"] is not None:  # null: each method's ow
 EXPORT = config["export"]
 RENDER = config["render"]
 EVALUATE = config["evaluate"]
-TETWILD_CACHE = EVALUATE.get("cache") or str(default_cache())
+TETWILD_CACHE = EVALUATE.get("cache") or str(tetwild_folder())
 # The methods an interpolate job runs for its pair: those the queries and
 # the evaluation ask for (one job, one start-up, for all of them).
 SEQUENCE_METHODS = [
@@ -191,7 +192,9 @@ def _vertex_count():
         # Builds the family's rest mesh (igl, pymeshlab): imported only here.
         from partmorph.synthetic import vertex_count
 
-        return vertex_count(GENERATE["kind"], GENERATE.get("resolution"))
+        return vertex_count(
+            GENERATE["kind"], GENERATE.get("resolution"), remesh_cache()
+        )
     try:
         return len(read_mesh(MESH_INPUTS[0])[0])
     except PartmorphError as error:

@@ -7,7 +7,7 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 import numpy as np
 
-from partmorph.artifacts import save_npz
+from partmorph.artifacts import load_artifact, save_npz
 from partmorph.database import Database
 from partmorph.pipeline import aligned_database
 from partmorph.segmentation import Segmentation
@@ -16,7 +16,7 @@ from partmorph.workflow import stage
 smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.database)
-    seg = Segmentation.load(smk.input.segmentation)
+    seg = load_artifact(smk.input.segmentation, Segmentation)
     name = smk.params.align.get("reference")
     reference = 0 if name is None else db.index(name)
     aligned, R, t = aligned_database(db, seg, reference)

@@ -10,7 +10,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from partmorph.artifacts import load_npz, write_json
-from partmorph.augment import Sample, augmented_database
+from partmorph.augment import Sample, augmented_shapes
 from partmorph.database import Database, write_database
 from partmorph.workflow import stage
 
@@ -23,7 +23,8 @@ with stage(smk) as log:
     for source, target in dict.fromkeys((s.source, s.target) for s in admitted):
         data = load_npz(smk.input[f"samples/{source}/{target}"], "augmentation samples")
         frames[(source, target)] = (data["alphas"], data["frames"])
-    augmented = augmented_database(db, admitted, frames)
+    X, names = augmented_shapes(db.X, db.names, admitted, frames)
+    augmented = Database(X, db.F, names)
     write_database(augmented, smk.output.meshes)
     write_json(
         smk.output.shapes,

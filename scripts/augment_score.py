@@ -5,7 +5,9 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import load_npz, write_json
+from pathlib import Path
+
+from partmorph.artifacts import DiskCache, load_npz, write_json
 from partmorph.database import Database
 from partmorph.metrics import score_sequence, volume_changes
 from partmorph.workflow import stage
@@ -18,7 +20,7 @@ with stage(smk) as log:
     # `a` of the template (shape 0) for every pair: one unit for the ranking.
     scores = score_sequence(
         db.X[s], db.X[t], samples["frames"], db.F,
-        smk.params.backend, smk.params.cache, unit_mesh=db.X[0],
+        smk.params.backend, DiskCache(Path(smk.params.cache)), unit_mesh=db.X[0],
     )  # fmt: skip
     volumes = [f["volume"] for f in scores["frames"]]
     V = volume_changes(

@@ -5,7 +5,9 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import load_npz, write_json
+from pathlib import Path
+
+from partmorph.artifacts import DiskCache, load_npz, write_json
 from partmorph.database import Database
 from partmorph.metrics import score_sequence
 from partmorph.workflow import stage
@@ -20,7 +22,8 @@ with stage(smk) as log:
         sequence = load_npz(smk.input[method], "frames")
         frames, alphas = sequence["frames"], sequence["alphas"]
         result = score_sequence(
-            source, target, frames[1:-1], db.F, smk.params.backend, smk.params.cache,
+            source, target, frames[1:-1], db.F, smk.params.backend,
+            DiskCache(Path(smk.params.cache)),
             alphas=alphas[1:-1], memo=memo,
         )  # fmt: skip
         result["frame_count"] = len(frames)

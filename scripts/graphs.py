@@ -5,7 +5,7 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import write_json
+from partmorph.artifacts import load_artifact, save_artifact, write_json
 from partmorph.database import Database
 from partmorph.pipeline import segmentation_graphs
 from partmorph.segmentation import Segmentation
@@ -14,11 +14,11 @@ from partmorph.workflow import stage
 smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
-    seg = Segmentation.load(smk.input.segmentation)
+    seg = load_artifact(smk.input.segmentation, Segmentation)
     graphs, weights_ms = segmentation_graphs(
         db, seg, smk.params.graphs["neighbours"], smk.params.graphs["dense_max_shapes"]
     )
-    graphs.save(smk.output.graphs)
+    save_artifact(smk.output.graphs, graphs)
     write_json(smk.output.timings, {"edge_weights_ms": weights_ms})
     write_json(smk.output.summary, graphs.summary())
     log.info("%d %s part graphs over %d shapes", seg.part_count,

@@ -5,7 +5,7 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import write_json
+from partmorph.artifacts import load_artifact, save_artifact, write_json
 from partmorph.database import Database
 from partmorph.graphs import SelfIntersections, self_intersecting_parts
 from partmorph.segmentation import Segmentation
@@ -14,9 +14,9 @@ from partmorph.workflow import stage
 smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
-    seg = Segmentation.load(smk.input.segmentation)
+    seg = load_artifact(smk.input.segmentation, Segmentation)
     hit = self_intersecting_parts(db.X, db.F, seg.labels, seg.part_count)
-    SelfIntersections(hit).save(smk.output.intersections)
+    save_artifact(smk.output.intersections, SelfIntersections(hit))
     write_json(
         smk.output.summary,
         {

@@ -5,6 +5,7 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
+from partmorph.artifacts import load_artifact
 from partmorph.database import Database
 from partmorph.render import (
     fit_camera,
@@ -20,7 +21,7 @@ smk = snakemake
 params = smk.params.render
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
-    seg = Segmentation.load(smk.input.segmentation)
+    seg = load_artifact(smk.input.segmentation, Segmentation)
     camera = fit_camera(db.X, params["up"], params["view"])
     picture = render_frames(
         db.X[0], db.F, camera, params["height"], part_colors(seg.labels)

@@ -7,10 +7,11 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 import numpy as np
 
-from partmorph.artifacts import write_json
+from partmorph.artifacts import save_artifact, write_json
 from partmorph.database import Database
+from partmorph.labels import read_label_file
 from partmorph.pipeline import database_segmentation
-from partmorph.segmentation import label_agreement, read_label_file
+from partmorph.segmentation import label_agreement
 from partmorph.workflow import stage
 
 smk = snakemake
@@ -27,7 +28,7 @@ with stage(smk) as log:
         # An augmented database keeps its origin's parts.
         inherit=smk.input.inherit[0] if smk.input.inherit else None,
     )
-    seg.save(smk.output.segmentation)
+    save_artifact(smk.output.segmentation, seg)
     report = {
         "parts": [
             {"name": name, "vertices": int((seg.labels == k).sum())}

@@ -7,13 +7,14 @@ from partmorph.augment import (
     Sample,
     admission_count,
     augmentation_pairs,
-    augmented_database,
+    augmented_shapes,
     evaluation_pairs,
     lowest_volume_change,
+    random_pairs,
     sample_alphas,
     sample_name,
 )
-from partmorph.database import Database, ingest, random_pairs, write_database
+from partmorph.database import Database, ingest, write_database
 from partmorph.errors import PartmorphError
 from partmorph.metrics import volume_change, volume_changes
 
@@ -63,13 +64,14 @@ def test_lowest_volume_change_ranks_by_the_change_then_pair_then_alpha():
         lowest_volume_change([Sample("a", "b", 0.5, 1.0, 0.0, float("nan"))], 1)
 
 
-def test_augmented_database_appends_the_admitted_samples(tmp_path):
+def test_augmented_shapes_append_the_admitted_samples(tmp_path):
     X, F, _ = bent_tubes(m=4, seed=1)
     db = Database(X, F, ("s0", "s1", "s2", "s3"))
     alphas = sample_alphas(3)
     frames = {("s0", "s2"): (alphas, 0.5 * (X[0] + X[2]) + alphas[:, None, None])}
     admitted = [Sample("s0", "s2", alphas[2], 1.0, 0.0, 1.0)]
-    out = augmented_database(db, admitted, frames)
+    X_out, names = augmented_shapes(X, db.names, admitted, frames)
+    out = Database(X_out, F, names)
     assert out.names == (*db.names, sample_name("s0", "s2", alphas[2]))
     assert out.names[-1] == "s0+s2+a7500"
     assert np.array_equal(out.X[-1], frames[("s0", "s2")][1][2])
@@ -80,10 +82,11 @@ def test_augmented_database_appends_the_admitted_samples(tmp_path):
     for name in out.names:
         assert np.array_equal(back.X[back.index(name)], out.X[out.index(name)])
     with pytest.raises(PartmorphError, match="no sample at alpha 0.3"):
-        augmented_database(db, [Sample("s0", "s2", 0.3, 1.0, 0.0, 1.0)], frames)
+        augmented_shapes(X, db.names, [Sample("s0", "s2", 0.3, 1.0, 0.0, 1.0)], frames)
     broken = {("s0", "s2"): (alphas, np.full_like(frames[("s0", "s2")][1], np.nan))}
+    X_broken, names = augmented_shapes(X, db.names, admitted, broken)
     with pytest.raises(PartmorphError, match="non-finite"):
-        augmented_database(db, admitted, broken)
+        Database(X_broken, F, names)
 
 
 def test_random_pairs_redraw_only_the_excluded():

@@ -529,14 +529,15 @@ def test_running_out_of_memory_while_writing_leaves_nothing(
 
 
 def test_generate_writes_the_synthesize_rules_family(tmp_path):
+    from partmorph.artifacts import remesh_cache
     from partmorph.cli import main
-    from partmorph.segmentation import read_label_file
+    from partmorph.labels import read_label_file
     from partmorph.synthetic import articulated_family
 
     out = tmp_path / "family"
     assert main(["generate", "hand", "--shapes", "12", "--seed", "3",
                  "--out", str(out), "--quiet"]) == 0  # fmt: skip
-    family = articulated_family("hand", 12, 3)
+    family = articulated_family("hand", 12, 3, cache=remesh_cache())
     db = ingest(out)
     assert db.names == family.names == tuple(f"pose_{k:03d}" for k in range(12))
     assert np.array_equal(db.X, family.X) and np.array_equal(db.F, family.F)

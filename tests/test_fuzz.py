@@ -36,8 +36,8 @@ from conftest import ROOT, real_database
 
 from partmorph.database import ingest
 from partmorph.errors import PartmorphError
+from partmorph.labels import read_label_file
 from partmorph.meshio import read_mesh, write_mesh
-from partmorph.segmentation import read_label_file
 
 SEEDS = 16
 CASE_SECONDS = 10

@@ -4,7 +4,9 @@ import trimesh
 from conftest import real_database
 
 from partmorph.align import rigid_alignment
-from partmorph.database import ingest, random_pairs
+from partmorph.artifacts import load_artifact, save_artifact
+from partmorph.augment import random_pairs
+from partmorph.database import ingest
 from partmorph.errors import PartmorphError
 from partmorph.graphs import (
     PartGraphs,
@@ -116,8 +118,8 @@ def test_bad_queries_are_refused():
 
 def test_graphs_artifact_round_trips(tmp_path):
     W = np.random.default_rng(9).uniform(size=(2, 4, 4))
-    PartGraphs(W).save(tmp_path / "g.npz")
-    assert np.array_equal(PartGraphs.load(tmp_path / "g.npz").W, W)
+    save_artifact(tmp_path / "g.npz", PartGraphs(W))
+    assert np.array_equal(load_artifact(tmp_path / "g.npz", PartGraphs).W, W)
 
 
 def test_self_intersecting_parts_marks_both_parts_of_a_collision():
@@ -211,8 +213,8 @@ def test_sparse_graphs_artifact_round_trips(tmp_path):
     labels = rng.integers(0, 2, size=20)
     graphs = part_graphs(X, labels, neighbours=4, dense_max_shapes=10)
     assert graphs.summary()["kind"] == "knn" and graphs.summary()["neighbours"] == 4
-    graphs.save(tmp_path / "g.npz")
-    back = PartGraphs.load(tmp_path / "g.npz")
+    save_artifact(tmp_path / "g.npz", graphs)
+    back = load_artifact(tmp_path / "g.npz", PartGraphs)
     for a, b in ((graphs.W, back.W), (graphs.whole, back.whole)):
         assert np.array_equal(a.neighbours, b.neighbours)
         assert np.array_equal(a.weights, b.weights)
@@ -228,7 +230,7 @@ def test_sparse_graphs_artifact_round_trips(tmp_path):
         tmp_path / "old.npz",
         **{k: v for k, v in arrays.items() if "adjacency" not in k},
     )
-    old = PartGraphs.load(tmp_path / "old.npz")
+    old = load_artifact(tmp_path / "old.npz", PartGraphs)
     assert (old.W.adjacency != graphs.W.adjacency).nnz == 0
     assert np.array_equal(old.W.adjacency.indptr, graphs.W.adjacency.indptr)
     dense = part_graphs(X, labels, dense_max_shapes=12)

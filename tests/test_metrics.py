@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from partmorph.artifacts import DiskCache
 from partmorph.geometry import close_boundaries, face_areas
 from partmorph.metrics import (
     MAX_FAN_AREA,
@@ -39,7 +40,7 @@ def test_box_sequence_with_a_shrunk_frame(tmp_path):
     V, F = _box()
     frames = np.stack([V, 0.5 * V, V])  # the middle frame has 1/8 the volume
     for backend in ("fast", "tetwild"):
-        scores = score_sequence(V, V, frames, F, backend, tmp_path)
+        scores = score_sequence(V, V, frames, F, backend, DiskCache(tmp_path))
         volumes = [f["volume"] for f in scores["frames"]]
         np.testing.assert_allclose(volumes, [2.0, 0.25, 2.0], rtol=1e-6)
         assert scores["V"] == pytest.approx((2.0 - 0.25) / 3 / scores["unit"], rel=1e-6)
@@ -53,10 +54,10 @@ def test_fast_and_tetwild_volumes_agree_on_a_closed_mesh(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     V, F = _sphere()
     exact = enclosed_volume(V, F)
-    total, mean, count = tetwild_volume(V, F, tmp_path)
+    total, mean, count = tetwild_volume(V, F, DiskCache(tmp_path))
     assert count > 100 and mean > 0
     assert total == pytest.approx(exact, rel=2e-3)
-    assert tetwild_volume(V, F, tmp_path) == (total, mean, count)  # cached
+    assert tetwild_volume(V, F, DiskCache(tmp_path)) == (total, mean, count)  # cached
     assert not list(tmp_path.glob("*.stl"))  # fTetWild's scratch file stays out
 
 
@@ -114,8 +115,10 @@ def _ellipsoid():
 def test_an_inside_out_sequence_scores_like_the_upright_one(tmp_path, backend):
     V, F = _ellipsoid()
     frames = np.stack([1.1 * V, 1.05 * V])
-    upright = score_sequence(V, 1.2 * V, frames, F, backend, tmp_path)
-    flipped = score_sequence(V, 1.2 * V, frames, F[:, ::-1], backend, tmp_path)
+    upright = score_sequence(V, 1.2 * V, frames, F, backend, DiskCache(tmp_path))
+    flipped = score_sequence(
+        V, 1.2 * V, frames, F[:, ::-1], backend, DiskCache(tmp_path)
+    )
     # fTetWild sees the same outward surface: the same (cached) tetrahedra.
     assert flipped["unit"] == upright["unit"]
     assert flipped["V"] == pytest.approx(upright["V"], rel=1e-12)
@@ -172,7 +175,7 @@ def test_the_first_tetrahedralization_cached_is_the_one_every_job_uses(
     monkeypatch.setattr(
         "partmorph.metrics._tetrahedra", lambda V_, F_: (V, tets["other"])
     )
-    other = tetwild_volume(V, F, tmp_path)
+    other = tetwild_volume(V, F, DiskCache(tmp_path))
     (entry,) = tmp_path.iterdir()
     cached = entry.read_bytes()
     entry.unlink()
@@ -183,5 +186,5 @@ def test_the_first_tetrahedralization_cached_is_the_one_every_job_uses(
 
     monkeypatch.setattr("partmorph.metrics._tetrahedra", meanwhile)
     assert tetwild_volume(V, F, None) != other  # what this job computes
-    assert tetwild_volume(V, F, tmp_path) == other
+    assert tetwild_volume(V, F, DiskCache(tmp_path)) == other
     assert [p.name for p in tmp_path.iterdir()] == [entry.name]

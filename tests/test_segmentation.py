@@ -6,12 +6,13 @@ import pytest
 import yaml
 from conftest import bent_tubes
 
+from partmorph.artifacts import load_artifact, save_artifact
 from partmorph.errors import PartmorphError
 from partmorph.geometry import face_areas
+from partmorph.labels import read_label_file
 from partmorph.segmentation import (
     Segmentation,
     face_parts,
-    read_label_file,
     rigid_segmentation,
     segmentation_from_labels,
     vertices_by_part,
@@ -83,8 +84,8 @@ def test_adjacency_interfaces_and_dominant_part():
 def test_segmentation_artifact_round_trips(tmp_path):
     X, F, truth = bent_tubes(m=3)
     seg = segmentation_from_labels(truth, X[0], F)
-    seg.save(tmp_path / "s.npz")
-    back = Segmentation.load(tmp_path / "s.npz")
+    save_artifact(tmp_path / "s.npz", seg)
+    back = load_artifact(tmp_path / "s.npz", Segmentation)
     assert np.array_equal(back.labels, seg.labels)
     assert back.part_names == seg.part_names and back.dominant == seg.dominant
     assert np.array_equal(back.interface(1), seg.interface(1))

@@ -18,12 +18,15 @@ import stat
 import threading
 import zipfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar, Protocol, TypeVar
 
 import numpy as np
 
 from .errors import PartmorphError
+
+StoredT = TypeVar("StoredT", bound="Stored")
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 
@@ -250,6 +253,29 @@ def load_npz(path: str | os.PathLike, kind: str) -> dict[str, np.ndarray]:
         ) from None
 
 
+class Stored(Protocol):
+    """What `save_artifact` writes and `load_artifact` reads: a stage's result
+    as named arrays (`segmentation.Segmentation`, `graphs.PartGraphs`,
+    `graphs.SelfIntersections`), so that the maths never touches a file."""
+
+    ARTIFACT: ClassVar[str]
+
+    def arrays(self) -> Mapping[str, Any]: ...
+
+    @classmethod
+    def from_arrays(cls, data: Mapping[str, np.ndarray], source: object) -> Any: ...
+
+
+def save_artifact(path: str | os.PathLike, result: Stored) -> None:
+    """Write a stage's result to an `.npz` artifact (`save_npz`)."""
+    save_npz(path, result.arrays())
+
+
+def load_artifact(path: str | os.PathLike, kind: type[StoredT]) -> StoredT:
+    """Read the `kind` artifact at `path`; a wrong file is named."""
+    return kind.from_arrays(load_npz(path, kind.ARTIFACT), path)
+
+
 def write_json(path: str | os.PathLike, obj: Any) -> None:
     """Write `obj` as indented, key-sorted JSON (atomically)."""
     with atomic_path(path) as tmp:
@@ -261,6 +287,18 @@ def user_cache(name: str) -> Path:
     (``~/.cache`` by default)."""
     base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
     return Path(base) / "partmorph" / name
+
+
+def tetwild_folder() -> Path:
+    """Where tetrahedralizations are kept unless told otherwise
+    (`metrics.tetwild_volume`): ``$XDG_CACHE_HOME/partmorph/tetwild``."""
+    return user_cache("tetwild")
+
+
+def remesh_cache() -> DiskCache:
+    """Where the generated families' remeshing is kept
+    (`synthetic.articulated_family`): ``$XDG_CACHE_HOME/partmorph/remesh``."""
+    return DiskCache(user_cache("remesh"))
 
 
 def cached(
@@ -298,3 +336,22 @@ def cached(
     finally:
         staged.unlink(missing_ok=True)
     return {name: np.asarray(value) for name, value in arrays.items()}
+
+
+@dataclass(frozen=True)
+class DiskCache:
+    """`cached` in one folder, in the form the maths takes a cache
+    (`metrics.tetwild_volume`, `synthetic.articulated_family`): called with
+    (inputs, settings, compute, kind), so that only this module touches the
+    files. Equal folders give equal caches."""
+
+    folder: Path
+
+    def __call__(
+        self,
+        inputs: Sequence[np.ndarray],
+        settings: Mapping[str, Any],
+        compute: Callable[[], Mapping[str, Any]],
+        kind: str,
+    ) -> dict[str, np.ndarray]:
+        return cached(self.folder, inputs, settings, compute, kind)

@@ -13,16 +13,54 @@ backend is the same on every run. A common unit would not change that order.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from .database import Database, random_pairs
 from .errors import PartmorphError
 
+MAX_PAIRS = 10_000
+"""Most pairs a config draws or renders (`interpolate.random_pairs`,
+`evaluate.pairs`, `augment.pairs`, `render.pairs`): every pair is jobs of
+its own."""
 PAPER_GROWTH = 200 / 71
 """SCAPE grew from 71 to 200 shapes (SCAPE-A)."""
+
+
+def random_pairs(
+    m: int, count: int, seed: int, exclude: Iterable[tuple[int, int]] = ()
+) -> list[tuple[int, int]]:
+    """Distinct (source, target) index pairs with source != target, seeded.
+
+    Parameters
+    ----------
+    m : number of shapes.
+    count : number of pairs, at most m (m - 1) minus the excluded ones.
+    seed : random seed; the same arguments give the same pairs.
+    exclude : ordered pairs never to draw. Drawn pairs that are excluded are
+        replaced by further draws, so pairs that were not excluded stay put.
+    """
+    total = m * (m - 1)
+    excluded = {(s, t) for s, t in exclude if 0 <= s < m and 0 <= t < m and s != t}
+    if m < 2 or not 0 < count <= total - len(excluded):
+        raise PartmorphError(
+            f"cannot draw {count} distinct ordered pairs from {m} shapes "
+            f"(at most {total - len(excluded)})"
+        )
+
+    def pair(flat: int) -> tuple[int, int]:
+        source, offset = divmod(int(flat), m - 1)
+        return source, offset + (offset >= source)
+
+    rng = np.random.default_rng(seed)
+    drawn = [pair(f) for f in rng.choice(total, size=count, replace=False)]
+    kept = [p for p in drawn if p not in excluded]
+    if len(kept) < count:
+        taken = set(drawn)
+        rest = [p for p in map(pair, rng.permutation(total)) if p not in taken]
+        kept += [p for p in rest if p not in excluded][: count - len(kept)]
+    return kept
 
 
 def augmentation_pairs(m: int, count: int, seed: int) -> list[tuple[int, int]]:
@@ -138,23 +176,25 @@ def lowest_volume_change(samples: Sequence[Sample], count: int) -> list[Sample]:
     return ranked[:count]
 
 
-def augmented_database(
-    db: Database,
+def augmented_shapes(
+    X: np.ndarray,
+    names: tuple[str, ...],
     admitted: Sequence[Sample],
     sample_frames: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray]],
-) -> Database:
+) -> tuple[np.ndarray, tuple[str, ...]]:
     """The original shapes followed by the admitted samples.
 
     Parameters
     ----------
-    db : the (aligned) database the samples were interpolated in.
+    X : (m, n, 3) the (aligned) database the samples were interpolated in.
+    names : its m shape names.
     admitted : samples to add (`lowest_volume_change`).
     sample_frames : (source, target) -> ((k,) alphas, (k, n, 3) samples).
 
     Returns
     -------
-    Database of `db.shape_count + len(admitted)` shapes; validated (same
-    faces, finite coordinates, unique names).
+    X : (m + len(admitted), n, 3) shapes.
+    names : their names, unique.
     """
     added = []
     for sample in admitted:
@@ -166,8 +206,7 @@ def augmented_database(
                 f"for {sample.source} -> {sample.target}"
             )
         added.append(frames[hit[0]])
-    names = db.names + tuple(s.name for s in admitted)
+    names = tuple(names) + tuple(s.name for s in admitted)
     if len(set(names)) != len(names):
         raise PartmorphError("augmented shape names collide with the database's")
-    X = np.concatenate([db.X, np.asarray(added).reshape(-1, *db.X.shape[1:])])
-    return Database(X, db.F, names)
+    return np.concatenate([X, np.asarray(added).reshape(-1, *X.shape[1:])]), names

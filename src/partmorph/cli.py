@@ -13,10 +13,13 @@ import numpy as np
 
 from . import __version__
 from .artifacts import (
+    DiskCache,
     Terminated,
     ensure_new_directory,
     ensure_writable_location,
+    remesh_cache,
     sigterm_raises,
+    tetwild_folder,
     write_json,
 )
 from .database import MAX_SEED, Database, ingest, write_database
@@ -32,7 +35,7 @@ from .graphs import (
 from .interpolate import MAX_FRAMES
 from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from .meshio import read_mesh
-from .metrics import BACKENDS, default_cache, score_sequence
+from .metrics import BACKENDS, score_sequence
 from .pipeline import DEFAULT_PARTS, Pipeline, build_pipeline
 from .query import METHODS, PATH_METHODS, STRETCHES, Query, QueryError
 from .segmentation import MAX_PARTS
@@ -255,7 +258,7 @@ def _add_metrics_parser(sub: argparse._SubParsersAction) -> None:
     m.add_argument(
         "--cache",
         type=Path,
-        default=default_cache(),
+        default=tetwild_folder(),
         help="directory to cache tetrahedralizations in, so that V repeats "
         "exactly (fTetWild is not deterministic; default %(default)s, the "
         "workflow's)",
@@ -271,7 +274,7 @@ def metrics_command(args: argparse.Namespace) -> None:
     target, _ = _same_faces(args.target, F, len(source))
     frames = [_same_faces(path, F, len(source))[0] for path in args.frames]
     scores = score_sequence(
-        source, target, np.stack(frames), F, args.backend, args.cache
+        source, target, np.stack(frames), F, args.backend, DiskCache(args.cache)
     )
     # Frame i of the warnings is the i-th FRAME_FILE.
     for warning in scores["warnings"]:
@@ -304,7 +307,9 @@ def generate_command(args: argparse.Namespace) -> None:
         ("--shapes", args.shapes, 2, MAX_SHAPES), ("--seed", args.seed, 0, MAX_SEED)
     )
     try:
-        family = articulated_family(args.kind, args.shapes, args.seed, args.resolution)
+        family = articulated_family(
+            args.kind, args.shapes, args.seed, args.resolution, cache=remesh_cache()
+        )
     except ValueError as error:
         raise PartmorphError(f"--resolution: {error}") from None
     write_database(

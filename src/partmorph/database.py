@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,10 +15,6 @@ from .artifacts import atomic_directory, load_npz, save_npz
 from .errors import PartmorphError, indices_outside
 from .meshio import MESH_SUFFIXES, coordinate_problem, read_mesh, write_meshes
 
-MAX_PAIRS = 10_000
-"""Most pairs a config draws or renders (`interpolate.random_pairs`,
-`evaluate.pairs`, `augment.pairs`, `render.pairs`): every pair is jobs of
-its own."""
 MAX_SEED = 2**32 - 1
 """Largest seed of a config (`database.generate.seed`, `interpolate.pairs_seed`,
 `evaluate.seed`, `augment.seed`): NumPy's classic seed range."""
@@ -254,38 +250,3 @@ def write_database(
         if extras is not None:
             extras(tmp)
     return Path(directory)
-
-
-def random_pairs(
-    m: int, count: int, seed: int, exclude: Iterable[tuple[int, int]] = ()
-) -> list[tuple[int, int]]:
-    """Distinct (source, target) index pairs with source != target, seeded.
-
-    Parameters
-    ----------
-    m : number of shapes.
-    count : number of pairs, at most m (m - 1) minus the excluded ones.
-    seed : random seed; the same arguments give the same pairs.
-    exclude : ordered pairs never to draw. Drawn pairs that are excluded are
-        replaced by further draws, so pairs that were not excluded stay put.
-    """
-    total = m * (m - 1)
-    excluded = {(s, t) for s, t in exclude if 0 <= s < m and 0 <= t < m and s != t}
-    if m < 2 or not 0 < count <= total - len(excluded):
-        raise PartmorphError(
-            f"cannot draw {count} distinct ordered pairs from {m} shapes "
-            f"(at most {total - len(excluded)})"
-        )
-
-    def pair(flat: int) -> tuple[int, int]:
-        source, offset = divmod(int(flat), m - 1)
-        return source, offset + (offset >= source)
-
-    rng = np.random.default_rng(seed)
-    drawn = [pair(f) for f in rng.choice(total, size=count, replace=False)]
-    kept = [p for p in drawn if p not in excluded]
-    if len(kept) < count:
-        taken = set(drawn)
-        rest = [p for p in map(pair, rng.permutation(total)) if p not in taken]
-        kept += [p for p in rest if p not in excluded][: count - len(kept)]
-    return kept

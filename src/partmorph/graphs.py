@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import faiss
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from .artifacts import load_npz, save_npz
 from .errors import PartmorphError, check_index
 from .geometry import self_intersecting_faces
 from .segmentation import face_parts, vertices_by_part
@@ -625,16 +624,21 @@ class SelfIntersections:
     hit : (K, m) bool, True where part k of shape i self-intersects.
     """
 
+    ARTIFACT: ClassVar[str] = "intersections"
+
     hit: np.ndarray
 
-    def save(self, path: str | os.PathLike) -> None:
-        save_npz(path, {"self_intersecting": np.asarray(self.hit, dtype=bool)})
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The arrays of its artifact (`artifacts.save_artifact`)."""
+        return {"self_intersecting": np.asarray(self.hit, dtype=bool)}
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> SelfIntersections:
-        data = load_npz(path, "intersections")
+    def from_arrays(
+        cls, data: Mapping[str, np.ndarray], source: object
+    ) -> SelfIntersections:
+        """Read back `arrays`; `source` (the file) is named in errors."""
         if "self_intersecting" not in data:
-            raise PartmorphError(f"{path}: not an intersections artifact")
+            raise PartmorphError(f"{source}: not an intersections artifact")
         return cls(data["self_intersecting"].astype(bool))
 
 
@@ -649,6 +653,8 @@ class PartGraphs:
     whole : the whole shape's `KnnGraphs` (one graph) beside sparse part
         graphs; None beside complete ones, whose sum is the whole shape's.
     """
+
+    ARTIFACT: ClassVar[str] = "graphs"
 
     W: np.ndarray | KnnGraphs
     whole: KnnGraphs | None = None
@@ -683,10 +689,10 @@ class PartGraphs:
             "k-nearest neighbours (graphs.knn_graphs)",
         }
 
-    def save(self, path: str | os.PathLike) -> None:
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The arrays of its artifact (`artifacts.save_artifact`)."""
         if self.whole is None:
-            save_npz(path, {"W": self.W})
-            return
+            return {"W": self.W}
         arrays = {}
         for prefix, graphs in (("", self.W), ("whole_", self.whole)):
             arrays[f"{prefix}neighbours"] = graphs.neighbours
@@ -696,11 +702,11 @@ class PartGraphs:
             arrays[f"{prefix}adjacency_indptr"] = graphs.adjacency.indptr
             arrays[f"{prefix}adjacency_indices"] = graphs.adjacency.indices
             arrays[f"{prefix}adjacency_weights"] = graphs.adjacency.data
-        save_npz(path, arrays)
+        return arrays
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> PartGraphs:
-        data = load_npz(path, "graphs")
+    def from_arrays(cls, data: Mapping[str, np.ndarray], source: object) -> PartGraphs:
+        """Read back `arrays`; `source` (the file) is named in errors."""
         if "W" in data:
             return cls(data["W"])
 
@@ -724,6 +730,6 @@ class PartGraphs:
             parts, whole = graphs(""), graphs("whole_")
         except KeyError:
             raise PartmorphError(
-                f"{path}: not a graphs artifact (no W, no neighbours)"
+                f"{source}: not a graphs artifact (no W, no neighbours)"
             ) from None
         return cls(parts, whole)

@@ -40,16 +40,14 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import logging
-import os
 import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .artifacts import cached, user_cache
+from .caching import Cache
 from .errors import PartmorphError
 from .geometry import (
     close_boundaries,
@@ -81,12 +79,6 @@ def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         )
 
 
-def default_cache() -> Path:
-    """Where tetrahedralizations are cached unless told otherwise:
-    ``$XDG_CACHE_HOME/partmorph/tetwild`` (``~/.cache`` by default)."""
-    return user_cache("tetwild")
-
-
 def tet_volumes(V: np.ndarray, T: np.ndarray) -> np.ndarray:
     """(t,) absolute volumes of the tetrahedra T (t, 4) over vertices V (n, 3)."""
     a, b, c, d = (V[T[:, i]] for i in range(4))
@@ -94,15 +86,15 @@ def tet_volumes(V: np.ndarray, T: np.ndarray) -> np.ndarray:
 
 
 def tetwild_volume(
-    V: np.ndarray, F: np.ndarray, cache: str | os.PathLike | None = None
+    V: np.ndarray, F: np.ndarray, cache: Cache | None = None
 ) -> tuple[float, float, int]:
     """Volume of a mesh by fTetWild, cached by content.
 
     Parameters
     ----------
     V : (n, 3) vertices. F : (f, 3) triangles.
-    cache : directory of cached results (keyed by the sha256 of V, F and the
-        settings); None disables caching.
+    cache : where results are kept, keyed by V, F and the settings
+        (`artifacts.DiskCache`); None computes every time.
 
     Returns
     -------
@@ -125,8 +117,7 @@ def tetwild_volume(
     data = (
         tetrahedralize()
         if cache is None
-        else cached(
-            cache,
+        else cache(
             [np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64)],
             TETWILD_SETTINGS,
             tetrahedralize,
@@ -264,7 +255,7 @@ def measure_frame(V: np.ndarray, F: np.ndarray) -> dict:
 
 
 def outward_tetwild_volume(
-    V: np.ndarray, F: np.ndarray, cache: str | os.PathLike | None = None
+    V: np.ndarray, F: np.ndarray, cache: Cache | None = None
 ) -> tuple[tuple[float, float, int], list[str]]:
     """`tetwild_volume` of a mesh with its triangles facing outward.
 
@@ -367,7 +358,7 @@ def score_sequence(
     frames: Sequence[np.ndarray] | np.ndarray,
     F: np.ndarray,
     backend: str = "fast",
-    cache: str | os.PathLike | None = None,
+    cache: Cache | None = None,
     unit_mesh: np.ndarray | None = None,
     alphas: np.ndarray | None = None,
     memo: dict | None = None,
@@ -380,7 +371,7 @@ def score_sequence(
     frames : (m, n, 3) the in-betweens I_1..I_m (without the end shapes).
     F : (f, 3) triangles shared by all.
     backend : "fast" or "tetwild" (see the module notes).
-    cache : directory for cached tetrahedralizations.
+    cache : where tetrahedralizations are kept (`tetwild_volume`).
     unit_mesh : (n, 3) the mesh whose tetrahedralization gives `a`; default
         the source (the paper's). One shared mesh puts many sequences in one
         unit, so that their volume changes compare.

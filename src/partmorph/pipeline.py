@@ -14,14 +14,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from .align import rigid_alignment
+from .artifacts import load_artifact
 from .database import Database
 from .errors import PartmorphError
 from .graphs import DEFAULT_NEIGHBOURS, DENSE_MAX_SHAPES, PartGraphs, part_graphs
 from .interpolate import Interpolator
+from .labels import read_label_file
 from .segmentation import (
     SEGMENTATION_SHAPES,
     Segmentation,
-    read_label_file,
     rigid_segmentation,
     segmentation_from_labels,
 )
@@ -64,7 +65,7 @@ def database_segmentation(
     """
     names = None
     if inherit is not None:
-        origin = Segmentation.load(inherit)
+        origin = load_artifact(inherit, Segmentation)
         if len(origin.labels) != db.vertex_count:
             raise PartmorphError(
                 f"{inherit}: {len(origin.labels)} labels for {db.vertex_count} vertices"

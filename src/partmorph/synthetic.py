@@ -43,7 +43,7 @@ import igl
 import numpy as np
 import pymeshlab
 
-from .artifacts import cached, user_cache
+from .caching import Cache
 from .families import shape_names
 from .geometry import face_areas, half_edges, signed_volume, vertex_components
 
@@ -452,15 +452,16 @@ _REMESH_SETTINGS = {"iterations": 6, "featuredeg": 180.0}
 no feature (crease) edges to preserve)."""
 
 
-def _remesh(V: np.ndarray, F: np.ndarray, target: float):
-    """Isotropic remeshing to edge length ``target`` (pymeshlab), cached.
+def _remesh(V: np.ndarray, F: np.ndarray, target: float, cache: Cache | None):
+    """Isotropic remeshing to edge length ``target`` (pymeshlab), in `cache`.
 
     pymeshlab's remeshing depends on the order of its elements' addresses,
     that is on what the process allocated before: in workflow jobs one input
-    gave 2973, 2979 or 2981 vertices with the job's working directory. The
-    first result for an input is kept in the user's cache
-    (`artifacts.cached`, keyed by the input's content) and every later
-    family on this machine is built on it.
+    gave 2973, 2979 or 2981 vertices with the job's working directory. With
+    a cache (the CLI and the workflow pass `artifacts.DiskCache` of the
+    user's ``remesh`` folder), the first result for an input is kept, keyed
+    by its content, and every later family built with that cache is built
+    on it; without one, this process's own result.
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
@@ -476,8 +477,10 @@ def _remesh(V: np.ndarray, F: np.ndarray, target: float):
 
     inputs = [V, F, np.float64(target)]
     try:
-        data = cached(
-            user_cache("remesh"), inputs, _REMESH_SETTINGS, remesh, "remesh cache"
+        data = (
+            remesh()
+            if cache is None
+            else cache(inputs, _REMESH_SETTINGS, remesh, "remesh cache")
         )
     except OSError:  # no writable cache: this process's own result
         data = remesh()
@@ -608,14 +611,14 @@ class _RestModel:
 
 
 @functools.lru_cache(maxsize=8)
-def _rest_model(kind: str, resolution: int) -> _RestModel:
+def _rest_model(kind: str, resolution: int, cache: Cache | None) -> _RestModel:
     """Rest mesh, skinning weights and labels of a kind (cached)."""
     ch = _CHARACTERS[kind]()
     bounds = np.array([_prim_bounds(q) for p in ch.parts for q in p.prims])
     h = (bounds[:, 1].max(axis=0) - bounds[:, 0].min(axis=0)).max() / resolution
     V, F = _polygonize(ch, 0.5 * h)
     V, F = _largest_component(V, F.astype(np.int64))
-    V, F = _remesh(V, F, h)
+    V, F = _remesh(V, F, h, cache)
     V, F = _largest_component(V, F)
     if signed_volume(V, F) < 0:
         F = np.ascontiguousarray(F[:, ::-1])
@@ -671,6 +674,7 @@ def articulated_family(
     resolution: int | None = None,
     *,
     global_motion: bool = True,
+    cache: Cache | None = None,
 ) -> SyntheticFamily:
     """Generate a seeded family of poses of an articulated character.
 
@@ -701,6 +705,9 @@ def articulated_family(
         Gaussian translation (std 0.5 for the humanoid, 0.05 for the hand,
         per axis) to every shape but the rest pose.  The joint angles do not
         depend on this flag.
+    cache : where the rest mesh's remeshing is kept (`_remesh`); the CLI and
+        the workflow pass `artifacts.DiskCache(artifacts.user_cache("remesh"))`,
+        so that their families agree vertex for vertex.
 
     Returns
     -------
@@ -742,7 +749,7 @@ def articulated_family(
         resolution = DEFAULT_RESOLUTIONS[kind]
     resolution = _check_int("resolution", resolution, _MIN_RESOLUTION, _MAX_RESOLUTION)
 
-    rest = _rest_model(kind, resolution)
+    rest = _rest_model(kind, resolution, cache)
     rng = np.random.default_rng(seed)
     T = _poses(rest.ch, rest.joints, rest.parent, shapes, rng, bool(global_motion))
     X = np.empty((shapes, *rest.V.shape))
@@ -776,12 +783,14 @@ def truth_labels(family: SyntheticFamily) -> dict[str, list[int]]:
     }
 
 
-def vertex_count(kind: str, resolution: int | None = None) -> int:
+def vertex_count(
+    kind: str, resolution: int | None = None, cache: Cache | None = None
+) -> int:
     """Number of vertices of the `kind` family's meshes at `resolution`
-    (default the kind's own)."""
+    (default the kind's own), remeshed with `cache` (`articulated_family`)."""
     if kind not in _CHARACTERS:
         msg = f"unknown kind {kind!r}; expected one of {KINDS}"
         raise ValueError(msg)
     if resolution is None:
         resolution = DEFAULT_RESOLUTIONS[kind]
-    return len(_rest_model(kind, resolution).V)
+    return len(_rest_model(kind, resolution, cache).V)

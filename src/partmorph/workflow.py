@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .artifacts import sigterm_raises
+from .artifacts import load_artifact, sigterm_raises
 from .database import Database
 from .graphs import PartGraphs, SelfIntersections, avoided_shapes
 from .interpolate import InterpolatedSequence
@@ -80,9 +80,9 @@ def run_query(
     but the method, the shapes to avoid, and the frames, which are unused).
     """
     db = Database.load(snakemake.input.aligned)
-    seg = Segmentation.load(snakemake.input.segmentation)
-    graphs = PartGraphs.load(snakemake.input.graphs)
-    hit = SelfIntersections.load(snakemake.input.intersections).hit
+    seg = load_artifact(snakemake.input.segmentation, Segmentation)
+    graphs = load_artifact(snakemake.input.graphs, PartGraphs)
+    hit = load_artifact(snakemake.input.intersections, SelfIntersections).hit
     interpolator = graphs_interpolator(db, seg, graphs, hit)
     params = snakemake.params.query
     query = config_query(params)
