@@ -3,6 +3,7 @@ import pytest
 from conftest import bent_tubes
 
 from partmorph.align import rigid_alignment
+from partmorph.artifacts import save_artifact
 from partmorph.database import Database
 from partmorph.errors import PartmorphError
 from partmorph.graphs import edge_weights
@@ -50,7 +51,7 @@ def test_parts_come_from_labels_a_label_file_or_an_origin(tmp_path):
     read = database_segmentation(db, 0, labels=path)
     assert np.array_equal(read.labels, truth)
     # An origin's parts are kept as they are, its dominant part too.
-    given.save(tmp_path / "segmentation.npz")
+    save_artifact(tmp_path / "segmentation.npz", given)
     inherited = database_segmentation(
         db, 0, parts=2, labels=path, inherit=tmp_path / "segmentation.npz"
     )
