@@ -28,14 +28,14 @@ import numpy as np
 from experiments import experiment_parts
 
 from partmorph.augment import random_pairs
-from partmorph.database import ingest
-from partmorph.pipeline import (
+from partmorph.io.database import ingest
+from partmorph.query import METHODS, Query
+from partmorph.workflow.pipeline import (
     aligned_database,
     database_segmentation,
     graphs_interpolator,
     segmentation_graphs,
 )
-from partmorph.query import METHODS, Query
 
 ROOT = Path(__file__).resolve().parents[1]
 

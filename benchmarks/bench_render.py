@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.database import ingest
-from partmorph.gltf import write_glb
-from partmorph.render import (
+from partmorph.io.database import ingest
+from partmorph.io.gltf import write_glb
+from partmorph.present.render import (
     fit_camera,
     grid,
     in_between_steps,
@@ -29,7 +29,7 @@ from partmorph.render import (
     save_gif,
     save_png,
 )
-from partmorph.viewer import write_viewer
+from partmorph.present.viewer import write_viewer
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -29,22 +29,22 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from partmorph.artifacts import load_artifact, save_artifact  # noqa: E402
 from partmorph.augment import random_pairs  # noqa: E402
-from partmorph.database import ingest  # noqa: E402
 from partmorph.graphs import (  # noqa: E402
     PartGraphs,
     part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
 )
-from partmorph.pipeline import (  # noqa: E402
+from partmorph.io.artifacts import load_artifact, save_artifact  # noqa: E402
+from partmorph.io.database import ingest  # noqa: E402
+from partmorph.synthetic import shape_names  # noqa: E402
+from partmorph.workflow.pipeline import (  # noqa: E402
     aligned_database,
     database_segmentation,
     graphs_interpolator,
     segmentation_graphs,
 )
-from partmorph.synthetic import shape_names  # noqa: E402
 
 PARTS, FRAMES = 10, 7
 QUERIES = 20

@@ -31,9 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-from partmorph.artifacts import DiskCache, load_npz, tetwild_folder  # noqa: E402
-from partmorph.database import Database
 from partmorph.geometry import close_boundaries
+from partmorph.io.artifacts import DiskCache, load_npz, tetwild_folder  # noqa: E402
+from partmorph.io.database import Database
 from partmorph.metrics import (
     cgal_union_volume,
     measure_frame,

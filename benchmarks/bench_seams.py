@@ -17,12 +17,12 @@ from pathlib import Path
 import numpy as np
 from experiments import experiment_parts
 
-from partmorph.artifacts import DiskCache, tetwild_folder
 from partmorph.augment import random_pairs
-from partmorph.database import ingest
+from partmorph.io.artifacts import DiskCache, tetwild_folder
+from partmorph.io.database import ingest
 from partmorph.metrics import score_sequence
-from partmorph.pipeline import build_pipeline
 from partmorph.query import Query
+from partmorph.workflow.pipeline import build_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -14,7 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from partmorph.provenance import verify_outputs
+from partmorph.workflow.provenance import verify_outputs
 
 
 def main() -> None:

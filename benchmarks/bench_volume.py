@@ -21,10 +21,10 @@ import numpy as np
 from experiments import experiment_parts
 
 from partmorph.augment import random_pairs
-from partmorph.database import ingest
+from partmorph.io.database import ingest
 from partmorph.metrics import enclosed_volume, score_sequence, tetwild_volume
-from partmorph.pipeline import build_pipeline
 from partmorph.query import METHODS, Query
+from partmorph.workflow.pipeline import build_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 DATABASES = ("hand", "cat", "horse", "dancer", "faust", "scape")

@@ -29,11 +29,11 @@ import numpy as np
 from experiments import DATABASES, experiment
 
 from partmorph.augment import augmentation_pairs, evaluation_pairs
-from partmorph.database import ingest
 from partmorph.geometry import close_boundaries, signed_volume
+from partmorph.io.database import ingest
 from partmorph.metrics import self_intersection_percent
-from partmorph.pipeline import build_pipeline
 from partmorph.query import Query
+from partmorph.workflow.pipeline import build_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {

@@ -40,19 +40,19 @@ from pathlib import Path
 import numpy as np
 from experiments import DATABASES, experiment_parts
 
-from partmorph.artifacts import DiskCache, tetwild_folder
 from partmorph.augment import random_pairs
-from partmorph.database import Database, ingest
 from partmorph.geometry import self_intersecting_faces
 from partmorph.graphs import self_intersecting_parts
+from partmorph.io.artifacts import DiskCache, tetwild_folder
+from partmorph.io.database import Database, ingest
 from partmorph.metrics import (
     enclosed_volume,
     score_sequence,
     self_intersection_percent,
 )
-from partmorph.pipeline import build_pipeline
 from partmorph.query import Query
 from partmorph.segmentation import face_parts, rigid_segmentation
+from partmorph.workflow.pipeline import build_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 ALPHAS = np.linspace(0.0, 1.0, 7)

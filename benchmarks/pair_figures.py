@@ -21,11 +21,11 @@ from pathlib import Path
 import numpy as np
 from experiments import experiment_parts
 
-from partmorph.database import ingest
 from partmorph.geometry import close_boundaries, signed_volume
+from partmorph.io.database import ingest
 from partmorph.metrics import self_intersection_percent
-from partmorph.pipeline import build_pipeline
 from partmorph.query import METHODS, STRETCHES, Query
+from partmorph.workflow.pipeline import build_pipeline
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -18,16 +18,16 @@ from partmorph.augment import (
     evaluation_pairs,
     sample_alphas,
 )
-from partmorph.database import mesh_files, shape_name
+from partmorph.io.database import mesh_files, shape_name
 from partmorph.augment import random_pairs
-from partmorph.artifacts import remesh_cache, tetwild_folder
+from partmorph.io.artifacts import remesh_cache, tetwild_folder
 from partmorph.errors import PartmorphError
-from partmorph.meshio import read_mesh
+from partmorph.io.meshes import read_mesh
 from partmorph.query import METHODS, PATH_METHODS, config_query
-from partmorph.labels import read_label_file
-from partmorph.provenance import files_digest, source_digest, stage_version, verify_outputs
+from partmorph.io.labels import read_label_file
+from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
-from partmorph.viewer import bundle_path
+from partmorph.present.viewer import bundle_path
 
 
 SCHEMA = Path(workflow.basedir) / "config/schema.yaml"

@@ -7,11 +7,11 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 import numpy as np
 
-from partmorph.artifacts import load_artifact, save_npz
-from partmorph.database import Database
-from partmorph.pipeline import aligned_database
+from partmorph.io.artifacts import load_artifact, save_npz
+from partmorph.io.database import Database
 from partmorph.segmentation import Segmentation
-from partmorph.workflow import stage
+from partmorph.workflow.pipeline import aligned_database
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

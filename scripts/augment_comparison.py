@@ -8,13 +8,13 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 import json
 from pathlib import Path
 
-from partmorph.tables import (
+from partmorph.present.tables import (
     TABLE2_COLUMNS,
     csv_text,
     table2_markdown,
     table2_rows,
 )
-from partmorph.workflow import stage
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

@@ -9,10 +9,10 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
-from partmorph.artifacts import load_npz, write_json
 from partmorph.augment import Sample, augmented_shapes
-from partmorph.database import Database, write_database
-from partmorph.workflow import stage
+from partmorph.io.artifacts import load_npz, write_json
+from partmorph.io.database import Database, write_database
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

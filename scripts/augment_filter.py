@@ -9,9 +9,9 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
-from partmorph.artifacts import write_json
 from partmorph.augment import Sample, admission_count, lowest_volume_change
-from partmorph.workflow import stage
+from partmorph.io.artifacts import write_json
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

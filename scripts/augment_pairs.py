@@ -5,8 +5,8 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import write_json
-from partmorph.workflow import stage
+from partmorph.io.artifacts import write_json
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

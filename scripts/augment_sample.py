@@ -5,8 +5,8 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import save_npz
-from partmorph.workflow import run_query, stage
+from partmorph.io.artifacts import save_npz
+from partmorph.workflow.stage import run_query, stage
 
 smk = snakemake
 with stage(smk) as log:

@@ -7,10 +7,10 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 from pathlib import Path
 
-from partmorph.artifacts import DiskCache, load_npz, write_json
-from partmorph.database import Database
+from partmorph.io.artifacts import DiskCache, load_npz, write_json
+from partmorph.io.database import Database
 from partmorph.metrics import score_sequence, volume_changes
-from partmorph.workflow import stage
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

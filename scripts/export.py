@@ -5,10 +5,10 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import load_npz
-from partmorph.export import write_frames
-from partmorph.gltf import write_glb
-from partmorph.workflow import stage
+from partmorph.io.artifacts import load_npz
+from partmorph.io.export import write_frames
+from partmorph.io.gltf import write_glb
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk):

@@ -5,11 +5,11 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import load_artifact, save_artifact, write_json
-from partmorph.database import Database
-from partmorph.pipeline import segmentation_graphs
+from partmorph.io.artifacts import load_artifact, save_artifact, write_json
+from partmorph.io.database import Database
 from partmorph.segmentation import Segmentation
-from partmorph.workflow import stage
+from partmorph.workflow.pipeline import segmentation_graphs
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

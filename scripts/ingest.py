@@ -7,8 +7,8 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 from pathlib import Path
 
-from partmorph.database import ingest
-from partmorph.workflow import stage
+from partmorph.io.database import ingest
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

@@ -7,8 +7,8 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 import numpy as np
 
-from partmorph.artifacts import save_npz, write_json
-from partmorph.workflow import run_query, stage
+from partmorph.io.artifacts import save_npz, write_json
+from partmorph.workflow.stage import run_query, stage
 
 smk = snakemake
 with stage(smk) as log:

@@ -7,9 +7,9 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 from pathlib import Path
 
-from partmorph.artifacts import write_json
-from partmorph.provenance import git_commit, package_versions
-from partmorph.workflow import stage
+from partmorph.io.artifacts import write_json
+from partmorph.workflow.provenance import git_commit, package_versions
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk):

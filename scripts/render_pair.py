@@ -9,11 +9,11 @@ import json
 import time
 from pathlib import Path
 
-from partmorph.artifacts import load_npz, write_json
-from partmorph.database import Database
-from partmorph.paper import METHOD_NAMES
-from partmorph.plots import path_map_paths, path_map_plot
-from partmorph.render import (
+from partmorph.io.artifacts import load_npz, write_json
+from partmorph.io.database import Database
+from partmorph.present.paper import METHOD_NAMES
+from partmorph.present.plots import path_map_paths, path_map_plot
+from partmorph.present.render import (
     filmstrip_and_animation,
     fit_camera,
     frame_labels,
@@ -22,8 +22,8 @@ from partmorph.render import (
     save_gif,
     save_png,
 )
-from partmorph.viewer import bundle_path, write_viewer
-from partmorph.workflow import stage
+from partmorph.present.viewer import bundle_path, write_viewer
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 params, methods = smk.params.render, smk.params.methods

@@ -5,9 +5,9 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import load_artifact
-from partmorph.database import Database
-from partmorph.render import (
+from partmorph.io.artifacts import load_artifact
+from partmorph.io.database import Database
+from partmorph.present.render import (
     fit_camera,
     grid,
     part_colors,
@@ -15,7 +15,7 @@ from partmorph.render import (
     save_png,
 )
 from partmorph.segmentation import Segmentation
-from partmorph.workflow import stage
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 params = smk.params.render

@@ -7,12 +7,12 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 import numpy as np
 
-from partmorph.artifacts import save_artifact, write_json
-from partmorph.database import Database
-from partmorph.labels import read_label_file
-from partmorph.pipeline import database_segmentation
+from partmorph.io.artifacts import save_artifact, write_json
+from partmorph.io.database import Database
+from partmorph.io.labels import read_label_file
 from partmorph.segmentation import label_agreement
-from partmorph.workflow import stage
+from partmorph.workflow.pipeline import database_segmentation
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 params = smk.params.segment

@@ -5,10 +5,10 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")
 sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
-from partmorph.artifacts import remesh_cache, write_json
-from partmorph.database import Database, write_database
+from partmorph.io.artifacts import remesh_cache, write_json
+from partmorph.io.database import Database, write_database
 from partmorph.synthetic import articulated_family, truth_labels
-from partmorph.workflow import stage
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 with stage(smk) as log:

@@ -8,8 +8,8 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 import json
 from pathlib import Path
 
-from partmorph.plots import frame_metrics_plot, timings_plot
-from partmorph.tables import (
+from partmorph.present.plots import frame_metrics_plot, timings_plot
+from partmorph.present.tables import (
     TABLE1_COLUMNS,
     TABLE2_COLUMNS,
     csv_text,
@@ -18,7 +18,7 @@ from partmorph.tables import (
     table2_markdown,
     table2_rows,
 )
-from partmorph.workflow import stage
+from partmorph.workflow.stage import stage
 
 smk = snakemake
 

@@ -6,14 +6,14 @@ from pathlib import Path
 
 import pytest
 
-from partmorph.artifacts import (
+from partmorph.errors import PartmorphError
+from partmorph.io.artifacts import (
     Terminated,
     atomic_directory,
     atomic_path,
     ensure_new_directory,
     sigterm_raises,
 )
-from partmorph.errors import PartmorphError
 
 
 def test_a_failed_write_leaves_no_trace_not_even_its_new_folders(tmp_path):

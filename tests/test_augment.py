@@ -14,8 +14,8 @@ from partmorph.augment import (
     sample_alphas,
     sample_name,
 )
-from partmorph.database import Database, ingest, write_database
 from partmorph.errors import PartmorphError
+from partmorph.io.database import Database, ingest, write_database
 from partmorph.metrics import volume_change, volume_changes
 
 

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from partmorph.database import ingest
 from partmorph.graphs import self_intersecting_parts
-from partmorph.meshio import read_mesh, write_mesh
+from partmorph.io.database import ingest
+from partmorph.io.meshes import read_mesh, write_mesh
 from partmorph.segmentation import rigid_segmentation
 
 
@@ -280,7 +280,7 @@ def test_zero_area_faces_leak_no_runtime_warning(hand_dir, tmp_path, method):
 
 @pytest.mark.parametrize("parts", ["automatic", "labels"])
 def test_huge_coordinates_are_refused_or_harmless(hand_dir, tmp_path, parts):
-    from partmorph.meshio import coordinate_limit
+    from partmorph.io.meshes import coordinate_limit
 
     db = _copy_hand(hand_dir, tmp_path)
     V, F = read_mesh(db / "0.off")
@@ -386,7 +386,7 @@ def test_metrics_reorients_inside_out_meshes_and_warns(hand_dir, tmp_path):
 def test_exports_pictures_and_the_viewer_beside_the_frames(hand_dir, tmp_path):
     from PIL import Image
 
-    from partmorph.gltf import read_glb
+    from partmorph.io.gltf import read_glb
 
     db = _copy_hand(hand_dir, tmp_path)
     out = tmp_path / "out"
@@ -466,7 +466,9 @@ def test_sigterm_removes_half_written_output(hand_dir, tmp_path, monkeypatch):
 # staged for the output by then.
 LIMITED_CLI = """
 import os, resource, sys
-from partmorph import cli, export, gltf
+from partmorph import cli
+from partmorph.io import export
+from partmorph.io import gltf
 
 def reached(write):
     def wrapper(path, *args, **kwargs):
@@ -529,9 +531,9 @@ def test_running_out_of_memory_while_writing_leaves_nothing(
 
 
 def test_generate_writes_the_synthesize_rules_family(tmp_path):
-    from partmorph.artifacts import remesh_cache
     from partmorph.cli import main
-    from partmorph.labels import read_label_file
+    from partmorph.io.artifacts import remesh_cache
+    from partmorph.io.labels import read_label_file
     from partmorph.synthetic import articulated_family
 
     out = tmp_path / "family"

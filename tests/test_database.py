@@ -2,11 +2,11 @@ import numpy as np
 import pytest
 from conftest import tube
 
-from partmorph.artifacts import save_npz
-from partmorph.database import Database, ingest
 from partmorph.errors import PartmorphError
 from partmorph.graphs import edge_weights
-from partmorph.meshio import coordinate_limit, read_mesh, write_mesh
+from partmorph.io.artifacts import save_npz
+from partmorph.io.database import Database, ingest
+from partmorph.io.meshes import coordinate_limit, read_mesh, write_mesh
 
 
 def _write_db(directory, count=3, suffixes=("ply", "obj", "off")):

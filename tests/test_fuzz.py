@@ -34,10 +34,10 @@ import pytest
 import yaml
 from conftest import ROOT, real_database
 
-from partmorph.database import ingest
 from partmorph.errors import PartmorphError
-from partmorph.labels import read_label_file
-from partmorph.meshio import read_mesh, write_mesh
+from partmorph.io.database import ingest
+from partmorph.io.labels import read_label_file
+from partmorph.io.meshes import read_mesh, write_mesh
 
 SEEDS = 16
 CASE_SECONDS = 10

@@ -6,7 +6,7 @@ import pytest
 from conftest import ROOT, bent_tubes, required_tool
 
 from partmorph.errors import PartmorphError
-from partmorph.gltf import read_glb, write_glb
+from partmorph.io.gltf import read_glb, write_glb
 
 VALIDATOR = ROOT / "node_modules" / "gltf-validator"
 

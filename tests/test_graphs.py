@@ -4,9 +4,7 @@ import trimesh
 from conftest import real_database
 
 from partmorph.align import rigid_alignment
-from partmorph.artifacts import load_artifact, save_artifact
 from partmorph.augment import random_pairs
-from partmorph.database import ingest
 from partmorph.errors import PartmorphError
 from partmorph.graphs import (
     PartGraphs,
@@ -17,6 +15,8 @@ from partmorph.graphs import (
     self_intersecting_parts,
     shortest_part_paths,
 )
+from partmorph.io.artifacts import load_artifact, save_artifact
+from partmorph.io.database import ingest
 from partmorph.segmentation import rigid_segmentation
 from partmorph.synthetic import articulated_family
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from partmorph.artifacts import DiskCache
 from partmorph.geometry import close_boundaries, face_areas
+from partmorph.io.artifacts import DiskCache
 from partmorph.metrics import (
     MAX_FAN_AREA,
     enclosed_volume,

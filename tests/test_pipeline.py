@@ -3,13 +3,13 @@ import pytest
 from conftest import bent_tubes
 
 from partmorph.align import rigid_alignment
-from partmorph.artifacts import save_artifact
-from partmorph.database import Database
 from partmorph.errors import PartmorphError
 from partmorph.graphs import edge_weights
-from partmorph.pipeline import build_pipeline, database_segmentation
+from partmorph.io.artifacts import save_artifact
+from partmorph.io.database import Database
 from partmorph.query import Query
 from partmorph.segmentation import rigid_segmentation, segmentation_from_labels
+from partmorph.workflow.pipeline import build_pipeline, database_segmentation
 
 
 def _database(m=10, seed=4):

@@ -1,8 +1,8 @@
 import matplotlib.image as mpimg
 import numpy as np
 
-from partmorph import plots
-from partmorph.plots import frame_metrics_plot
+from partmorph.present import plots
+from partmorph.present.plots import frame_metrics_plot
 
 
 def test_frame_plot_is_written_and_not_blank(tmp_path):

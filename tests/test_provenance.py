@@ -7,8 +7,8 @@ import os
 
 from conftest import ROOT
 
-from partmorph import provenance
-from partmorph.provenance import (
+from partmorph.workflow import provenance
+from partmorph.workflow.provenance import (
     PACKAGE,
     _imported_modules,
     source_digest,
@@ -29,10 +29,14 @@ def closure(script):
 
 def test_a_script_depends_on_what_it_imports_and_their_imports():
     found = closure(ROOT / "scripts" / "graphs.py")
-    # graphs.py imports partmorph.graphs and partmorph.workflow, which imports
-    # partmorph.interpolate, which imports partmorph.merge...
-    assert {"__init__.py", "graphs.py", "workflow.py", "merge.py"} <= found
-    assert "render.py" not in found and "cli.py" not in found
+    # graphs.py imports partmorph.workflow.pipeline, which imports
+    # partmorph.interpolate, which imports partmorph.merge...; and each
+    # package's __init__ counts.
+    assert {
+        "__init__.py", "workflow/__init__.py", "workflow/pipeline.py",
+        "graphs.py", "merge.py",
+    } <= found  # fmt: skip
+    assert "present/render.py" not in found and "cli.py" not in found
 
 
 def test_imports_inside_functions_and_relative_imports_count(tmp_path):

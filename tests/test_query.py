@@ -7,9 +7,9 @@ from conftest import ROOT
 
 from partmorph.errors import PartmorphError
 from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
-from partmorph.pipeline import DEFAULT_PARTS
 from partmorph.query import METHODS, STRETCHES, Query, QueryError, config_query
 from partmorph.segmentation import SEGMENTATION_SHAPES
+from partmorph.workflow.pipeline import DEFAULT_PARTS
 
 SCHEMA = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
 

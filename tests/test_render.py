@@ -4,7 +4,7 @@ from conftest import bent_tubes
 from PIL import Image
 
 from partmorph.errors import PartmorphError
-from partmorph.render import (
+from partmorph.present.render import (
     fit_camera,
     grid,
     part_colors,

@@ -6,10 +6,10 @@ import pytest
 import yaml
 from conftest import bent_tubes
 
-from partmorph.artifacts import load_artifact, save_artifact
 from partmorph.errors import PartmorphError
 from partmorph.geometry import face_areas
-from partmorph.labels import read_label_file
+from partmorph.io.artifacts import load_artifact, save_artifact
+from partmorph.io.labels import read_label_file
 from partmorph.segmentation import (
     Segmentation,
     face_parts,

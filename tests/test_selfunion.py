@@ -4,8 +4,8 @@ import trimesh
 from conftest import real_database
 
 import partmorph.metrics as metrics
-from partmorph.database import ingest
 from partmorph.geometry import close_boundaries, self_intersecting_pairs, signed_volume
+from partmorph.io.database import ingest
 from partmorph.metrics import (
     cgal_union_volume,
     measure_frame,

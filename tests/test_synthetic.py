@@ -9,8 +9,8 @@ import trimesh
 from scipy.sparse.csgraph import connected_components
 
 from partmorph import synthetic
-from partmorph.artifacts import DiskCache
 from partmorph.families import GENERATED_VERTICES_AT_LEAST
+from partmorph.io.artifacts import DiskCache
 from partmorph.synthetic import SyntheticFamily, articulated_family, vertex_count
 
 KINDS = ("humanoid", "hand")

@@ -1,8 +1,8 @@
 import math
 
 from partmorph import query
-from partmorph.paper import METHOD_NAMES, method_code
-from partmorph.tables import (
+from partmorph.present.paper import METHOD_NAMES, method_code
+from partmorph.present.tables import (
     TABLE1_COLUMNS,
     TABLE2_COLUMNS,
     csv_text,

@@ -7,8 +7,8 @@ import pytest
 from conftest import bent_tubes, required_tool
 
 from partmorph.errors import PartmorphError
-from partmorph.gltf import write_glb
-from partmorph.viewer import BUNDLE, write_viewer
+from partmorph.io.gltf import write_glb
+from partmorph.present.viewer import BUNDLE, write_viewer
 
 CHROMIUM = Path("/usr/bin/chromium")
 # Headless, software WebGL, and none of Chromium's background connections.

@@ -22,7 +22,6 @@ from conftest import ROOT, real_database
 from PIL import Image
 
 from partmorph.augment import MAX_PAIRS
-from partmorph.database import MAX_SEED, Database, ingest
 from partmorph.graphs import (
     DEFAULT_NEIGHBOURS,
     DENSE_MAX_SHAPES,
@@ -30,15 +29,16 @@ from partmorph.graphs import (
     MAX_NEIGHBOURS,
 )
 from partmorph.interpolate import MAX_FRAMES
-from partmorph.labels import read_label_file
+from partmorph.io.database import MAX_SEED, Database, ingest
+from partmorph.io.labels import read_label_file
+from partmorph.io.meshes import write_mesh
 from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
-from partmorph.meshio import write_mesh
 from partmorph.metrics import VOLUME_METHODS
-from partmorph.provenance import sha256_file
+from partmorph.present.render import MAX_GIF_STEPS, MAX_HEIGHT
 from partmorph.query import METHODS
-from partmorph.render import MAX_GIF_STEPS, MAX_HEIGHT
 from partmorph.segmentation import MAX_PARTS, MAX_SEGMENTATION_SHAPES, label_agreement
 from partmorph.synthetic import MAX_SHAPES
+from partmorph.workflow.provenance import sha256_file
 
 SNAKEFILE = ROOT / "Snakefile"
 

@@ -12,7 +12,16 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .artifacts import (
+from .errors import PartmorphError
+from .graphs import (
+    DEFAULT_NEIGHBOURS,
+    DENSE_MAX_SHAPES,
+    MAX_DENSE_SHAPES,
+    MAX_NEIGHBOURS,
+    avoided_shapes,
+)
+from .interpolate import MAX_FRAMES
+from .io.artifacts import (
     DiskCache,
     Terminated,
     ensure_new_directory,
@@ -22,24 +31,15 @@ from .artifacts import (
     tetwild_folder,
     write_json,
 )
-from .database import MAX_SEED, Database, ingest, write_database
-from .errors import PartmorphError
-from .export import MESH_FORMATS, write_sequence
-from .graphs import (
-    DEFAULT_NEIGHBOURS,
-    DENSE_MAX_SHAPES,
-    MAX_DENSE_SHAPES,
-    MAX_NEIGHBOURS,
-    avoided_shapes,
-)
-from .interpolate import MAX_FRAMES
+from .io.database import MAX_SEED, Database, ingest, write_database
+from .io.export import MESH_FORMATS, write_sequence
+from .io.meshes import read_mesh
 from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
-from .meshio import read_mesh
 from .metrics import BACKENDS, score_sequence
-from .pipeline import DEFAULT_PARTS, Pipeline, build_pipeline
 from .query import METHODS, PATH_METHODS, STRETCHES, Query, QueryError
 from .segmentation import MAX_PARTS
 from .synthetic import KINDS, MAX_SHAPES, articulated_family, truth_labels
+from .workflow.pipeline import DEFAULT_PARTS, Pipeline, build_pipeline
 
 QUERY = Query()
 """The defaults of the query options."""
@@ -354,9 +354,9 @@ def _progress(label: str, quiet: bool):
 
 def _write_exports(directory: Path, kinds: list[str], frames, F, alphas, args) -> None:
     """The requested extras of `--export`, into the output's temporary directory."""
-    from .gltf import write_glb
-    from .render import filmstrip_and_animation, fit_camera, save_gif, save_png
-    from .viewer import write_viewer
+    from .io.gltf import write_glb
+    from .present.render import filmstrip_and_animation, fit_camera, save_gif, save_png
+    from .present.viewer import write_viewer
 
     if not kinds:
         return
@@ -434,8 +434,8 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
     """Everything of an interpolation that can be checked before any work:
     the output folder, the extras, the axes, the ranges; the extras and the
     query."""
-    from .render import axis_vector, view_direction
-    from .viewer import bundle_path
+    from .present.render import axis_vector, view_direction
+    from .present.viewer import bundle_path
 
     ensure_new_directory(args.out)
     kinds = _exports(args.export)

@@ -12,14 +12,14 @@ from typing import Any
 
 import numpy as np
 
-from .artifacts import load_artifact, sigterm_raises
-from .database import Database
-from .graphs import PartGraphs, SelfIntersections, avoided_shapes
-from .interpolate import InterpolatedSequence
+from ..graphs import PartGraphs, SelfIntersections, avoided_shapes
+from ..interpolate import InterpolatedSequence
+from ..io.artifacts import load_artifact, sigterm_raises
+from ..io.database import Database
+from ..query import config_query
+from ..segmentation import Segmentation
 from .pipeline import graphs_interpolator
 from .provenance import now, point_latest, write_manifest
-from .query import config_query
-from .segmentation import Segmentation
 
 
 def _files(paths: Any) -> list[Path]:

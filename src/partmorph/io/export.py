@@ -9,9 +9,9 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import PartmorphError
 from .artifacts import atomic_directory, save_npz, write_json
-from .errors import PartmorphError
-from .meshio import write_meshes
+from .meshes import write_meshes
 
 MESH_FORMATS = ("ply", "obj", "off")
 

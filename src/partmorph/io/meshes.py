@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import PartmorphError, indices_outside
 from .artifacts import atomic_path
-from .errors import PartmorphError, indices_outside
 
 MESH_SUFFIXES = (".off", ".obj", ".ply")
 

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from .artifacts import atomic_path
-from .errors import PartmorphError
-from .geometry import vertex_normals
+from ..errors import PartmorphError
+from ..geometry import vertex_normals
+from ..io.artifacts import atomic_path
 
 AXES = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
 AXES.update({f"-{k}": tuple(-c for c in v) for k, v in list(AXES.items())})

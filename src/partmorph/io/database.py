@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import PartmorphError, indices_outside
 from .artifacts import atomic_directory, load_npz, save_npz
-from .errors import PartmorphError, indices_outside
-from .meshio import MESH_SUFFIXES, coordinate_problem, read_mesh, write_meshes
+from .meshes import MESH_SUFFIXES, coordinate_problem, read_mesh, write_meshes
 
 MAX_SEED = 2**32 - 1
 """Largest seed of a config (`database.generate.seed`, `interpolate.pairs_seed`,

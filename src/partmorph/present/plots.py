@@ -7,10 +7,10 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .artifacts import atomic_path
-from .metrics import volume_changes
+from ..io.artifacts import atomic_path
+from ..metrics import volume_changes
+from ..query import PATH_METHODS
 from .paper import METHOD_NAMES, TABLE1_STEP_METHODS, TABLE1_STEPS, method_code
-from .query import PATH_METHODS
 
 
 def _pyplot():

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .errors import PartmorphError, indices_outside
+from ..errors import PartmorphError, indices_outside
 
 
 class _Refused(ValueError):

@@ -24,7 +24,7 @@ from typing import Any, ClassVar, Protocol, TypeVar
 
 import numpy as np
 
-from .errors import PartmorphError
+from ..errors import PartmorphError
 
 StoredT = TypeVar("StoredT", bound="Stored")
 

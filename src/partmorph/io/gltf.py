@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pygltflib as gl
 
+from ..errors import PartmorphError
+from ..geometry import vertex_normals
 from .artifacts import atomic_path
-from .errors import PartmorphError
-from .geometry import vertex_normals
 
 
 class _Buffer:

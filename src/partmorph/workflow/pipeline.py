@@ -13,14 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .align import rigid_alignment
-from .artifacts import load_artifact
-from .database import Database
-from .errors import PartmorphError
-from .graphs import DEFAULT_NEIGHBOURS, DENSE_MAX_SHAPES, PartGraphs, part_graphs
-from .interpolate import Interpolator
-from .labels import read_label_file
-from .segmentation import (
+from ..align import rigid_alignment
+from ..errors import PartmorphError
+from ..graphs import DEFAULT_NEIGHBOURS, DENSE_MAX_SHAPES, PartGraphs, part_graphs
+from ..interpolate import Interpolator
+from ..io.artifacts import load_artifact
+from ..io.database import Database
+from ..io.labels import read_label_file
+from ..segmentation import (
     SEGMENTATION_SHAPES,
     Segmentation,
     rigid_segmentation,

@@ -22,8 +22,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from . import __version__
-from .artifacts import write_json
+from .. import __version__
+from ..io.artifacts import write_json
 
 PACKAGES = (
     "partmorph",
@@ -57,7 +57,7 @@ def files_digest(paths: Iterable[str | os.PathLike]) -> dict[str, str]:
     return {Path(p).name: sha256_file(p) for p in sorted(paths, key=str)}
 
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]
 
 
 def _module_file(name: str) -> Path | None:

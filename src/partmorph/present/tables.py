@@ -6,6 +6,7 @@ import math
 import statistics
 from collections.abc import Mapping, Sequence
 
+from ..query import PART_METHODS, PATH_METHODS
 from .paper import (
     METHOD_NAMES,
     TABLE1_FRAME,
@@ -14,7 +15,6 @@ from .paper import (
     TABLE2,
     method_code,
 )
-from .query import PART_METHODS, PATH_METHODS
 
 TABLE1_COLUMNS = ("database", "parts", "method")
 TABLE1_COLUMNS += ("edge_weights_ms", "paths_ms", "bezier_ms", "setup_ms", "frame_ms")

@@ -18,11 +18,11 @@ import shutil
 from collections.abc import Sequence
 from pathlib import Path
 
-from .artifacts import atomic_directory
-from .errors import PartmorphError
+from ..errors import PartmorphError
+from ..io.artifacts import atomic_directory
 
 # Inside the package, so that a regular (non-editable) install carries it.
-BUNDLE = Path(__file__).resolve().parent / "static" / "viewer.js"
+BUNDLE = Path(__file__).resolve().parents[1] / "static" / "viewer.js"
 
 PAGE = """<!doctype html>
 <html lang="en">
