@@ -6,8 +6,16 @@ import yaml
 from conftest import ROOT
 
 from partmorph.errors import PartmorphError
-from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
-from partmorph.query import METHODS, STRETCHES, Query, QueryError, config_query
+from partmorph.query import (
+    MAX_BLEND_WIDTH,
+    MAX_SEAM_WIDTH,
+    MAX_TAUBIN_PASSES,
+    METHODS,
+    STRETCHES,
+    Query,
+    QueryError,
+    config_query,
+)
 from partmorph.segmentation import SEGMENTATION_SHAPES
 from partmorph.workflow.pipeline import DEFAULT_PARTS
 

@@ -32,10 +32,9 @@ from partmorph.interpolate import MAX_FRAMES
 from partmorph.io.database import MAX_SEED, Database, ingest
 from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import write_mesh
-from partmorph.merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from partmorph.metrics import VOLUME_METHODS
 from partmorph.present.render import MAX_GIF_STEPS, MAX_HEIGHT
-from partmorph.query import METHODS
+from partmorph.query import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES, METHODS
 from partmorph.segmentation import MAX_PARTS, MAX_SEGMENTATION_SHAPES, label_agreement
 from partmorph.synthetic import MAX_SHAPES
 from partmorph.workflow.provenance import sha256_file

@@ -34,9 +34,17 @@ from .io.artifacts import (
 from .io.database import MAX_SEED, Database, ingest, write_database
 from .io.export import MESH_FORMATS, write_sequence
 from .io.meshes import read_mesh
-from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 from .metrics import BACKENDS, score_sequence
-from .query import METHODS, PATH_METHODS, STRETCHES, Query, QueryError
+from .query import (
+    MAX_BLEND_WIDTH,
+    MAX_SEAM_WIDTH,
+    MAX_TAUBIN_PASSES,
+    METHODS,
+    PATH_METHODS,
+    STRETCHES,
+    Query,
+    QueryError,
+)
 from .segmentation import MAX_PARTS
 from .synthetic import KINDS, MAX_SHAPES, articulated_family, truth_labels
 from .workflow.pipeline import DEFAULT_PARTS, Pipeline, build_pipeline

@@ -13,6 +13,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from .errors import PartmorphError, check_index
 from .geometry import self_intersecting_faces
+from .query import PRUNE_FACTOR
 from .segmentation import face_parts, vertices_by_part
 
 DENSE_MAX_SHAPES = 2000
@@ -23,9 +24,6 @@ DEFAULT_NEIGHBOURS = 32
 MAX_DENSE_SHAPES = 10_000
 """Largest `dense_max_shapes` (`--dense-max-shapes`, `graphs.dense_max_shapes`):
 a complete graph holds 8 m**2 bytes per part, 800 MB at 10**4 shapes."""
-PRUNE_FACTOR = 1.5
-"""The paper's pruning: a part's edges heavier than 1.5 x its mean edge
-weight are pruned (`shortest_part_paths`; `query.Query.prune_factor`)."""
 MAX_NEIGHBOURS = 1000
 """Most neighbours of a `knn_graphs` graph (`--neighbours`,
 `graphs.neighbours`): 16 m k bytes per part for the neighbour lists and

@@ -14,20 +14,6 @@ from .segmentation import Segmentation
 
 TAUBIN_LAMBDA = 0.6307
 TAUBIN_MU = -0.6732
-MAX_SEAM_WIDTH = 1000
-"""Most vertex rings on each side of a seam that `seam_smoother` smooths
-(`--seam-width`, `interpolate.seam_width`); the rings stop growing once they
-cover the mesh, so the cap bounds the option only."""
-MAX_BLEND_WIDTH = 1000
-"""Most rings on each side of a seam that `seam_blend` blends
-(`--blend-width`, `interpolate.blend_width`)."""
-MAX_TAUBIN_PASSES = 1000
-"""Most Taubin pass pairs of `taubin_seams` (`--taubin-passes`,
-`interpolate.taubin_passes`). A lambda/mu pair amplifies the frequencies
-under its pass band by up to 1.0011 per pair (at k = 0.05 of the uniform
-Laplacian), so a deviation that never settles under `tol` grows: at most
-x2.9 after 1000 pairs, while the hand's paper sequence was 0.016 from its
-20-pass one at 1000 and 0.8 (diverging) at 5000."""
 
 
 def part_tree(segmentation: Segmentation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -8,9 +8,24 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 from .errors import PartmorphError
-from .graphs import PRUNE_FACTOR
-from .merge import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES
 
+PRUNE_FACTOR = 1.5
+"""The paper's pruning: a part's edges heavier than 1.5 x its mean edge
+weight are pruned (`Query.prune_factor`; `graphs.shortest_part_paths`)."""
+MAX_SEAM_WIDTH = 1000
+"""Most vertex rings on each side of a seam that `merge.seam_smoother` smooths
+(`--seam-width`, `interpolate.seam_width`); the rings stop growing once they
+cover the mesh, so the cap bounds the option only."""
+MAX_BLEND_WIDTH = 1000
+"""Most rings on each side of a seam that `merge.seam_blend` blends
+(`--blend-width`, `interpolate.blend_width`)."""
+MAX_TAUBIN_PASSES = 1000
+"""Most Taubin pass pairs of `merge.taubin_seams` (`--taubin-passes`,
+`interpolate.taubin_passes`). A lambda/mu pair amplifies the frequencies
+under its pass band by up to 1.0011 per pair (at k = 0.05 of the uniform
+Laplacian), so a deviation that never settles under `tol` grows: at most
+x2.9 after 1000 pairs, while the hand's paper sequence was 0.016 from its
+20-pass one at 1000 and 0.8 (diverging) at 5000."""
 METHODS = ("parts", "paper", "whole", "linear", "arap")
 """parts: gradient-domain part-based interpolation (`gradient`, the default);
 paper: the paper's method exactly (position Bezier, merge, seam Taubin);
@@ -66,7 +81,7 @@ class Query:
     prune_factor : a part's graph edges heavier than this x its mean edge
         weight are pruned (the paper: 1.5; `graphs.shortest_part_paths`).
     seam_width : vertex rings smoothed on each side of a seam ("paper"),
-        0..`merge.MAX_SEAM_WIDTH`.
+        0..`MAX_SEAM_WIDTH`.
     blend_width : rings on each side of a seam that blend the two parts'
         motions ("paper", `merge.seam_blend`); 0 is the paper's merge.
     taubin_passes : at most this many seam smoothing passes ("paper").
