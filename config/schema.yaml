@@ -96,7 +96,9 @@ properties:
       reference:
         type: [string, "null"]
         default: null
-        description: Shape every other shape is aligned to (null = the first shape).
+        description: >
+          Shape every other shape is aligned to, whose areas also choose the
+          segmentation's dominant part (null = the first shape).
   graphs:
     type: object
     additionalProperties: false

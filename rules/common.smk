@@ -2,6 +2,7 @@
 # versions and the list of pairs. Every output path carries its stage version.
 import re
 import sys
+from dataclasses import fields
 from pathlib import Path
 
 import yaml
@@ -16,18 +17,18 @@ from partmorph.augment import (
     admission_count,
     augmentation_pairs,
     evaluation_pairs,
+    random_pairs,
     sample_alphas,
 )
-from partmorph.io.database import mesh_files, shape_name
-from partmorph.augment import random_pairs
-from partmorph.io.artifacts import remesh_cache, tetwild_folder
 from partmorph.errors import PartmorphError
-from partmorph.io.meshes import read_mesh
-from partmorph.query import METHODS, PATH_METHODS, config_query
-from partmorph.io.labels import read_label_file
-from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
+from partmorph.io.artifacts import remesh_cache, tetwild_folder
+from partmorph.io.database import mesh_files, shape_name
+from partmorph.io.labels import read_label_file
+from partmorph.io.meshes import read_mesh
 from partmorph.present.viewer import bundle_path
+from partmorph.query import METHODS, PATH_METHODS, Query, config_query
+from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
 
 
 SCHEMA = Path(workflow.basedir) / "config/schema.yaml"
@@ -123,6 +124,10 @@ if LABELS and not Path(LABELS[0]).is_file():
 ALIGN = config["align"]
 if ALIGN.get("reference") is not None and ALIGN["reference"] not in NAMES:
     _fail(f"align.reference: unknown shape name {ALIGN['reference']!r}")
+# The segmentation's dominant part is the reference's largest, as the
+# alignment's: the reference enters its parameters (and version) only when
+# named, so that runs on shape 0 keep their versions.
+REFERENCE = {} if ALIGN.get("reference") is None else {"reference": ALIGN["reference"]}
 # Which graphs (complete or k-nearest-neighbour) and their k: the graphs
 # stage's parameters.
 GRAPHS = {key: config["graphs"][key] for key in ("neighbours", "dense_max_shapes")}
@@ -131,11 +136,15 @@ try:  # what the schema cannot say (a finite prune factor: it lets .inf pass)
     config_query(INTERPOLATE)
 except PartmorphError as error:
     _fail(error)
+# The queries' parameters, as the Query reads them; each job names its method,
+# and avoidance enters only when asked for (below).
 QUERY = {
-    key: INTERPOLATE[key]
-    for key in (
-        "frames", "prune_factor", "seam_width", "blend_width", "taubin_passes", "stretch"
-    )
+    "frames": INTERPOLATE["frames"],
+    **{
+        f.name: INTERPOLATE[f.name]
+        for f in fields(Query)
+        if f.name not in ("method", "avoid_self_intersecting")
+    },
 }
 # Avoiding shapes is optional: it enters the query (and its version) only when
 # asked for, so that runs without it keep their versions.
@@ -218,7 +227,9 @@ elif GENERATE is None or max(PART_COUNTS) > GENERATED_VERTICES_AT_LEAST:
         )
 
 CHAINS = {
-    parts: _chain(DB, V_INGEST, parts, {**SEGMENT, "parts": parts}, files_digest(LABELS))
+    parts: _chain(
+        DB, V_INGEST, parts, {**SEGMENT, "parts": parts, **REFERENCE}, files_digest(LABELS)
+    )
     for parts in PART_COUNTS
 }
 MAIN = CHAINS[SEGMENT["parts"]]

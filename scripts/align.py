@@ -17,8 +17,7 @@ smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.database)
     seg = load_artifact(smk.input.segmentation, Segmentation)
-    name = smk.params.align.get("reference")
-    reference = 0 if name is None else db.index(name)
+    reference = db.reference(smk.params.align.get("reference"))
     aligned, R, t = aligned_database(db, seg, reference)
     aligned.save(smk.output.aligned)
     save_npz(smk.output.transforms, {"R": R, "t": t, "reference": np.int64(reference)})

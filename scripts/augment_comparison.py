@@ -8,6 +8,7 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 import json
 from pathlib import Path
 
+from partmorph.present.paper import METHOD_NAMES
 from partmorph.present.tables import (
     TABLE2_COLUMNS,
     csv_text,
@@ -32,7 +33,8 @@ with stage(smk) as log:
         for row in table2_rows(db, {parts: scores[db]}, methods)
     ]  # fmt: skip
     shapes = json.loads(Path(smk.input.shapes).read_text())
-    before, after = (r["V"] for r in rows if r["method"] == "Ours")
+    ours = METHOD_NAMES["parts"]
+    before, after = (r["V"] for r in rows if r["method"] == ours)
     Path(smk.output.csv).write_text(csv_text(rows, TABLE2_COLUMNS))
     Path(smk.output.md).write_text(
         table2_markdown(rows)

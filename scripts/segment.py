@@ -20,9 +20,10 @@ with stage(smk) as log:
     db = Database.load(smk.input.database)
     seg = database_segmentation(
         db,
-        reference=0,
+        # The dominant part is the reference's largest, as the CLI's.
+        reference=db.reference(params.get("reference")),
         parts=params.get("parts"),
-        labels=params.get("labels") or None,
+        labels=smk.input.labels[0] if smk.input.labels else None,
         dominant=params.get("dominant"),
         max_shapes=params.get("max_shapes"),
         # An augmented database keeps its origin's parts.

@@ -114,6 +114,11 @@ def test_bad_queries_are_refused():
     W = np.zeros((1, 3, 3))
     with pytest.raises(PartmorphError, match="target index 5"):
         shortest_part_paths(W, 0, 5)
+    for factor in (0, -1, np.inf, np.nan, "1.5", True):
+        with pytest.raises(
+            PartmorphError, match="^the prune factor must be a positive finite number"
+        ):
+            shortest_part_paths(W, 0, 1, factor=factor)
 
 
 def test_graphs_artifact_round_trips(tmp_path):

@@ -1,8 +1,9 @@
 """The package's layers (README, The library): the maths at the top level,
 `io/` (files), `present/` (pictures, tables, the viewer) and `workflow/`
-(provenance, manifests, the rule scripts' stage). A module never imports
-one downstream of it, and the maths touches no file: what it keeps (fTetWild
-volumes, remeshing) goes through a cache its caller passes."""
+(the pipeline of stages, provenance, manifests, the rule scripts' stage). A
+module never imports one downstream of it, and the maths touches no file:
+what it keeps (fTetWild volumes, remeshing) goes through a cache its caller
+passes."""
 
 import ast
 from pathlib import Path
@@ -18,6 +19,12 @@ NOT_BELOW = {
     "present": {"workflow", "cli"},
     "workflow": {"cli"},
 }
+FILE_MODULES = {"os", "pathlib", "shutil", "tempfile", "glob", "subprocess", "io"}
+"""Standard modules that reach files; the maths imports none of them, but for
+`SCRATCH`."""
+SCRATCH = {"metrics.py": {"tempfile"}}
+"""fTetWild leaves a file in the working directory: `metrics._tetrahedra` runs
+it in a temporary one."""
 FILE_CALLS = {
     "open", "read_text", "write_text", "read_bytes", "write_bytes", "mkdir",
     "unlink", "rmtree", "save", "savez", "load", "save_npz", "load_npz",
@@ -74,9 +81,22 @@ def test_no_module_imports_one_downstream_of_it(path):
     ids=lambda p: str(p.relative_to(PACKAGE)),
 )
 def test_the_maths_touches_no_file(path):
+    tree = ast.parse(path.read_text())
+    imported = {
+        alias.name.split(".")[0]
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Import)
+        for alias in node.names
+    } | {
+        node.module.split(".")[0]
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and node.module and not node.level
+    }
+    allowed = SCRATCH.get(path.name, set())
+    assert not (imported & FILE_MODULES) - allowed, sorted(imported & FILE_MODULES)
     calls = {
         node.func.attr if isinstance(node.func, ast.Attribute) else node.func.id
-        for node in ast.walk(ast.parse(path.read_text()))
+        for node in ast.walk(tree)
         if isinstance(node, ast.Call)
         and isinstance(node.func, ast.Attribute | ast.Name)
     }

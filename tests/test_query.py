@@ -31,6 +31,8 @@ def test_the_schema_defaults_are_the_query_defaults():
         name: getattr(Query(), name) for name in names
     }
     assert interpolate["methods"]["items"]["enum"] == list(METHODS)
+    evaluate = SCHEMA["properties"]["evaluate"]["properties"]
+    assert evaluate["methods"]["items"]["enum"] == list(METHODS)
     assert interpolate["stretch"]["enum"] == list(STRETCHES)
     segment = SCHEMA["properties"]["segment"]["properties"]
     assert segment["parts"]["default"] == DEFAULT_PARTS
@@ -49,12 +51,20 @@ def test_integer_parameters_are_refused_outside_zero_to_their_cap(field, cap):
     for bad in (-1, cap + 1):
         with pytest.raises(QueryError, match=f"{words} must be between 0 and {cap}"):
             Query(**{field: bad})
+    for bad in (2.5, True, "2"):
+        with pytest.raises(QueryError, match=f"^{words} must be an integer, got "):
+            Query(**{field: bad})
 
 
 def test_bad_parameters_are_named_by_whoever_asks():
-    for factor in (0, -1, np.inf, np.nan):
+    for factor in (0, -1, np.inf, np.nan, "1.5", True):
         with pytest.raises(PartmorphError, match="the prune factor must be a "):
             Query(prune_factor=factor)
+    assert Query(prune_factor=np.float64(2.0)).prune_factor == 2.0
+    with pytest.raises(
+        QueryError, match="^avoid self intersecting must be True, False or None"
+    ):
+        Query(avoid_self_intersecting="no")
     with pytest.raises(QueryError) as error:
         Query(prune_factor=np.inf)
     assert error.value.field == "prune_factor"

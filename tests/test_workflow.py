@@ -239,6 +239,34 @@ def test_the_command_line_gives_the_workflow_frames_for_the_same_reference(
         assert paths == json.loads((ours / "summary.json").read_text())["paths"]
 
 
+def test_a_named_reference_is_the_command_lines_too(default_run, tmp_path):
+    # align.reference names the shape the segmentation's dominant part and the
+    # alignment come from, as --reference does: the same frames.
+    workdir = tmp_path / "w"
+    subprocess.run(["cp", "-a", str(default_run), str(workdir)], check=True)
+    named = override(workdir, "reference", {"align": {"reference": "pose_005"}})
+    snakemake(workdir, "--configfile", named, "--until", "interpolate")
+    assert len(versions(workdir, "segment")) == 2
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    results = workdir / "results" / "humanoid"
+    for method in ("parts", "paper"):
+        out = tmp_path / method
+        subprocess.run(
+            [sys.executable, "-m", "partmorph.cli", "interpolate",
+             str(results / "synthesize" / "latest" / "meshes"),
+             "--source", "pose_001", "--target", "pose_007", "--reference",
+             "pose_005", "--parts", str(config["segment"]["parts"]),
+             "--frames", str(config["interpolate"]["frames"]), "--method", method,
+             "--out", str(out), "--quiet"],
+            check=True,
+        )  # fmt: skip
+        ours = results / "interpolate" / "latest" / method / "pose_001" / "pose_007"
+        assert np.array_equal(
+            np.load(out / "frames.npz")["frames"],
+            np.load(ours / "frames.npz")["frames"],
+        ), method
+
+
 def test_generated_database_is_watertight_and_its_parts_are_recovered(default_run):
     results = default_run / "results" / "humanoid"
     meshes = sorted((results / "synthesize" / "latest" / "meshes").glob("*.ply"))
@@ -892,14 +920,17 @@ def test_the_slurm_profile_spreads_every_pair_as_its_own_job(tmp_path):
     assert stats == {"augment_sample": "20", "augment_score": "20", "evaluate": "6"}
 
 
-def test_the_parse_does_not_load_the_mesh_libraries():
+def test_the_parse_loads_no_mesh_geometry_or_graph_library():
     # Every Snakemake run, and every cluster job, parses rules/ first: what
     # the rule files import at top level is paid each time (a generated
     # database's parse reads no mesh and builds none).
     text = "".join(p.read_text() for p in sorted((ROOT / "rules").glob("*.smk")))
     modules = re.findall(r"^from (partmorph[\w.]*) import", text, re.MULTILINE)
     assert "partmorph.families" in modules
-    heavy = ("trimesh", "pymeshlab", "pytetwild", "pyvista", "vtk", "matplotlib")
+    heavy = (
+        "trimesh", "pymeshlab", "igl", "pytetwild", "pyvista", "vtk", "matplotlib",
+        "scipy", "faiss",
+    )  # fmt: skip
     code = "; ".join(
         ["import sys", *(f"import {m}" for m in modules),
          f"print([m for m in {heavy!r} if m in sys.modules])"]

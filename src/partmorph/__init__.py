@@ -1,8 +1,9 @@
 """partmorph: part-based data-driven shape interpolation.
 
-The stages, each a module of plain functions over arrays:
-`database` (ingest) -> `segmentation` -> `align` -> `graphs` -> `bezier` /
-`merge` -> `interpolate` -> `export`.
+The stages, plain functions over arrays at the package's top level (the
+maths), chained by `workflow.pipeline`: `io.database` (ingest) ->
+`segmentation` -> `align` -> `graphs` -> `gradient` / `merge` ->
+`interpolate` -> `metrics`, and `io.export` / `present` for what comes out.
 """
 
 __version__ = "0.2.0"

@@ -3,7 +3,7 @@
 fTetWild (`metrics.tetwild_volume`) and pymeshlab's remeshing
 (`synthetic.articulated_family`) differ from run to run, so their first
 result for an input is kept and used ever after. The maths itself touches no
-file: the caller passes a `Cache`, such as `artifacts.DiskCache`, and None
+file: the caller passes a `Cache`, such as `io.artifacts.DiskCache`, and None
 computes every time.
 """
 

@@ -7,6 +7,7 @@ import argparse
 import json
 import os
 import sys
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -460,10 +461,8 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
         ("--dense-max-shapes", args.dense_max_shapes, 0, MAX_DENSE_SHAPES),
     )
     try:
-        query = Query(
-            args.method, args.prune_factor, args.seam_width, args.blend_width,
-            args.taubin_passes, args.avoid_self_intersecting, args.stretch,
-        )  # fmt: skip
+        # Every field of the query is an option of the same name.
+        query = Query(**{f.name: getattr(args, f.name) for f in fields(Query)})
     except QueryError as error:
         option = f"--{error.field.replace('_', '-')}"
         raise PartmorphError(error.named(option)) from None

@@ -13,7 +13,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from .errors import PartmorphError, check_index
 from .geometry import self_intersecting_faces
-from .query import PRUNE_FACTOR
+from .query import PRUNE_FACTOR, check_prune_factor
 from .segmentation import face_parts, vertices_by_part
 
 DENSE_MAX_SHAPES = 2000
@@ -399,6 +399,7 @@ def shortest_part_paths(
     K, m, _ = W.shape
     check_index("source", source, m)
     check_index("target", target, m)
+    check_prune_factor(factor)
     blocked = np.zeros((K, m), dtype=bool)
     if avoid is not None:
         avoid = np.asarray(avoid, dtype=bool)
@@ -627,7 +628,7 @@ class SelfIntersections:
     hit: np.ndarray
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The arrays of its artifact (`artifacts.save_artifact`)."""
+        """The arrays of its artifact (`io.artifacts.save_artifact`)."""
         return {"self_intersecting": np.asarray(self.hit, dtype=bool)}
 
     @classmethod
@@ -688,7 +689,7 @@ class PartGraphs:
         }
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The arrays of its artifact (`artifacts.save_artifact`)."""
+        """The arrays of its artifact (`io.artifacts.save_artifact`)."""
         if self.whole is None:
             return {"W": self.W}
         arrays = {}

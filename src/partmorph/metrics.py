@@ -94,7 +94,7 @@ def tetwild_volume(
     ----------
     V : (n, 3) vertices. F : (f, 3) triangles.
     cache : where results are kept, keyed by V, F and the settings
-        (`artifacts.DiskCache`); None computes every time.
+        (`io.artifacts.DiskCache`); None computes every time.
 
     Returns
     -------

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
@@ -71,6 +72,21 @@ class QueryError(PartmorphError):
         return self.template.format(name=name)
 
 
+def check_prune_factor(factor: float) -> None:
+    """Refuse a prune factor that is not a positive finite number (the
+    queries' and `graphs.shortest_part_paths`' one check).
+
+    Raises
+    ------
+    QueryError : naming it (in the library's words, "the prune factor").
+    """
+    real = isinstance(factor, numbers.Real) and not isinstance(factor, bool)
+    if not (real and math.isfinite(factor) and factor > 0):
+        raise QueryError(
+            "prune_factor", f"{{name}} must be a positive finite number, got {factor}"
+        )
+
+
 @dataclass(frozen=True)
 class Query:
     """How one query interpolates, checked when made.
@@ -115,17 +131,22 @@ class Query:
                     field, f"unknown {{name}} {value!r}; choose one of "
                     f"{', '.join(choices)}",
                 )  # fmt: skip
-        if not (math.isfinite(self.prune_factor) and self.prune_factor > 0):
-            raise QueryError(
-                "prune_factor",
-                f"{{name}} must be a positive finite number, got {self.prune_factor}",
-            )
+        check_prune_factor(self.prune_factor)
         for field, high in _RANGES.items():
             value = getattr(self, field)
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+                raise QueryError(field, f"{{name}} must be an integer, got {value!r}")
             if not 0 <= value <= high:
                 raise QueryError(
                     field, f"{{name}} must be between 0 and {high}, got {value}"
                 )
+
+        avoid = self.avoid_self_intersecting
+        if avoid is not None and not isinstance(avoid, bool):
+            raise QueryError(
+                "avoid_self_intersecting",
+                f"{{name}} must be True, False or None, got {avoid!r}",
+            )
 
     @property
     def avoids_self_intersecting(self) -> bool:

@@ -73,7 +73,7 @@ class Segmentation:
         return self.interface_vertices[lo:hi]
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The arrays of its artifact (`artifacts.save_artifact`)."""
+        """The arrays of its artifact (`io.artifacts.save_artifact`)."""
         return {
             "labels": self.labels,
             "part_names": np.array(self.part_names),

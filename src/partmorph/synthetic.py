@@ -458,7 +458,7 @@ def _remesh(V: np.ndarray, F: np.ndarray, target: float, cache: Cache | None):
     pymeshlab's remeshing depends on the order of its elements' addresses,
     that is on what the process allocated before: in workflow jobs one input
     gave 2973, 2979 or 2981 vertices with the job's working directory. With
-    a cache (the CLI and the workflow pass `artifacts.DiskCache` of the
+    a cache (the CLI and the workflow pass `io.artifacts.DiskCache` of the
     user's ``remesh`` folder), the first result for an input is kept, keyed
     by its content, and every later family built with that cache is built
     on it; without one, this process's own result.
@@ -706,7 +706,7 @@ def articulated_family(
         per axis) to every shape but the rest pose.  The joint angles do not
         depend on this flag.
     cache : where the rest mesh's remeshing is kept (`_remesh`); the CLI and
-        the workflow pass `artifacts.DiskCache(artifacts.user_cache("remesh"))`,
+        the workflow pass `io.artifacts.remesh_cache()`,
         so that their families agree vertex for vertex.
 
     Returns
@@ -776,7 +776,7 @@ _CHARACTERS = {"humanoid": _humanoid, "hand": _hand}
 
 def truth_labels(family: SyntheticFamily) -> dict[str, list[int]]:
     """The family's ground-truth parts as a label map, part name -> vertex
-    indices (`segmentation.read_label_file`'s JSON format)."""
+    indices (`io.labels.read_label_file`'s JSON format)."""
     return {
         name: [int(v) for v in np.flatnonzero(family.labels == k)]
         for k, name in enumerate(family.part_names)

@@ -46,6 +46,12 @@ class Database:
     def vertex_count(self) -> int:
         return self.X.shape[1]
 
+    def reference(self, name: str | None) -> int:
+        """Position of the reference shape called `name`; shape 0 if None
+        (`align.reference`, which the segmentation's dominant part and the
+        alignment share)."""
+        return 0 if name is None else self.index(name)
+
     def index(self, name: str) -> int:
         """Position of the shape called `name`."""
         try:

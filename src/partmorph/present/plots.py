@@ -156,8 +156,9 @@ def path_map_paths(
 
     Parameters
     ----------
-    summaries : method -> its sequence's summary (`Sequence.summary`), for
-        the methods that were run.
+    summaries : method -> its sequence's summary
+        (`interpolate.InterpolatedSequence.summary`), for the methods that
+        were run.
     main : the method whose parts are shown (its paths may differ from
         Paper's: Ours avoids self-intersecting shapes).
     index : shape name -> its index in the database (`Database.index`).

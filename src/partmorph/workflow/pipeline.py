@@ -51,7 +51,7 @@ def database_segmentation(
         (`segmentation.rigid_segmentation`); read (as `max_shapes`) only
         when neither `labels` nor `inherit` is given.
     labels : (n,) part index per vertex, or a label file
-        (`segmentation.read_label_file`), instead of automatic parts.
+        (`io.labels.read_label_file`), instead of automatic parts.
     dominant : name of the dominant part (default: the largest part).
     max_shapes : at most this many shapes feed the automatic segmentation.
     inherit : a segmentation artifact whose labels, part names and dominant
