@@ -214,14 +214,15 @@ properties:
           way, no for the paper's methods (paper, whole).
       stretch:
         type: string
-        enum: [ends, path]
+        enum: [ends, path, auto]
         default: ends
         description: >
           Method parts: where each face's stretch comes from. ends = straight
           from the source's to the target's (the ends' form; a path through
           other people lends only their poses); path = its shape follows the
           path and only its scale goes from end to end (for databases of one
-          subject).
+          subject); auto = path where the database's surface areas spread by
+          less than 5 % (one subject), else ends.
   evaluate:
     type: object
     additionalProperties: false

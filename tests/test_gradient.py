@@ -1,11 +1,17 @@
 import numpy as np
 import pytest
-from conftest import bent_tubes, twisting_tubes
+from conftest import bent_tubes, real_database, twisting_tubes
 
 from partmorph.arap import ArapMorph
 from partmorph.geometry import close_boundaries, self_intersecting_faces, signed_volume
-from partmorph.gradient import GradientParts
+from partmorph.gradient import (
+    ONE_SUBJECT_AREA_SPREAD,
+    GradientParts,
+    area_spread,
+    database_stretch,
+)
 from partmorph.graphs import edge_weights, shortest_part_paths
+from partmorph.io.database import ingest
 from partmorph.segmentation import segmentation_from_labels
 
 
@@ -169,3 +175,24 @@ def test_the_path_stretch_keeps_the_ends_and_the_volume():
         return np.mean([abs(_volume(V, F) - volume) for V in seq[1:-1]]) / volume
 
     assert change(frames) < 0.5 * change(linear)
+
+
+def test_the_database_says_whether_it_holds_one_subject():
+    # One subject's poses: bent at two joints, whose skin stretches a little.
+    X, F, _ = bent_tubes(m=12, seed=4)
+    assert area_spread(X, F) < 0.5 * ONE_SUBJECT_AREA_SPREAD
+    assert database_stretch(X, F) == "path"
+    # Each shape another size, as other people are: one shape scaled, whose
+    # area spread is the squared sizes' exactly.
+    sizes = np.random.default_rng(4).uniform(0.85, 1.15, size=len(X))
+    scaled = X[0] * sizes[:, None, None]
+    spread = np.std(sizes**2) / np.mean(sizes**2)
+    assert area_spread(scaled, F) == pytest.approx(spread, rel=1e-9)
+    assert spread > ONE_SUBJECT_AREA_SPREAD
+    assert database_stretch(scaled, F) == "ends"
+
+
+@pytest.mark.parametrize(("name", "stretch"), [("horse", "path"), ("hand", "ends")])
+def test_auto_picks_path_for_one_horse_and_ends_for_many_hands(name, stretch):
+    db = ingest(real_database(name))
+    assert database_stretch(db.X, db.F) == stretch

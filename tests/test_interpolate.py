@@ -5,6 +5,7 @@ import pytest
 from conftest import bent_tubes
 
 from partmorph.errors import PartmorphError
+from partmorph.gradient import database_stretch
 from partmorph.graphs import edge_weights, part_graphs, shortest_part_paths
 from partmorph.interpolate import Interpolator
 from partmorph.query import METHODS, Query
@@ -264,3 +265,13 @@ def test_a_sparse_graph_widened_across_clusters_gives_the_dense_sequence(method)
     free = Query(method, avoid_self_intersecting=False)
     seq = sparse.interpolate(0, 5, alphas, free)
     assert all(p.neighbours is None for p in seq.paths)
+
+
+def test_the_stretch_auto_is_the_one_the_database_calls_for(interpolator):
+    alphas = np.linspace(0, 1, 5)
+    chosen = database_stretch(interpolator.X, interpolator.F)
+    assert chosen == "path"  # bent tubes, one subject: not the default, ends
+    auto = interpolator.interpolate(2, 9, alphas, Query("parts", stretch="auto"))
+    same = interpolator.interpolate(2, 9, alphas, Query("parts", stretch=chosen))
+    assert auto.stretch == same.stretch == chosen
+    assert np.array_equal(auto.frames, same.frames)

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bezier import bezier_frames
-from .geometry import face_frame_entries
+from .geometry import face_areas, face_frame_entries
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
 from .rotations import (
     bezier_entries,
@@ -61,6 +61,39 @@ def _volume_scale(S: np.ndarray) -> np.ndarray:
         + S[2] * (S[3] * S[7] - S[4] * S[6])
     )
     return np.where(det > 0, np.cbrt(np.maximum(det, 0.0)), 1.0)
+
+
+ONE_SUBJECT_AREA_SPREAD = 0.05
+"""`database_stretch`'s bound on the spread of the shapes' surface areas
+(standard deviation over mean) below which a database holds one subject.
+Measured on the shared databases: 0.6 to 2.9 % for the one-subject ones
+(Dancer, Horse, SCAPE, Cat), 6.0 % and 8.7 % for the multi-person ones
+(Hand, FAUST): `benchmarks/area_spreads.py`."""
+AREA_SPREAD_SHAPES = 1000
+"""At most this many shapes, evenly spaced, measure the spread."""
+
+
+def area_spread(X: np.ndarray, F: np.ndarray) -> float:
+    """Standard deviation over mean of the surface areas of the shapes X
+    (m, n, 3) over F (f, 3) (at most `AREA_SPREAD_SHAPES` of them, evenly
+    spaced)."""
+    chosen = np.unique(np.linspace(0, len(X) - 1, min(len(X), AREA_SPREAD_SHAPES)))
+    areas = np.array([face_areas(X[i], F).sum() for i in chosen.astype(int)])
+    return float(areas.std() / areas.mean())
+
+
+def database_stretch(X: np.ndarray, F: np.ndarray) -> str:
+    """The stretch "auto" stands for: "path" for a database of one subject,
+    "ends" for one of several.
+
+    A subject's poses bend it nearly isometrically, so its surface area
+    barely changes; different people's areas differ. Where every shape is
+    one body (area spread below `ONE_SUBJECT_AREA_SPREAD`), the path shapes'
+    stretches are that body's own, posed as the path's rotations pose it, and
+    the form follows the path; where the area varies, a path walks through
+    other bodies, and the form comes from the two ends.
+    """
+    return "path" if area_spread(X, F) < ONE_SUBJECT_AREA_SPREAD else "ends"
 
 
 @dataclass(frozen=True, eq=False)

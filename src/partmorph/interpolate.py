@@ -11,7 +11,7 @@ import numpy as np
 from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError, check_index
-from .gradient import GradientParts
+from .gradient import GradientParts, database_stretch
 from .graphs import (
     KnnGraphs,
     PartPath,
@@ -359,8 +359,17 @@ class Interpolator:
         return replace(
             sequence,
             avoided_self_intersecting=avoid_self_intersecting,
-            stretch=query.stretch if query.method == "parts" else None,
+            stretch=self._stretch(query) if query.method == "parts" else None,
         )
+
+    @cached_property
+    def database_stretch(self) -> str:
+        """What the stretch "auto" stands for here (`gradient.database_stretch`)."""
+        return database_stretch(self.X, self.F)
+
+    def _stretch(self, query: Query) -> str:
+        """The query's stretch, "auto" resolved."""
+        return self.database_stretch if query.stretch == "auto" else query.stretch
 
     def _arap(
         self, source: int, target: int, alphas: np.ndarray, prune_factor: float
@@ -389,7 +398,7 @@ class Interpolator:
         timings["paths"] = 1e3 * (time.perf_counter() - start)
         if method == "parts":
             frames = self.gradient.frames(
-                [p.shapes for p in paths], alphas, query.stretch, timings
+                [p.shapes for p in paths], alphas, self._stretch(query), timings
             )
             return InterpolatedSequence(frames, alphas, paths, method, timings)
 

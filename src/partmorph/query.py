@@ -36,8 +36,9 @@ PATH_METHODS = ("parts", "paper", "whole")
 go straight from source to target)."""
 PART_METHODS = ("parts", "paper")
 """The methods with one path per part (the others treat the shape as one)."""
-STRETCHES = ("ends", "path")
-"""Where the method "parts" takes each face's stretch from (`gradient`)."""
+STRETCHES = ("ends", "path", "auto")
+"""Where the method "parts" takes each face's stretch from (`gradient`);
+"auto" picks "ends" or "path" from the database (`gradient.database_stretch`)."""
 
 _RANGES = {
     "seam_width": MAX_SEAM_WIDTH,
@@ -89,8 +90,9 @@ class Query:
         that part self-intersects; None: the method's own choice, True for
         "parts" (whose parts are aware of each other this way), False for
         the paper's methods.
-    stretch : "ends" or "path", the method "parts"'s source of each face's
-        stretch (`gradient.GradientParts.frames`).
+    stretch : "ends", "path" or "auto", the method "parts"'s source of each
+        face's stretch (`gradient.GradientParts.frames`; "auto":
+        `gradient.database_stretch`).
 
     Raises
     ------

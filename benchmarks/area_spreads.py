@@ -1,0 +1,32 @@
+"""The spread of every real database's surface areas, and what the stretch
+"auto" of the method parts picks for it (`gradient.database_stretch`).
+
+Usage: python benchmarks/area_spreads.py [NAME ...] [--data DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from partmorph.gradient import ONE_SUBJECT_AREA_SPREAD, area_spread, database_stretch
+from partmorph.io.database import ingest
+
+ROOT = Path(__file__).resolve().parents[1]
+DATABASES = ("scape", "hand", "faust", "cat", "horse", "dancer")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", default=DATABASES)
+    parser.add_argument("--data", type=Path, default=ROOT.parent / "shared/data")
+    args = parser.parse_args()
+    print(f"one subject below {ONE_SUBJECT_AREA_SPREAD:.1%}")
+    for name in args.names:
+        db = ingest(args.data / name)
+        spread = area_spread(db.X, db.F)
+        print(f"{name}: {spread:.2%} -> {database_stretch(db.X, db.F)}")
+
+
+if __name__ == "__main__":
+    main()
