@@ -211,32 +211,40 @@ def test_default_run_draws_its_default_pair(default_run):
         assert (glb / "sequence.glb").stat().st_size > 0
 
 
-def test_the_command_line_gives_the_workflow_frames_for_the_same_reference(
-    default_run, tmp_path
-):
-    # The workflow's meshes, parts, query and reference (shape 0, which the
-    # command line takes when asked): the same pipeline, so the same frames.
+def assert_the_command_line_gives_the_workflows_sequences(
+    results: Path, reference: str, methods: tuple[str, ...], out: Path
+) -> None:
+    """`partmorph interpolate` on the workflow's meshes, parts, query and
+    `reference` writes the frames and paths of its pose_001 -> pose_007."""
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    query = config["interpolate"]
-    results = default_run / "results" / "humanoid"
-    for method in METHODS:
-        out = tmp_path / method
+    for method in methods:
         subprocess.run(
             [sys.executable, "-m", "partmorph.cli", "interpolate",
              str(results / "synthesize" / "latest" / "meshes"),
              "--source", "pose_001", "--target", "pose_007", "--reference",
-             "pose_000", "--parts", str(config["segment"]["parts"]),
-             "--frames", str(query["frames"]), "--method", method, "--out", str(out),
-             "--quiet"],
+             reference, "--parts", str(config["segment"]["parts"]),
+             "--frames", str(config["interpolate"]["frames"]), "--method", method,
+             "--out", str(out / method), "--quiet"],
             check=True,
         )  # fmt: skip
         ours = results / "interpolate" / "latest" / method / "pose_001" / "pose_007"
         assert np.array_equal(
-            np.load(out / "frames.npz")["frames"],
+            np.load(out / method / "frames.npz")["frames"],
             np.load(ours / "frames.npz")["frames"],
         ), method
-        paths = json.loads((out / "summary.json").read_text())["paths"]
+        paths = json.loads((out / method / "summary.json").read_text())["paths"]
         assert paths == json.loads((ours / "summary.json").read_text())["paths"]
+
+
+def test_the_command_line_gives_the_workflow_frames_for_the_same_reference(
+    default_run, tmp_path
+):
+    # The workflow's reference is shape 0 unless align.reference names one:
+    # the command line takes it when asked, and so runs the same pipeline.
+    results = default_run / "results" / "humanoid"
+    assert_the_command_line_gives_the_workflows_sequences(
+        results, "pose_000", METHODS, tmp_path
+    )
 
 
 def test_a_named_reference_is_the_command_lines_too(default_run, tmp_path):
@@ -247,24 +255,9 @@ def test_a_named_reference_is_the_command_lines_too(default_run, tmp_path):
     named = override(workdir, "reference", {"align": {"reference": "pose_005"}})
     snakemake(workdir, "--configfile", named, "--until", "interpolate")
     assert len(versions(workdir, "segment")) == 2
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    results = workdir / "results" / "humanoid"
-    for method in ("parts", "paper"):
-        out = tmp_path / method
-        subprocess.run(
-            [sys.executable, "-m", "partmorph.cli", "interpolate",
-             str(results / "synthesize" / "latest" / "meshes"),
-             "--source", "pose_001", "--target", "pose_007", "--reference",
-             "pose_005", "--parts", str(config["segment"]["parts"]),
-             "--frames", str(config["interpolate"]["frames"]), "--method", method,
-             "--out", str(out), "--quiet"],
-            check=True,
-        )  # fmt: skip
-        ours = results / "interpolate" / "latest" / method / "pose_001" / "pose_007"
-        assert np.array_equal(
-            np.load(out / "frames.npz")["frames"],
-            np.load(ours / "frames.npz")["frames"],
-        ), method
+    assert_the_command_line_gives_the_workflows_sequences(
+        workdir / "results" / "humanoid", "pose_005", ("parts", "paper"), tmp_path
+    )
 
 
 def test_generated_database_is_watertight_and_its_parts_are_recovered(default_run):
