@@ -1,7 +1,7 @@
 """One pair's volume change and self-intersection, method by method.
 
 Usage: python benchmarks/pair_figures.py [DB_DIR] [--source NAME] [--target NAME]
-       [--parts K] [--frames N] [--stretch ends|path]
+       [--parts K] [--frames N] [--stretch ends|path|auto]
 
 Default: SCAPE mesh016 -> mesh007, 9 parts, 7 frames (alpha = 1/6 .. 5/6 for
 the in-betweens), the database aligned and segmented as the experiment
