@@ -15,9 +15,9 @@ alpha = 1/6 .. 5/6), prints per method the mean over the pairs of
 with every volume the signed volume of the surface with its holes closed:
 exact where no triangle intersects, and a quick stand-in for the tables' V
 (which takes the self-union's volume and the unit of a tetrahedron) where
-some do. The variants: parts (the default), parts with ``stretch="path"``
-and ``stretch="auto"``, parts without avoiding self-intersecting shapes,
-arap (M5), linear (M2).
+some do. The variants: parts (the default, ``stretch="auto"``), parts with
+``stretch="ends"`` and ``stretch="path"``, parts without avoiding
+self-intersecting shapes, arap (M5), linear (M2).
 """
 
 from __future__ import annotations
@@ -39,8 +39,8 @@ from partmorph.workflow.pipeline import build_pipeline
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {
     "parts": Query("parts"),
+    "parts, stretch ends": Query("parts", stretch="ends"),
     "parts, stretch path": Query("parts", stretch="path"),
-    "parts, stretch auto": Query("parts", stretch="auto"),
     "parts, not avoiding": Query("parts", avoid_self_intersecting=False),
     "arap": Query("arap"),
     "linear": Query("linear"),

@@ -23,7 +23,7 @@ interpolate:
   taubin_passes: 20
   avoid: []
   avoid_self_intersecting: null
-  stretch: ends
+  stretch: auto
 evaluate:
   parts: []
   pairs: 3

@@ -217,7 +217,7 @@ properties:
       stretch:
         type: string
         enum: [ends, path, auto]
-        default: ends
+        default: auto
         description: >
           Method parts: where each face's stretch comes from. ends = straight
           from the source's to the target's (the ends' form; a path through

@@ -123,7 +123,7 @@ class Query:
     blend_width: int = 0
     taubin_passes: int = 20
     avoid_self_intersecting: bool | None = None
-    stretch: str = "ends"
+    stretch: str = "auto"
 
     def __post_init__(self) -> None:
         for field, choices in _CHOICES.items():
