@@ -9,7 +9,9 @@ config does (shape 0 the alignment reference). For every method, prints the
 mean relative volume change of the in-betweens, mean |vol_i - vol*| / vol* in
 % with vol* the mean of the two ends' volumes, each volume the signed volume
 of the surface with its holes closed (`geometry.close_boundaries`), and the
-mean P (% of self-intersecting triangles), as one JSON object.
+mean P (% of self-intersecting triangles), with each in-between's P and the
+number of shapes on each part's path; and the source's and target's own P;
+as one JSON object.
 """
 
 from __future__ import annotations
@@ -50,18 +52,21 @@ def main() -> None:
 
     reference = 0.5 * (volume(X[s]) + volume(X[t]))
     result = {"database": str(args.db_dir), "source": args.source,
-              "target": args.target, "part_count": seg.part_count}  # fmt: skip
+              "target": args.target, "part_count": seg.part_count,
+              "source_P_percent": self_intersection_percent(X[s], db.F),
+              "target_P_percent": self_intersection_percent(X[t], db.F)}  # fmt: skip
     for method in METHODS:
         sequence = interp.interpolate(
             s, t, np.linspace(0, 1, args.frames), Query(method, stretch=args.stretch)
         )
         frames = sequence.frames[1:-1]
         change = [abs(volume(V) - reference) / reference for V in frames]
+        P = [self_intersection_percent(V, db.F) for V in frames]
         result[method] = {
             "volume_change_percent": 100 * float(np.mean(change)),
-            "P_percent": float(
-                np.mean([self_intersection_percent(V, db.F) for V in frames])
-            ),  # fmt: skip
+            "P_percent": float(np.mean(P)),
+            "P_percent_per_frame": [round(float(x), 4) for x in P],
+            "path_shapes": [len(path.shapes) for path in sequence.paths],
         }
     print(json.dumps(result, indent=2))
 
