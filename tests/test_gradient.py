@@ -6,12 +6,16 @@ from partmorph.arap import ArapMorph
 from partmorph.geometry import close_boundaries, self_intersecting_faces, signed_volume
 from partmorph.gradient import (
     ONE_SUBJECT_AREA_SPREAD,
+    SYMMETRIC,
+    UPPER,
     GradientParts,
+    _inverse_volume_scale,
     area_spread,
     database_stretch,
 )
 from partmorph.graphs import edge_weights, shortest_part_paths
 from partmorph.io.database import ingest
+from partmorph.rotations import entries, matrices, multiply_entries
 from partmorph.segmentation import segmentation_from_labels
 
 
@@ -196,3 +200,15 @@ def test_the_database_says_whether_it_holds_one_subject():
 def test_auto_picks_path_for_one_horse_and_ends_for_many_hands(name, stretch):
     db = ingest(real_database(name))
     assert database_stretch(db.X, db.F) == stretch
+
+
+def test_a_product_takes_a_symmetric_matrix_as_views_of_its_six_entries():
+    rng = np.random.default_rng(1)
+    A, B = rng.normal(size=(2, 7, 3, 3))
+    S = np.swapaxes(B, 1, 2) @ B + np.eye(3)  # symmetric positive definite
+    six = entries(S)[UPPER]
+    product = multiply_entries(entries(A), [six[i] for i in SYMMETRIC])
+    np.testing.assert_allclose(matrices(product), A @ S, atol=1e-12)
+    np.testing.assert_allclose(
+        _inverse_volume_scale(six), np.linalg.det(S) ** (-1 / 3), rtol=1e-12
+    )

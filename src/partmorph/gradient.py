@@ -13,9 +13,13 @@ the part shrinks. Here each part's *deformation* follows its path instead:
    turns the short way, and a part that turns by more than pi over the whole
    path, in the database's steps, turns the right way round (a direct step
    beyond pi turns the short way, as ARAP does);
-3. the stretch goes straight from the source's to the target's: the path
-   gives the pose, the two ends give the form (a path through other people
-   of a multi-person database lends their poses, not their bodies);
+3. the stretch either goes straight from the source's to the target's
+   ("ends": the path gives the pose, the two ends give the form, so that a
+   path through other people of a multi-person database lends their poses,
+   not their bodies), or its shape follows the path too and only its scale
+   goes from end to end ("path", for a database of one subject, where the
+   path shapes' stretches are the body's own); `database_stretch` chooses
+   from the database (the query's default stretch, "auto");
 4. one Poisson solve per frame (`poisson.PoissonSolver`: the source's
    Laplacian, factorised once per pair) rebuilds the mesh; the least-squares
    fit glues the parts, so the seams need no translation and no smoothing;
@@ -52,6 +56,14 @@ IDENTITY_QUATERNION = np.array([0.0, 0.0, 0.0, 1.0])
 """(x, y, z, w) of no rotation."""
 
 
+UPPER = np.array([0, 1, 2, 4, 5, 8])
+"""Entry-major indices of the upper triangle of a 3 x 3 matrix: a symmetric
+stretch's six distinct entries."""
+SYMMETRIC = (0, 1, 2, 1, 3, 4, 2, 4, 5)
+"""For each of the nine entries of a symmetric matrix, its index among its
+`UPPER` six."""
+
+
 def _volume_scale(S: np.ndarray) -> np.ndarray:
     """(...) cube roots of det S of (9, ...) entry-major stretches (1 where
     det <= 0)."""
@@ -61,6 +73,15 @@ def _volume_scale(S: np.ndarray) -> np.ndarray:
         + S[2] * (S[3] * S[7] - S[4] * S[6])
     )
     return np.where(det > 0, np.cbrt(np.maximum(det, 0.0)), 1.0)
+
+
+def _inverse_volume_scale(s: np.ndarray) -> np.ndarray:
+    """(...) inverse cube roots of the determinants of (6, ...) symmetric
+    positive definite matrices given by their `UPPER` entries."""
+    a, b, c, d, e, g = s
+    det = a * (d * g - e * e) - b * (b * g - c * e) + c * (b * e - c * d)
+    # A power is about twice as fast as a cube root and a division.
+    return np.power(det, -1.0 / 3.0, out=det)
 
 
 ONE_SUBJECT_AREA_SPREAD = 0.05
@@ -148,7 +169,7 @@ class GradientParts:
         paths: Sequence[Sequence[int]],
         stretch: str = "ends",
         faces: np.ndarray | None = None,
-    ) -> tuple[list[np.ndarray], list[np.ndarray] | None, np.ndarray]:
+    ) -> tuple[list[np.ndarray], np.ndarray]:
         """Per part, every face's maps from the source to its path shapes.
 
         Parameters
@@ -162,12 +183,12 @@ class GradientParts:
 
         Returns
         -------
-        rotations : K arrays (4, f_k, c_k), the sign-continuous quaternions
-            of the faces of part k (`part_faces`) in the c_k shapes of its
-            path; the first is the identity (the source).
-        shapes : with stretch "path", K arrays (9, f_k, c_k), entry-major
-            (`rotations.entries`), the same faces' stretches scaled to
-            determinant 1; else None.
+        curves : K arrays (4, f_k, c_k), or (10, f_k, c_k) with stretch
+            "path": the Bezier controls of the faces of part k
+            (`part_faces`) in the c_k shapes of its path. Entries 0-3 are
+            their sign-continuous quaternions, the first the identity (the
+            source); with stretch "path", entries 4-9 are the `UPPER`
+            entries of their stretches scaled to determinant 1.
         target_stretch : (9, f) every face's stretch from the source to the
             target.
 
@@ -189,12 +210,15 @@ class GradientParts:
         target_stretch = multiply_entries(transpose_entries(R), J)
         target_stretch[:, degenerate] = IDENTITY[:, None]
         q_target = quaternion_entries(R)
-        rotations, shapes = [], [] if stretch == "path" else None
+        with_shapes = stretch == "path"
+        curves = []
         for path, part in zip(paths, self.part_faces(len(paths)), strict=True):
             count = part.stop - part.start
+            # Shapes last, so that a part's Bezier curves are one matrix product.
+            C = np.empty((10 if with_shapes else 4, count, len(path)))
             q = np.empty((4, len(path), count))
             q[:, 0], q[:, -1] = IDENTITY_QUATERNION[:, None], q_target[:, part]
-            if shapes is not None:
+            if with_shapes:
                 S = np.empty((9, len(path), count))
                 S[:, 0], S[:, -1] = IDENTITY[:, None], target_stretch[:, part]
             inner = list(path[1:-1])
@@ -205,17 +229,13 @@ class GradientParts:
                 )
                 Rp = polar_rotation_entries(Jp)
                 q[:, 1:-1] = quaternion_entries(Rp)
-                if shapes is not None:
+                if with_shapes:
                     S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
-            # Shapes last, so that a Bezier curve is one matrix product.
-            rotations.append(np.ascontiguousarray(
-                continuous_quaternions(q).transpose(0, 2, 1)
-            ))  # fmt: skip
-            if shapes is not None:
-                shapes.append(
-                    np.ascontiguousarray((S / _volume_scale(S)).transpose(0, 2, 1))
-                )
-        return rotations, shapes, target_stretch
+            C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
+            if with_shapes:
+                C[4:] = (S[UPPER] / _volume_scale(S)).transpose(0, 2, 1)
+            curves.append(C)
+        return curves, target_stretch
 
     def frames(
         self,
@@ -261,45 +281,46 @@ class GradientParts:
         # The source is the rest shape: its Laplacian, factorised once for
         # all the frames, weighs the fit by the source's own face areas.
         solver = PoissonSolver.prepare(self.X[source], self.F, self.ordering)
-        rotations, shapes, target_stretch = self.controls(paths, stretch, solver.faces)
+        curves, target_stretch = self.controls(paths, stretch, solver.faces)
         timings["setup"] = 1e3 * (time.perf_counter() - start)
         start = time.perf_counter()
         a = alphas[inner]
-        A = self._maps(paths, a, rotations, shapes, target_stretch, solver.faces)
+        A = self._maps(paths, a, curves, target_stretch, solver.faces)
         goal = self._goal(paths, a, solver.components)
         frames[inner] = place_components(solver.solve(A), solver.components, *goal)
         timings["frames"] = 1e3 * (time.perf_counter() - start)
         return frames
 
-    def _maps(self, paths, alphas, rotations, shapes, target_stretch, faces):
+    def _maps(self, paths, alphas, curves, target_stretch, faces):
         """(3, g, T, 3) every face's map from the source at every time, in
         `poisson.PoissonSolver.solve`'s layout."""
         f, T = len(self.F), len(alphas)
-        q = np.empty((4, f, T))
-        S = None if shapes is None else np.empty((9, f, T))
+        C = np.empty((len(curves[0]), f, T))
         for k, part in enumerate(self.part_faces(len(paths))):
-            q[:, part] = bezier_entries(rotations[k], alphas)
-            if S is not None:
-                S[:, part] = bezier_entries(shapes[k], alphas)
+            bezier_entries(curves[k], alphas, out=C[:, part])
         every = len(faces) == f
+        C = C if every else C[:, faces]
         # The blended quaternions need no normalising: rotation_entries does.
-        R = rotation_entries(q if every else q[:, faces])
+        R = rotation_entries(C[:4])
         targets = np.empty((3, len(faces), T, 3))
         rows = targets.transpose(3, 0, 1, 2)  # rows[c, j]: derivative j of c
-        target_stretch = target_stretch[:, faces, None]
-        if S is None:  # R ((1 - t) I + t S_target) = R + t R (S_target - I)
+        target_stretch = (target_stretch if every else target_stretch[:, faces])[
+            ..., None
+        ]
+        if len(C) == 4:  # R ((1 - t) I + t S_target) = R + t R (S_target - I)
             # (this order needs no temporary the size of the maps)
             multiply_entries(R, target_stretch - IDENTITY[:, None, None], out=rows)
             rows *= alphas
             rows += R.reshape(3, 3, *R.shape[1:])
             return targets
-        # The path's shape at the ends' scale (a Bernstein mean of stretches of
-        # determinant 1 has determinant >= 1).
-        S = S if every else S[:, faces]
-        S *= ((1.0 - alphas) + alphas * _volume_scale(target_stretch)) / _volume_scale(
-            S
-        )
-        multiply_entries(R, S, out=rows)
+        # The path's shape at the ends' scale (a Bernstein mean of symmetric
+        # positive definite stretches of determinant 1 is one, of determinant
+        # >= 1).
+        s = C[4:]
+        scale = (1.0 - alphas) + alphas * _volume_scale(target_stretch)
+        scale *= _inverse_volume_scale(s)
+        s *= scale
+        multiply_entries(R, [s[i] for i in SYMMETRIC], out=rows)
         return targets
 
     def _goal(self, paths, alphas, components) -> tuple[np.ndarray, np.ndarray]:

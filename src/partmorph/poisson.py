@@ -142,7 +142,9 @@ class PoissonSolver:
             # Laplacian is symmetric positive definite once the pins are out,
             # so no pivoting either.
             order = unknowns[ordering.order]
-            L = (divergence[order] @ G[:, order]).tocsc()
+            # The whole Laplacian, then its rows and columns in that order:
+            # cheaper than permuting the (3g, n) gradient's columns.
+            L = (divergence @ G).tocsr()[order][:, order].tocsc()
             try:
                 factor = splu(
                     L,

@@ -39,7 +39,9 @@ def multiply_entries(
 
     Parameters
     ----------
-    A, B : (9, ...) entries.
+    A : (9, ...) entries.
+    B : (9, ...) entries, or a sequence of nine arrays (...) (views of a
+        symmetric matrix's six entries, say).
     out : optional (3, 3, ...) array (a view is fine) that receives entry
         (i, j) in ``out[i, j]``; by default a new (9, ...) array.
 
@@ -47,7 +49,7 @@ def multiply_entries(
     -------
     `out`, or the (9, ...) product.
     """
-    shape = np.broadcast_shapes(A.shape, B.shape)
+    shape = np.broadcast_shapes(A.shape, (9, *np.shape(B[0])))
     result = np.empty(shape) if out is None else out
     rows = result.reshape(3, 3, *shape[1:]) if out is None else out
     scratch = np.empty(shape[1:])
@@ -101,7 +103,10 @@ def _newton(
     Y: np.ndarray, C: np.ndarray, d: np.ndarray, iterations: int, tol: float
 ) -> np.ndarray:
     """Scaled Newton steps on (9, N) matrices Y with cofactors C and
-    determinants d (all overwritten) until no entry moves by `tol`."""
+    determinants d (all overwritten), each matrix until none of its entries
+    moves by `tol`."""
+    out = Y
+    active = np.arange(Y.shape[1])  # the columns of `out` still iterating
     Z, scratch = np.empty_like(Y), np.empty_like(Y)
     for _ in range(iterations):
         g = np.cbrt(d)  # d > 0 throughout: the iteration keeps det X > 0
@@ -110,15 +115,21 @@ def _newton(
         Z += scratch
         np.subtract(Z, Y, out=scratch)
         np.abs(scratch, out=scratch)
-        moved = scratch.max() if scratch.size else 0.0
+        moving = scratch.max(axis=0) >= tol
         Y, Z = Z, Y
-        if moved < tol:
-            break
+        if not moving.all():  # the converged ones are done: set them aside
+            out[:, active[~moving]] = Y[:, ~moving]
+            active = active[moving]
+            Y, C, d = Y[:, moving], C[:, moving], d[moving]
+            Z, scratch = np.empty_like(Y), np.empty_like(Y)
+        if not len(active):
+            return out
         _cofactors(Y, C)
         np.multiply(Y[0], C[0], out=d)
         d += Y[1] * C[1]
         d += Y[2] * C[2]
-    return Y
+    out[:, active] = Y
+    return out
 
 
 def polar_rotation_entries(
@@ -267,7 +278,9 @@ def continuous_quaternions(q: np.ndarray) -> np.ndarray:
     return q
 
 
-def bezier_entries(E: np.ndarray, alphas: np.ndarray) -> np.ndarray:
+def bezier_entries(
+    E: np.ndarray, alphas: np.ndarray, out: np.ndarray | None = None
+) -> np.ndarray:
     """Bezier curves (Eq. 3) of entry-major controls, the controls last.
 
     Parameters
@@ -276,6 +289,7 @@ def bezier_entries(E: np.ndarray, alphas: np.ndarray) -> np.ndarray:
         control points each, e.g. a path's c shapes; quaternions
         sign-continuous along the controls (`continuous_quaternions`).
     alphas : (T,) times in [0, 1].
+    out : optional (k, ..., T) array (a view is fine) that receives them.
 
     Returns
     -------
@@ -291,4 +305,4 @@ def bezier_entries(E: np.ndarray, alphas: np.ndarray) -> np.ndarray:
     cost, and a chain that turns beyond pi in short steps keeps turning one
     way.
     """
-    return E @ bernstein_basis(E.shape[-1] - 1, alphas).T
+    return np.matmul(E, bernstein_basis(E.shape[-1] - 1, alphas).T, out=out)
