@@ -212,3 +212,15 @@ def test_a_product_takes_a_symmetric_matrix_as_views_of_its_six_entries():
     np.testing.assert_allclose(
         _inverse_volume_scale(six), np.linalg.det(S) ** (-1 / 3), rtol=1e-12
     )
+
+
+def test_a_face_degenerate_in_the_target_leaves_the_path_stretch_finite():
+    X, F, labels = bent_tubes(m=10, seed=4)
+    X = X.copy()
+    a, b, _ = F[5]
+    X[7, a] = X[7, b]  # face 5 has no area in the target
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 2, 7)
+    frames = parts.frames(paths, np.array([0.5, 1.0 - 1e-12]), stretch="path")
+    assert np.isfinite(frames).all()
+    np.testing.assert_allclose(frames[1], X[7], atol=1e-6)

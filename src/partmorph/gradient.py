@@ -64,22 +64,45 @@ SYMMETRIC = (0, 1, 2, 1, 3, 4, 2, 4, 5)
 `UPPER` six."""
 
 
-def _volume_scale(S: np.ndarray) -> np.ndarray:
-    """(...) cube roots of det S of (9, ...) entry-major stretches (1 where
-    det <= 0)."""
-    det = (
+FLAT_DETERMINANT = 1e-9
+"""A face whose stretch from the source to a shape has a determinant at most
+this is (nearly) flat there: its stretch has no shape of determinant 1."""
+
+
+def _determinant(S: np.ndarray) -> np.ndarray:
+    """(...) determinants of (9, ...) entry-major matrices."""
+    return (
         S[0] * (S[4] * S[8] - S[5] * S[7])
         - S[1] * (S[3] * S[8] - S[5] * S[6])
         + S[2] * (S[3] * S[7] - S[4] * S[6])
     )
+
+
+def _volume_scale(S: np.ndarray) -> np.ndarray:
+    """(...) cube roots of det S of (9, ...) entry-major stretches (1 where
+    det <= 0)."""
+    det = _determinant(S)
     return np.where(det > 0, np.cbrt(np.maximum(det, 0.0)), 1.0)
+
+
+def _ends_stretch(
+    R: np.ndarray, target_stretch: np.ndarray, alphas: np.ndarray, out: np.ndarray
+) -> None:
+    """Writes R ((1 - t) I + t S_target) of (9, g, T) rotations and (9, g, 1)
+    target stretches at the times t = `alphas` into `out` (3, 3, g, T), as
+    R + t R (S_target - I), which needs no temporary the size of the maps."""
+    multiply_entries(R, target_stretch - IDENTITY[:, None, None], out=out)
+    out *= alphas
+    out += R.reshape(3, 3, *R.shape[1:])
 
 
 def _inverse_volume_scale(s: np.ndarray) -> np.ndarray:
     """(...) inverse cube roots of the determinants of (6, ...) symmetric
-    positive definite matrices given by their `UPPER` entries."""
+    matrices given by their `UPPER` entries (1 where det <= 0, as
+    `_volume_scale`)."""
     a, b, c, d, e, g = s
     det = a * (d * g - e * e) - b * (b * g - c * e) + c * (b * e - c * d)
+    det[~(det > 0)] = 1.0  # a degenerate face's stretch: left as it is
     # A power is about twice as fast as a cube root and a division.
     return np.power(det, -1.0 / 3.0, out=det)
 
@@ -169,7 +192,7 @@ class GradientParts:
         paths: Sequence[Sequence[int]],
         stretch: str = "ends",
         faces: np.ndarray | None = None,
-    ) -> tuple[list[np.ndarray], np.ndarray]:
+    ) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
         """Per part, every face's maps from the source to its path shapes.
 
         Parameters
@@ -191,6 +214,10 @@ class GradientParts:
             entries of their stretches scaled to determinant 1.
         target_stretch : (9, f) every face's stretch from the source to the
             target.
+        flat : (f,) bool, with stretch "path" the faces that are (nearly)
+            flat in a shape of their path (their stretch's determinant is
+            at most `FLAT_DETERMINANT`): they have no shape of determinant 1
+            there, and take the ends' stretch instead; else all False.
 
         Notes
         -----
@@ -211,7 +238,7 @@ class GradientParts:
         target_stretch[:, degenerate] = IDENTITY[:, None]
         q_target = quaternion_entries(R)
         with_shapes = stretch == "path"
-        curves = []
+        curves, flat = [], np.zeros(len(self.F), dtype=bool)
         for path, part in zip(paths, self.part_faces(len(paths)), strict=True):
             count = part.stop - part.start
             # Shapes last, so that a part's Bezier curves are one matrix product.
@@ -234,8 +261,9 @@ class GradientParts:
             C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
             if with_shapes:
                 C[4:] = (S[UPPER] / _volume_scale(S)).transpose(0, 2, 1)
+                flat[part] = (_determinant(S) <= FLAT_DETERMINANT).any(axis=0)
             curves.append(C)
-        return curves, target_stretch
+        return curves, target_stretch, flat
 
     def frames(
         self,
@@ -281,17 +309,17 @@ class GradientParts:
         # The source is the rest shape: its Laplacian, factorised once for
         # all the frames, weighs the fit by the source's own face areas.
         solver = PoissonSolver.prepare(self.X[source], self.F, self.ordering)
-        curves, target_stretch = self.controls(paths, stretch, solver.faces)
+        curves, target_stretch, flat = self.controls(paths, stretch, solver.faces)
         timings["setup"] = 1e3 * (time.perf_counter() - start)
         start = time.perf_counter()
         a = alphas[inner]
-        A = self._maps(paths, a, curves, target_stretch, solver.faces)
+        A = self._maps(paths, a, curves, target_stretch, flat, solver.faces)
         goal = self._goal(paths, a, solver.components)
         frames[inner] = place_components(solver.solve(A), solver.components, *goal)
         timings["frames"] = 1e3 * (time.perf_counter() - start)
         return frames
 
-    def _maps(self, paths, alphas, curves, target_stretch, faces):
+    def _maps(self, paths, alphas, curves, target_stretch, flat, faces):
         """(3, g, T, 3) every face's map from the source at every time, in
         `poisson.PoissonSolver.solve`'s layout."""
         f, T = len(self.F), len(alphas)
@@ -307,20 +335,22 @@ class GradientParts:
         target_stretch = (target_stretch if every else target_stretch[:, faces])[
             ..., None
         ]
-        if len(C) == 4:  # R ((1 - t) I + t S_target) = R + t R (S_target - I)
-            # (this order needs no temporary the size of the maps)
-            multiply_entries(R, target_stretch - IDENTITY[:, None, None], out=rows)
-            rows *= alphas
-            rows += R.reshape(3, 3, *R.shape[1:])
+        if len(C) == 4:
+            _ends_stretch(R, target_stretch, alphas, rows)
             return targets
         # The path's shape at the ends' scale (a Bernstein mean of symmetric
         # positive definite stretches of determinant 1 is one, of determinant
-        # >= 1).
+        # >= 1; a face degenerate in a path shape keeps its stretch).
         s = C[4:]
         scale = (1.0 - alphas) + alphas * _volume_scale(target_stretch)
         scale *= _inverse_volume_scale(s)
         s *= scale
         multiply_entries(R, [s[i] for i in SYMMETRIC], out=rows)
+        flat = np.flatnonzero(flat if every else flat[faces])
+        if len(flat):
+            ends = np.empty((3, 3, len(flat), T))
+            _ends_stretch(R[:, flat], target_stretch[:, flat], alphas, ends)
+            rows[:, :, flat] = ends
         return targets
 
     def _goal(self, paths, alphas, components) -> tuple[np.ndarray, np.ndarray]:

@@ -103,8 +103,8 @@ def _newton(
     Y: np.ndarray, C: np.ndarray, d: np.ndarray, iterations: int, tol: float
 ) -> np.ndarray:
     """Scaled Newton steps on (9, N) matrices Y with cofactors C and
-    determinants d (all overwritten), each matrix until none of its entries
-    moves by `tol`."""
+    determinants d, each matrix until none of its entries moves by `tol`;
+    the result is written into Y (C and d are scratch)."""
     out = Y
     active = np.arange(Y.shape[1])  # the columns of `out` still iterating
     Z, scratch = np.empty_like(Y), np.empty_like(Y)
@@ -141,7 +141,8 @@ def polar_rotation_entries(
     ----------
     E : (9, ...) entries of the maps J.
     iterations : at most this many Newton steps.
-    tol : stop when every entry moved by less than this in a step.
+    tol : a matrix is done when none of its entries moved by this much in a
+        step.
 
     Returns
     -------
@@ -285,7 +286,8 @@ def bezier_entries(
 
     Parameters
     ----------
-    E : (k, ..., c) k entries (4 of a quaternion, 9 of a matrix) of c
+    E : (k, ..., c) k entries (4 of a quaternion, 9 of a matrix, or both
+        side by side) of c
         control points each, e.g. a path's c shapes; quaternions
         sign-continuous along the controls (`continuous_quaternions`).
     alphas : (T,) times in [0, 1].
