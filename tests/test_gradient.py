@@ -9,7 +9,8 @@ from partmorph.gradient import (
     SYMMETRIC,
     UPPER,
     GradientParts,
-    _inverse_volume_scale,
+    _determinant,
+    _determinant_power,
     area_spread,
     database_stretch,
 )
@@ -210,7 +211,9 @@ def test_a_product_takes_a_symmetric_matrix_as_views_of_its_six_entries():
     product = multiply_entries(entries(A), [six[i] for i in SYMMETRIC])
     np.testing.assert_allclose(matrices(product), A @ S, atol=1e-12)
     np.testing.assert_allclose(
-        _inverse_volume_scale(six), np.linalg.det(S) ** (-1 / 3), rtol=1e-12
+        _determinant_power(_determinant([six[i] for i in SYMMETRIC]), -1 / 3),
+        np.linalg.det(S) ** (-1 / 3),
+        rtol=1e-12,
     )
 
 

@@ -69,8 +69,9 @@ FLAT_DETERMINANT = 1e-9
 this is (nearly) flat there: its stretch has no shape of determinant 1."""
 
 
-def _determinant(S: np.ndarray) -> np.ndarray:
-    """(...) determinants of (9, ...) entry-major matrices."""
+def _determinant(S: np.ndarray | Sequence[np.ndarray]) -> np.ndarray:
+    """(...) determinants of (9, ...) entry-major matrices (or of nine
+    arrays (...), as `rotations.multiply_entries` takes them)."""
     return (
         S[0] * (S[4] * S[8] - S[5] * S[7])
         - S[1] * (S[3] * S[8] - S[5] * S[6])
@@ -78,11 +79,13 @@ def _determinant(S: np.ndarray) -> np.ndarray:
     )
 
 
-def _volume_scale(S: np.ndarray) -> np.ndarray:
-    """(...) cube roots of det S of (9, ...) entry-major stretches (1 where
-    det <= 0)."""
-    det = _determinant(S)
-    return np.where(det > 0, np.cbrt(np.maximum(det, 0.0)), 1.0)
+def _determinant_power(det: np.ndarray, power: float) -> np.ndarray:
+    """det ** power of (...) determinants, in place; 1 where det <= 0 (a
+    face flat or flipped there keeps its stretch's scale). With power 1/3,
+    a stretch's volume scale; with -1/3, what scales it to determinant 1 (a
+    power is about twice as fast as a cube root and a division)."""
+    det[~(det > 0)] = 1.0
+    return np.power(det, power, out=det)
 
 
 def _ends_stretch(
@@ -94,17 +97,6 @@ def _ends_stretch(
     multiply_entries(R, target_stretch - IDENTITY[:, None, None], out=out)
     out *= alphas
     out += R.reshape(3, 3, *R.shape[1:])
-
-
-def _inverse_volume_scale(s: np.ndarray) -> np.ndarray:
-    """(...) inverse cube roots of the determinants of (6, ...) symmetric
-    matrices given by their `UPPER` entries (1 where det <= 0, as
-    `_volume_scale`)."""
-    a, b, c, d, e, g = s
-    det = a * (d * g - e * e) - b * (b * g - c * e) + c * (b * e - c * d)
-    det[~(det > 0)] = 1.0  # a degenerate face's stretch: left as it is
-    # A power is about twice as fast as a cube root and a division.
-    return np.power(det, -1.0 / 3.0, out=det)
 
 
 ONE_SUBJECT_AREA_SPREAD = 0.05
@@ -260,8 +252,10 @@ class GradientParts:
                     S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
             C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
             if with_shapes:
-                C[4:] = (S[UPPER] / _volume_scale(S)).transpose(0, 2, 1)
-                flat[part] = (_determinant(S) <= FLAT_DETERMINANT).any(axis=0)
+                det = _determinant(S)
+                flat[part] = (det <= FLAT_DETERMINANT).any(axis=0)
+                unit = S[UPPER] * _determinant_power(det, -1.0 / 3.0)
+                C[4:] = unit.transpose(0, 2, 1)
             curves.append(C)
         return curves, target_stretch, flat
 
@@ -342,10 +336,12 @@ class GradientParts:
         # positive definite stretches of determinant 1 is one, of determinant
         # >= 1; a face degenerate in a path shape keeps its stretch).
         s = C[4:]
-        scale = (1.0 - alphas) + alphas * _volume_scale(target_stretch)
-        scale *= _inverse_volume_scale(s)
+        S = [s[i] for i in SYMMETRIC]  # views: they see s scaled in place
+        target_scale = _determinant_power(_determinant(target_stretch), 1.0 / 3.0)
+        scale = (1.0 - alphas) + alphas * target_scale
+        scale *= _determinant_power(_determinant(S), -1.0 / 3.0)
         s *= scale
-        multiply_entries(R, [s[i] for i in SYMMETRIC], out=rows)
+        multiply_entries(R, S, out=rows)
         flat = np.flatnonzero(flat if every else flat[faces])
         if len(flat):
             ends = np.empty((3, 3, len(flat), T))
