@@ -82,8 +82,8 @@ def _determinant(S: np.ndarray | Sequence[np.ndarray]) -> np.ndarray:
 def _determinant_power(det: np.ndarray, power: float) -> np.ndarray:
     """det ** power of (...) determinants, in place; 1 where det <= 0 (a
     face flat or flipped there keeps its stretch's scale). With power 1/3,
-    a stretch's volume scale; with -1/3, what scales it to determinant 1 (a
-    power is about twice as fast as a cube root and a division)."""
+    a stretch's volume scale; with -1/3, what scales it to determinant 1 (one
+    power instead of a cube root and a division)."""
     det[~(det > 0)] = 1.0
     return np.power(det, power, out=det)
 
