@@ -1,11 +1,19 @@
+import igl
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import trimesh
 from conftest import tube
 
 from partmorph.errors import PartmorphError
-from partmorph.geometry import deformation_gradients
-from partmorph.poisson import PoissonSolver, place_components, target_gradients
+from partmorph.geometry import deformation_gradients, face_areas, face_frame_entries
+from partmorph.poisson import (
+    PoissonSolver,
+    assembled_system,
+    mesh_ordering,
+    place_components,
+    target_gradients,
+)
 
 
 def _sphere(subdivisions=2):
@@ -60,3 +68,43 @@ def test_a_numerically_singular_rest_mesh_is_refused():
     V[0] = 1e20
     with pytest.raises(PartmorphError, match="the source shape's Laplacian is"):
         PoissonSolver.prepare(V, F)
+
+
+def _system(V, F, ordering):
+    return assembled_system(
+        face_frame_entries(V, F), face_areas(V, F), ordering.assembly
+    )
+
+
+def test_the_system_is_libigls_cotangent_laplacian_and_area_weighted_divergence():
+    V, F = _sphere()
+    V = V * [1.5, 1.0, 0.6] + 0.05 * np.random.default_rng(4).normal(size=V.shape)
+    ordering = mesh_ordering(F, len(V))
+    L, divergence = _system(V, F, ordering)
+    rows = ordering.unknowns[ordering.order]  # the factor's order
+    np.testing.assert_allclose(
+        L.toarray(), -igl.cotmatrix(V, F)[rows][:, rows].toarray(), atol=1e-12
+    )
+    G = igl.grad(V, F)
+    expected = (G.T @ sp.diags(np.tile(face_areas(V, F), 3)))[rows]
+    np.testing.assert_allclose(divergence.toarray(), expected.toarray(), atol=1e-14)
+
+
+def test_an_ordering_serves_the_same_faces_in_another_order():
+    V, F = _sphere()
+    ordering = mesh_ordering(F, len(V))
+    shuffle = np.random.default_rng(5).permutation(len(F))
+    L, divergence = _system(V, F, ordering)
+    L2, divergence2 = _system(V, F[shuffle], ordering.for_faces(F[shuffle]))
+    # The same sums in another order.
+    np.testing.assert_allclose(L2.toarray(), L.toarray(), rtol=1e-14, atol=0)
+    columns = (np.arange(3)[:, None] * len(F) + shuffle).reshape(-1)
+    np.testing.assert_array_equal(
+        divergence2.toarray(), divergence.toarray()[:, columns]
+    )
+    # A solver handed the ordering of the faces in the other order still fits.
+    W = V * 1.3
+    solver = PoissonSolver.prepare(V, F[shuffle], ordering)
+    A = target_gradients(deformation_gradients(V, W, F[shuffle])[None])
+    (solved,) = solver.solve(A)
+    np.testing.assert_allclose(solved - solved.mean(0), W - W.mean(0), atol=1e-9)

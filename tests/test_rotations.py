@@ -5,6 +5,7 @@ from scipy.spatial.transform import Rotation
 
 from partmorph.geometry import polar
 from partmorph.rotations import (
+    NEWTON_BLOCK,
     bezier_entries,
     continuous_quaternions,
     entries,
@@ -49,7 +50,8 @@ def test_entries_round_trip_and_the_algebra_matches_numpy():
 
 def test_polar_rotations_match_the_svd():
     rng = np.random.default_rng(1)
-    J = _maps(rng, 500)
+    # More than two blocks, the last one partial.
+    J = _maps(rng, 2 * NEWTON_BLOCK + 500)
     R = _polar(J)
     np.testing.assert_allclose(R, polar(J)[0], atol=1e-12)
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
@@ -57,10 +59,11 @@ def test_polar_rotations_match_the_svd():
 
 def test_flipped_and_degenerate_maps_get_the_guarded_svd_factor():
     rng = np.random.default_rng(2)
-    J = _maps(rng, 30)
+    J = _maps(rng, NEWTON_BLOCK + 30)
     J[:10] *= -1.0  # det < 0
     J[10:15] = 0.0  # no map at all
     J[15:20, :, 2] = 0.0  # rank 2
+    J[-5:] *= -1.0  # in the second block too
     R = _polar(J)
     np.testing.assert_allclose(R, polar(J)[0], atol=1e-12)
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)

@@ -144,8 +144,9 @@ class GradientParts:
     labels : (n,) part of every vertex.
     face_part : (f,) part of every face of F (`segmentation.face_parts`).
     dominant : the dominant part, whose centroid places every frame.
-    ordering : the connectivity's elimination order (`poisson.mesh_ordering`),
-        shared by every source's factorisation.
+    ordering : the connectivity's elimination order and the assembly of its
+        system for F (`poisson.mesh_ordering`), shared by every source's
+        factorisation.
     """
 
     X: np.ndarray
@@ -166,13 +167,18 @@ class GradientParts:
     ) -> GradientParts:
         """Parameters: X (m, n, 3) aligned database; F (f, 3) triangles;
         labels (n,) part index per vertex; dominant, the dominant part;
-        ordering, `poisson.mesh_ordering(F, n)` if at hand."""
+        ordering, `poisson.mesh_ordering(F, n)` if at hand (of F in any
+        order)."""
         F = np.asarray(F, dtype=np.int64)
-        if ordering is None:
-            ordering = mesh_ordering(F, X.shape[1])
         part = face_parts(F, labels)
         order = np.argsort(part, kind="stable")
-        return cls(X, F[order], labels, part[order], dominant, ordering)
+        F = F[order]
+        # The solves' assembly is for the faces in this order.
+        if ordering is None:
+            ordering = mesh_ordering(F, X.shape[1])
+        else:
+            ordering = ordering.for_faces(F)
+        return cls(X, F, labels, part[order], dominant, ordering)
 
     def part_faces(self, K: int) -> list[slice]:
         """The block of F of each of the K parts."""

@@ -9,15 +9,15 @@ factorisation is made once per rest mesh and reused for every frame.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
-import igl
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from .errors import PartmorphError
-from .geometry import face_areas, vertex_components
+from .geometry import face_frame_entries, vertex_components
+from .rotations import inverse_entries
 
 DEGENERATE_AREA = 1e-12
 """A face whose area is below this fraction of the mean face area is
@@ -35,11 +35,89 @@ class MeshOrdering:
     unknowns : (u,) the vertices solved for: all but the first of each
         component.
     order : (u,) a fill-reducing order of the unknowns (minimum degree).
+    assembly : where every face's terms go in the Laplacian and the
+        divergence of the unknowns in that order (`SystemAssembly`); it
+        depends on the order of the faces, the rest on their set only.
     """
 
     components: np.ndarray
     unknowns: np.ndarray
     order: np.ndarray
+    assembly: SystemAssembly
+
+    def for_faces(self, F: np.ndarray) -> MeshOrdering:
+        """The same ordering for F (f, 3), the same triangles in another
+        order: only the assembly changes."""
+        F = np.asarray(F, dtype=np.int64)
+        factor_order = self.unknowns[self.order]
+        return replace(
+            self, assembly=SystemAssembly.of(F, len(self.components), factor_order)
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class SystemAssembly:
+    """The sparsity of a connectivity's Poisson system, and where each
+    face's terms go in it, so that a rest shape's system is two gathers.
+
+    With the unknowns in the factor's order, a face's three vertices a, b
+    contribute ``area <grad phi_a, grad phi_b>`` to the Laplacian's entry
+    (a, b) and ``area grad phi_a[j]`` to the divergence's entry (a, (j, face)).
+
+    Attributes
+    ----------
+    faces : (f, 3) the triangles this is for.
+    laplacian_indptr, laplacian_indices : the (u, u) Laplacian's CSC
+        pattern.
+    laplacian_slots : (9, f) the entry of local pair (a, b) (row 3 a + b) of
+        every face in that pattern's data, or its length (no entry) where a
+        or b is no unknown.
+    divergence_indptr, divergence_indices : the (u, 3f) divergence's CSR
+        pattern, its columns the gradient's rows (axis j, face).
+    divergence_slots : the flat index, in a (3, 3, f) array of the faces'
+        area-weighted gradients (local vertex a, axis j, face), of every
+        entry of that pattern's data.
+    """
+
+    faces: np.ndarray
+    laplacian_indptr: np.ndarray
+    laplacian_indices: np.ndarray
+    laplacian_slots: np.ndarray
+    divergence_indptr: np.ndarray
+    divergence_indices: np.ndarray
+    divergence_slots: np.ndarray
+
+    @classmethod
+    def of(cls, F: np.ndarray, n: int, factor_order: np.ndarray) -> SystemAssembly:
+        """The assembly of triangles F (f, 3) over n vertices, whose unknowns
+        are `factor_order` (u,), in the factor's order."""
+        u, f = len(factor_order), len(F)
+        position = np.full(n, -1, dtype=np.int64)
+        position[factor_order] = np.arange(u)
+        P = position[F].T  # (3, f) every corner's unknown, -1 if pinned
+        # Laplacian: the nine (a, b) pairs of every face, column-major keys.
+        rows = np.repeat(P, 3, axis=0)
+        cols = np.tile(P, (3, 1))
+        known = (rows >= 0) & (cols >= 0)
+        keys, slot = np.unique(cols[known] * u + rows[known], return_inverse=True)
+        slots = np.full((9, f), len(keys), dtype=np.int64)
+        slots[known] = slot
+        # Divergence: entry (a, (j, face)) of every corner a and axis j.
+        corner = np.broadcast_to(P[:, None, :], (3, 3, f)).reshape(-1)
+        column = np.broadcast_to(
+            np.arange(3)[:, None] * f + np.arange(f), (3, 3, f)
+        ).reshape(-1)
+        flat = np.flatnonzero(corner >= 0)
+        flat = flat[np.lexsort((column[flat], corner[flat]))]
+        return cls(
+            F,
+            np.searchsorted(keys, np.arange(u + 1) * u),
+            keys % u,
+            slots,
+            np.searchsorted(corner[flat], np.arange(u + 1)),
+            column[flat],
+            flat,
+        )
 
 
 def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
@@ -64,7 +142,9 @@ def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
     free[used[first]] = False
     unknowns = np.flatnonzero(free)
     if len(unknowns) == 0:
-        return MeshOrdering(components, unknowns, unknowns)
+        return MeshOrdering(
+            components, unknowns, unknowns, SystemAssembly.of(F, n, unknowns)
+        )
     # The pattern of the Laplacian is the vertex adjacency: SuperLU's minimum
     # degree ordering of it, once per connectivity.
     index = np.full(n, -1)
@@ -83,7 +163,9 @@ def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
         diag_pivot_thresh=0.0,
         options={"SymmetricMode": True},
     )
-    return MeshOrdering(components, unknowns, np.argsort(symbolic.perm_c))
+    order = np.argsort(symbolic.perm_c)
+    assembly = SystemAssembly.of(F, n, unknowns[order])
+    return MeshOrdering(components, unknowns, order, assembly)
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,29 +204,33 @@ class PoissonSolver:
         ----------
         V : (n, 3) rest vertices.
         F : (f, 3) triangles.
-        ordering : `mesh_ordering(F)`, the connectivity's components and
-            fill-reducing order, to reuse across rest shapes of one
-            connectivity (it is used when no face of V is degenerate).
+        ordering : `mesh_ordering(F)`, the connectivity's components,
+            fill-reducing order and assembly, to reuse across rest shapes of
+            one connectivity (it is used when no face of V is degenerate; made
+            for the faces in another order, it costs a new assembly).
         """
         V = np.asarray(V, dtype=np.float64)
         F = np.asarray(F, dtype=np.int64)
-        area = face_areas(V, F)
+        frames = face_frame_entries(V, F)
+        # Its normal has length sqrt(2 area).
+        area = 0.5 * (frames[2] ** 2 + frames[5] ** 2 + frames[8] ** 2)
         good = area > DEGENERATE_AREA * max(area.mean(), 1e-300)
         faces = np.flatnonzero(good) if not good.all() else np.arange(len(F))
         if ordering is None or not good.all():
             ordering = mesh_ordering(F[faces], len(V))
-        G = igl.grad(V, F[faces]).tocsr()
-        divergence = (G.T @ sp.diags(np.tile(area[faces], 3))).tocsr()
-        unknowns = ordering.unknowns
+        elif not np.array_equal(ordering.assembly.faces, F):
+            ordering = ordering.for_faces(F)
+        factor_order = ordering.unknowns[ordering.order]
+        L, divergence = assembled_system(
+            frames[:, faces] if len(faces) < len(F) else frames,
+            area[faces],
+            ordering.assembly,
+        )
         factor = None
-        if len(unknowns):
+        if len(factor_order):
             # In the fill-reducing order, which keeps the factor small; the
             # Laplacian is symmetric positive definite once the pins are out,
             # so no pivoting either.
-            order = unknowns[ordering.order]
-            # The whole Laplacian, then its rows and columns in that order:
-            # cheaper than permuting the (3g, n) gradient's columns.
-            L = (divergence @ G).tocsr()[order][:, order].tocsc()
             try:
                 factor = splu(
                     L,
@@ -160,8 +246,7 @@ class PoissonSolver:
                     "triangles are too degenerate (a vertex far away from its "
                     "neighbours?) for the gradient-domain solve"
                 ) from None
-            unknowns = order
-        return cls(faces, ordering.components, unknowns, divergence[unknowns], factor)
+        return cls(faces, ordering.components, factor_order, divergence, factor)
 
     @property
     def vertex_count(self) -> int:
@@ -190,6 +275,65 @@ class PoissonSolver:
         if len(self.unknowns):
             X[self.unknowns] = self.factor.solve(np.ascontiguousarray(rhs))
         return X.reshape(-1, T, 3).transpose(1, 0, 2)
+
+
+def assembled_system(
+    frames: np.ndarray, area: np.ndarray, assembly: SystemAssembly
+) -> tuple[sp.csc_matrix, sp.csr_matrix]:
+    """The Laplacian and divergence of one rest shape.
+
+    Parameters
+    ----------
+    frames : (9, g) entry-major face frames (`geometry.face_frame_entries`)
+        of the rest shape's faces `assembly.faces`, none degenerate.
+    area : (g,) their areas.
+    assembly : `SystemAssembly` of those faces.
+
+    Returns
+    -------
+    L : (u, u) CSC ``G.T @ diag(area) @ G`` on the unknowns, in the factor's
+        order (the cotangent Laplacian, positive semi-definite), G the
+        (3g, n) gradient operator of the faces (its rows all x-derivatives,
+        then y, then z).
+    divergence : (u, 3g) CSR ``G.T @ diag(area)`` on the same rows.
+    """
+    g = len(area)
+    inverse, _ = inverse_entries(frames)
+    # The hat functions' gradients (corner a, axis j, face): the first two
+    # rows of a frame's inverse are those of corners 1 and 2 (the dual basis
+    # of e1, e2 in the face's plane), and the three sum to 0.
+    weighted = np.empty((3, 3, g))
+    weighted[1], weighted[2] = inverse[0:3], inverse[3:6]
+    weighted[0] = -weighted[1] - weighted[2]
+    # <grad phi_a, grad phi_b> of every corner pair.
+    terms = np.empty((3, 3, g))
+    terms[1, 1] = np.einsum("jf,jf->f", weighted[1], weighted[1])
+    terms[1, 2] = terms[2, 1] = np.einsum("jf,jf->f", weighted[1], weighted[2])
+    terms[2, 2] = np.einsum("jf,jf->f", weighted[2], weighted[2])
+    terms[0, 1] = terms[1, 0] = -terms[1, 1] - terms[1, 2]
+    terms[0, 2] = terms[2, 0] = -terms[1, 2] - terms[2, 2]
+    terms[0, 0] = -terms[0, 1] - terms[0, 2]
+    terms *= area
+    weighted *= area
+    u = len(assembly.laplacian_indptr) - 1
+    nnz = len(assembly.laplacian_indices)
+    data = np.bincount(
+        assembly.laplacian_slots.reshape(-1),
+        weights=terms.reshape(-1),
+        minlength=nnz + 1,
+    )[:nnz]  # the last bin gathers the pinned vertices' terms
+    L = sp.csc_matrix(
+        (data, assembly.laplacian_indices, assembly.laplacian_indptr), shape=(u, u)
+    )
+    divergence = sp.csr_matrix(
+        (
+            weighted.reshape(-1)[assembly.divergence_slots],
+            assembly.divergence_indices,
+            assembly.divergence_indptr,
+        ),
+        shape=(u, 3 * g),
+    )
+    return L, divergence
 
 
 def target_gradients(A: np.ndarray) -> np.ndarray:

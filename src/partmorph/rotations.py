@@ -103,11 +103,16 @@ def _newton(
     Y: np.ndarray, C: np.ndarray, d: np.ndarray, iterations: int, tol: float
 ) -> np.ndarray:
     """Scaled Newton steps on (9, N) matrices Y with cofactors C and
-    determinants d, each matrix until none of its entries moves by `tol`;
-    the result is written into Y (C and d are scratch)."""
+    determinants d, each matrix until its error is about `tol`; the result is
+    written into Y (C and d are scratch).
+
+    The convergence is quadratic: a step that moves no entry by more than
+    sqrt(tol) leaves an error of about tol (half its square), so that matrix
+    is done without a further step to confirm it."""
     out = Y
     active = np.arange(Y.shape[1])  # the columns of `out` still iterating
     Z, scratch = np.empty_like(Y), np.empty_like(Y)
+    step = np.sqrt(tol)
     for _ in range(iterations):
         g = np.cbrt(d)  # d > 0 throughout: the iteration keeps det X > 0
         np.multiply(Y, 0.5 / g, out=Z)
@@ -115,7 +120,7 @@ def _newton(
         Z += scratch
         np.subtract(Z, Y, out=scratch)
         np.abs(scratch, out=scratch)
-        moving = scratch.max(axis=0) >= tol
+        moving = scratch.max(axis=0) >= step
         Y, Z = Z, Y
         if not moving.all():  # the converged ones are done: set them aside
             out[:, active[~moving]] = Y[:, ~moving]
@@ -132,6 +137,12 @@ def _newton(
     return out
 
 
+NEWTON_BLOCK = 8192
+"""`polar_rotation_entries` iterates on this many matrices at a time: blocks
+whose buffers stay in the cache are faster than one pass over them all
+(`benchmarks/bench_engine.py`)."""
+
+
 def polar_rotation_entries(
     E: np.ndarray, iterations: int = 20, tol: float = 1e-14
 ) -> np.ndarray:
@@ -141,8 +152,7 @@ def polar_rotation_entries(
     ----------
     E : (9, ...) entries of the maps J.
     iterations : at most this many Newton steps.
-    tol : a matrix is done when none of its entries moved by this much in a
-        step.
+    tol : the accuracy of a matrix's entries when it is done (`_newton`).
 
     Returns
     -------
@@ -172,7 +182,9 @@ def polar_rotation_entries(
     Y = M if everything else M[:, good]
     C = C if everything else C[:, good]
     d = det if everything else det[good]
-    Y = _newton(Y, C, d, iterations, tol)
+    for start in range(0, Y.shape[1], NEWTON_BLOCK):
+        block = slice(start, start + NEWTON_BLOCK)
+        _newton(Y[:, block], C[:, block], d[block], iterations, tol)
     if everything:
         return Y.reshape(shape)
     out = np.empty_like(M)
