@@ -24,6 +24,7 @@ interpolate:
   avoid: []
   avoid_self_intersecting: null
   stretch: auto
+  progress: index
 evaluate:
   parts: []
   pairs: 3

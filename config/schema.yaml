@@ -225,6 +225,16 @@ properties:
           path and only its scale goes from end to end (for databases of one
           subject); auto = path where the database's surface areas spread by
           less than 5 % (one subject), else ends.
+      progress:
+        type: string
+        enum: [index, length]
+        default: index
+        description: >
+          Method parts: how far along its path each part is at an alpha.
+          index = by its path shapes' index, as the paper's Bezier curves;
+          length = by its path's length (each step the L2 distance of the
+          part's vertices), so that all parts progress alike however unevenly
+          their paths are spaced.
   evaluate:
     type: object
     additionalProperties: false

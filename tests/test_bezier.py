@@ -1,6 +1,6 @@
 import numpy as np
 
-from partmorph.bezier import bernstein_basis, bezier_frames, de_casteljau
+from partmorph.bezier import bernstein_basis, bezier_frames, de_casteljau, length_times
 
 
 def test_bernstein_equals_de_casteljau():
@@ -26,3 +26,30 @@ def test_two_control_points_move_exactly_linearly():
     alphas = np.linspace(0, 1, 11)
     linear = (1 - alphas)[:, None, None] * P[0] + alphas[:, None, None] * P[1]
     np.testing.assert_allclose(bezier_frames(P, alphas), linear, atol=1e-15)
+
+
+def test_length_times_cover_each_fraction_of_the_paths_length():
+    rng = np.random.default_rng(3)
+    alphas = np.r_[0.0, np.sort(rng.uniform(size=20)), 1.0]
+    for lengths in (
+        [1.0, 1.0, 8.0],
+        rng.uniform(0.1, 3.0, size=9),
+        [0.0, 2.0, 0.0, 1.0],
+    ):
+        lengths = np.array(lengths)
+        t = length_times(lengths, alphas)
+        s = np.r_[0.0, np.cumsum(lengths)] / lengths.sum()
+        covered = [de_casteljau(s, time) for time in t]
+        np.testing.assert_allclose(covered, alphas, atol=1e-12)
+        assert np.all(np.diff(t) > 0) and t[0] == 0.0 and t[-1] == 1.0
+    # Two short steps, then a long one: half the length is past half the time.
+    assert length_times(np.array([1.0, 1.0, 8.0]), np.array([0.5]))[0] > 0.5
+
+
+def test_even_steps_one_step_or_no_length_leave_alpha():
+    alphas = np.linspace(0.0, 1.0, 11)
+    np.testing.assert_allclose(
+        length_times(np.full(6, 2.5), alphas), alphas, atol=1e-15
+    )
+    assert np.array_equal(length_times(np.array([3.0]), alphas), alphas)
+    assert np.array_equal(length_times(np.zeros(4), alphas), alphas)

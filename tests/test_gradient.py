@@ -3,6 +3,7 @@ import pytest
 from conftest import bent_tubes, real_database, twisting_tubes
 
 from partmorph.arap import ArapMorph
+from partmorph.bezier import bezier_frames, length_times
 from partmorph.geometry import close_boundaries, self_intersecting_faces, signed_volume
 from partmorph.gradient import (
     ONE_SUBJECT_AREA_SPREAD,
@@ -64,12 +65,44 @@ def test_the_dominant_part_follows_its_centroid_curve():
     paths = _paths(X, labels, 0, 9)
     alphas = np.array([0.25, 0.5])
     frames = parts.frames(paths, alphas)
-    from partmorph.bezier import bezier_frames
-
     dom = labels == seg.dominant
     path = list(paths[seg.dominant])
     expected = bezier_frames(X[path][:, dom].mean(axis=1)[:, None], alphas)[:, 0]
     np.testing.assert_allclose(frames[:, dom].mean(axis=1), expected, atol=1e-12)
+
+
+def test_progress_by_length_times_each_part_by_its_own_paths_length():
+    X, F, labels = bent_tubes(m=10, seed=4)
+    parts, seg = _prepared(X, F, labels)
+    paths = [(2, 5, 7)] + [(2, 7)] * (seg.part_count - 1)
+    alphas = np.array([0.2, 0.5, 0.9])
+    times = parts.part_times(paths, alphas, "length")
+    part0 = labels == 0
+    lengths = [np.linalg.norm(X[b][part0] - X[a][part0]) for a, b in [(2, 5), (5, 7)]]
+    np.testing.assert_array_equal(times[0], length_times(np.array(lengths), alphas))
+    assert all(np.array_equal(t, alphas) for t in times[1:])  # one step each
+    assert all(t is alphas for t in parts.part_times(paths, alphas, "index"))
+
+
+def test_progress_by_length_keeps_the_ends_and_places_by_the_dominant_time():
+    X, F, labels = bent_tubes(m=10, seed=6)
+    parts, seg = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 9)
+    assert any(len(path) > 2 for path in paths)
+    alphas = np.array([0.0, 0.25, 0.5, 1.0])
+    frames = parts.frames(paths, alphas, progress="length")
+    assert np.array_equal(frames[0], X[0]) and np.array_equal(frames[-1], X[9])
+    inner = alphas[1:-1]
+    time = parts.part_times(paths, inner, "length")[seg.dominant]
+    dom = labels == seg.dominant
+    path = list(paths[seg.dominant])
+    expected = bezier_frames(X[path][:, dom].mean(axis=1)[:, None], time)[:, 0]
+    np.testing.assert_allclose(frames[1:-1, dom].mean(axis=1), expected, atol=1e-12)
+    # Direct paths have one step: the same frames as by index, bit for bit.
+    direct = [(0, 9)] * seg.part_count
+    np.testing.assert_array_equal(
+        parts.frames(direct, alphas, progress="length"), parts.frames(direct, alphas)
+    )
 
 
 def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding():

@@ -275,3 +275,17 @@ def test_the_stretch_auto_is_the_one_the_database_calls_for(interpolator):
     same = interpolator.interpolate(2, 9, alphas, Query("parts", stretch=chosen))
     assert auto.stretch == same.stretch == chosen
     assert np.array_equal(auto.frames, same.frames)
+
+
+def test_the_progress_reaches_the_frames_and_the_summary(interpolator):
+    alphas = np.linspace(0, 1, 5)
+    names = tuple(f"s{i}" for i in range(len(interpolator.X)))
+    parts = interpolator.segmentation.part_names
+    index = interpolator.interpolate(2, 9, alphas, Query("parts"))
+    length = interpolator.interpolate(2, 9, alphas, Query("parts", progress="length"))
+    assert index.progress == "index" and length.progress == "length"
+    assert length.summary(names, parts)["progress"] == "length"
+    assert any(len(p.shapes) > 2 for p in length.paths)
+    assert not np.allclose(index.frames[1:-1], length.frames[1:-1])
+    paper = interpolator.interpolate(2, 9, alphas, Query("paper", progress="length"))
+    assert paper.progress is None and "progress" not in paper.summary(names, parts)

@@ -11,6 +11,7 @@ from partmorph.query import (
     MAX_SEAM_WIDTH,
     MAX_TAUBIN_PASSES,
     METHODS,
+    PROGRESSES,
     STRETCHES,
     Query,
     QueryError,
@@ -34,6 +35,7 @@ def test_the_schema_defaults_are_the_query_defaults():
     evaluate = SCHEMA["properties"]["evaluate"]["properties"]
     assert evaluate["methods"]["items"]["enum"] == list(METHODS)
     assert interpolate["stretch"]["enum"] == list(STRETCHES)
+    assert interpolate["progress"]["enum"] == list(PROGRESSES)
     segment = SCHEMA["properties"]["segment"]["properties"]
     assert segment["parts"]["default"] == DEFAULT_PARTS
     assert segment["max_shapes"]["default"] == SEGMENTATION_SHAPES
@@ -75,6 +77,8 @@ def test_bad_parameters_are_named_by_whoever_asks():
         Query("magic")
     with pytest.raises(PartmorphError, match="unknown stretch 'wide'; choose one"):
         Query(stretch="wide")
+    with pytest.raises(PartmorphError, match="unknown progress 'fast'; choose one"):
+        Query(progress="fast")
     # The workflow's config names its key, and reads only the query's keys.
     with pytest.raises(PartmorphError) as error:
         config_query({"frames": 7, "seam_width": 2, "taubin_passes": -1})
@@ -82,6 +86,7 @@ def test_bad_parameters_are_named_by_whoever_asks():
         f"interpolate.taubin_passes must be between 0 and {MAX_TAUBIN_PASSES}, got -1"
     )
     assert config_query({"frames": 7, "stretch": "path"}) == Query(stretch="path")
+    assert config_query({"progress": "length"}) == Query(progress="length")
 
 
 @pytest.mark.parametrize(

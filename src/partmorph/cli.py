@@ -42,6 +42,7 @@ from .query import (
     MAX_TAUBIN_PASSES,
     METHODS,
     PATH_METHODS,
+    PROGRESSES,
     STRETCHES,
     Query,
     QueryError,
@@ -174,6 +175,15 @@ def _add_query_options(p: argparse.ArgumentParser) -> None:
         "scale goes from end to end (path; for databases of one subject), or "
         "auto (the default): path where the shapes' surface areas spread by "
         "less than 5%% (one subject), else ends",
+    )
+    p.add_argument(
+        "--progress",
+        choices=PROGRESSES,
+        default=QUERY.progress,
+        help="method parts: how far along its path each part is at an alpha: "
+        "by its path shapes' index, as the paper's Bezier curves (index, the "
+        "default), or by its path's length, so that all parts progress alike "
+        "(length)",
     )
     p.add_argument(
         "--seam-width",

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import bezier_frames
+from .bezier import bezier_frames, length_times
 from .geometry import face_areas, face_frame_entries
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
 from .rotations import (
@@ -265,12 +265,44 @@ class GradientParts:
             curves.append(C)
         return curves, target_stretch, flat
 
+    def part_times(
+        self, paths: Sequence[Sequence[int]], alphas: np.ndarray, progress: str
+    ) -> list[np.ndarray]:
+        """Every part's Bezier time at each alpha.
+
+        Parameters
+        ----------
+        paths : K shape-index paths.
+        alphas : (T,) times in (0, 1).
+        progress : "index": alpha itself (Eq. 3: every part's curve weighs
+            its path shapes by their index); "length": the time at which the
+            part has covered the fraction alpha of its path's length
+            (`bezier.length_times`), a step's length the L2 distance of the
+            part's vertices between the two shapes (the square root of
+            Eq. 2's weight), so that all parts progress alike however
+            unevenly their paths are spaced.
+
+        Returns
+        -------
+        K arrays (T,).
+        """
+        if progress == "index":
+            return [alphas] * len(paths)
+        times = []
+        for k, path in enumerate(paths):
+            P = self.X[np.ix_(list(path), np.flatnonzero(self.labels == k))]
+            steps = P[1:] - P[:-1]
+            lengths = np.sqrt(np.einsum("cvx,cvx->c", steps, steps))
+            times.append(length_times(lengths, alphas))
+        return times
+
     def frames(
         self,
         paths: Sequence[Sequence[int]],
         alphas: np.ndarray,
         stretch: str = "ends",
         timings_ms: dict[str, float] | None = None,
+        progress: str = "index",
     ) -> np.ndarray:
         """The in-betweens of one query.
 
@@ -286,9 +318,12 @@ class GradientParts:
             curve of the path shapes', so that it matches the rotations the
             path gives, and only its scale goes straight from end to end;
             for databases of one subject, where every shape has the same form.
+            Either way the stretch's scale goes straight, at alpha.
         timings_ms : if given, receives the milliseconds of "setup" (the
             decomposition of every face's maps and the source's
             factorisation) and "frames" (the curves and the solves).
+        progress : "index" or "length", how far along its path each part is
+            at an alpha (`part_times`).
 
         Returns
         -------
@@ -313,19 +348,22 @@ class GradientParts:
         timings["setup"] = 1e3 * (time.perf_counter() - start)
         start = time.perf_counter()
         a = alphas[inner]
-        A = self._maps(paths, a, curves, target_stretch, flat, solver.faces)
-        goal = self._goal(paths, a, solver.components)
+        times = self.part_times(paths, a, progress)
+        A = self._maps(a, times, curves, target_stretch, flat, solver.faces)
+        goal = self._goal(paths, times, solver.components)
         frames[inner] = place_components(solver.solve(A), solver.components, *goal)
         timings["frames"] = 1e3 * (time.perf_counter() - start)
         return frames
 
-    def _maps(self, paths, alphas, curves, target_stretch, flat, faces):
+    def _maps(self, alphas, times, curves, target_stretch, flat, faces):
         """(3, g, T, 3) every face's map from the source at every time, in
-        `poisson.PoissonSolver.solve`'s layout."""
+        `poisson.PoissonSolver.solve`'s layout: its rotation (and shape) on
+        its part's curve at the part's time (`part_times`), its stretch's
+        scale (or the ends' stretch) at alpha."""
         f, T = len(self.F), len(alphas)
         C = np.empty((len(curves[0]), f, T))
-        for k, part in enumerate(self.part_faces(len(paths))):
-            bezier_entries(curves[k], alphas, out=C[:, part])
+        for k, part in enumerate(self.part_faces(len(times))):
+            bezier_entries(curves[k], times[k], out=C[:, part])
         every = len(faces) == f
         C = C if every else C[:, faces]
         # The blended quaternions need no normalising: rotation_entries does.
@@ -355,12 +393,12 @@ class GradientParts:
             rows[:, :, flat] = ends
         return targets
 
-    def _goal(self, paths, alphas, components) -> tuple[np.ndarray, np.ndarray]:
+    def _goal(self, paths, times, components) -> tuple[np.ndarray, np.ndarray]:
         """Anchors and goal positions of `place_components`: the dominant
         part's vertices (and, for the vertices the solve cannot place, every
-        vertex) on their parts' Bezier curves (Eq. 3)."""
+        vertex) on their parts' Bezier curves (Eq. 3) at the parts' times."""
         anchor = self.labels == self.dominant
-        goal = np.zeros((len(alphas), *self.X.shape[1:]))
+        goal = np.zeros((len(times[0]), *self.X.shape[1:]))
         needed = anchor | (components < 0)
         anchored = np.unique(components[anchor & (components >= 0)])
         needed |= (components >= 0) & ~np.isin(components, anchored)
@@ -368,5 +406,5 @@ class GradientParts:
             vertices = np.flatnonzero(needed & (self.labels == k))
             if len(vertices):
                 control = self.X[np.ix_(list(path), vertices)]
-                goal[:, vertices] = bezier_frames(control, alphas)
+                goal[:, vertices] = bezier_frames(control, times[k])
         return anchor, goal

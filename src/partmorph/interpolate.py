@@ -49,6 +49,8 @@ class InterpolatedSequence:
     avoided_self_intersecting : the paths kept off the database shapes in
         which their part self-intersects.
     stretch : the method "parts"'s source of stretch (None for the others).
+    progress : the method "parts"'s progress along the paths (None for the
+        others).
     timings_ms : milliseconds per step: "paths" (the path methods), then
         "bezier" and "merge" (paper, whole, linear), or "setup" (the
         per-pair decomposition; arap also factorises) and "frames" (parts,
@@ -62,6 +64,7 @@ class InterpolatedSequence:
     timings_ms: dict[str, float] = field(default_factory=dict)
     avoided_self_intersecting: bool = False
     stretch: str | None = None
+    progress: str | None = None
 
     def summary(self, names: tuple[str, ...], part_names: tuple[str, ...]) -> dict:
         """JSON-ready description: per part the path as shape names and, for
@@ -86,6 +89,7 @@ class InterpolatedSequence:
             "alphas": self.alphas.tolist(),
             "avoided_self_intersecting": self.avoided_self_intersecting,
             **({"stretch": self.stretch} if self.stretch else {}),
+            **({"progress": self.progress} if self.progress else {}),
             "paths": [
                 {"part": part, "shapes": [names[i] for i in path.shapes]}
                 # Linear and ARAP go straight: no graph, no pruning.
@@ -360,6 +364,7 @@ class Interpolator:
             sequence,
             avoided_self_intersecting=avoid_self_intersecting,
             stretch=self._stretch(query) if query.method == "parts" else None,
+            progress=query.progress if query.method == "parts" else None,
         )
 
     @cached_property
@@ -398,7 +403,11 @@ class Interpolator:
         timings["paths"] = 1e3 * (time.perf_counter() - start)
         if method == "parts":
             frames = self.gradient.frames(
-                [p.shapes for p in paths], alphas, self._stretch(query), timings
+                [p.shapes for p in paths],
+                alphas,
+                self._stretch(query),
+                timings,
+                query.progress,
             )
             return InterpolatedSequence(frames, alphas, paths, method, timings)
 

@@ -40,6 +40,10 @@ PART_METHODS = ("parts", "paper")
 STRETCHES = ("ends", "path", "auto")
 """Where the method "parts" takes each face's stretch from (`gradient`);
 "auto" picks "ends" or "path" from the database (`gradient.database_stretch`)."""
+PROGRESSES = ("index", "length")
+"""How far along its path each part of the method "parts" is at an alpha
+(`gradient.GradientParts.part_times`): by its path shapes' index (Eq. 3) or
+by its path's length."""
 
 _RANGES = {
     "seam_width": MAX_SEAM_WIDTH,
@@ -47,7 +51,7 @@ _RANGES = {
     "taubin_passes": MAX_TAUBIN_PASSES,
 }
 """The integer parameters, each 0..its cap."""
-_CHOICES = {"method": METHODS, "stretch": STRETCHES}
+_CHOICES = {"method": METHODS, "stretch": STRETCHES, "progress": PROGRESSES}
 _LIBRARY_NAMES = {"prune_factor": "the prune factor"}
 """How the library's own messages name a parameter (default: its words)."""
 
@@ -109,6 +113,8 @@ class Query:
     stretch : "ends", "path" or "auto", the method "parts"'s source of each
         face's stretch (`gradient.GradientParts.frames`; "auto":
         `gradient.database_stretch`).
+    progress : "index" or "length", how far along its path each part of the
+        method "parts" is at an alpha (`gradient.GradientParts.part_times`).
 
     Raises
     ------
@@ -124,6 +130,7 @@ class Query:
     taubin_passes: int = 20
     avoid_self_intersecting: bool | None = None
     stretch: str = "auto"
+    progress: str = "index"
 
     def __post_init__(self) -> None:
         for field, choices in _CHOICES.items():
