@@ -1,6 +1,7 @@
 """The method parts' variants against ARAP and linear blending, database by database.
 
 Usage: python benchmarks/compare_variants.py [NAME ...] [--data DIR]
+       [--variants LABEL ...]
 
 For each real database (default all six) as its experiment config sets it up
 (`config/experiments/<name>.yaml`: its main part count, its evaluation pairs,
@@ -15,8 +16,9 @@ alpha = 1/6 .. 5/6), prints per method the mean over the pairs of
 with every volume the signed volume of the surface with its holes closed:
 exact where no triangle intersects, and a quick stand-in for the tables' V
 (which takes the self-union's volume and the unit of a tetrahedron) where
-some do. The variants: parts (the default, ``stretch="auto"``), parts with
-``stretch="ends"`` and ``stretch="path"``, parts without avoiding
+some do. The variants: parts (the default, ``stretch="auto"``,
+``progress="length"``), parts with ``progress="index"`` (the paper's
+Bezier time), with ``stretch="ends"`` and ``stretch="path"``, without avoiding
 self-intersecting shapes, arap (M5), linear (M2).
 """
 
@@ -39,6 +41,7 @@ from partmorph.workflow.pipeline import build_pipeline
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {
     "parts": Query("parts"),
+    "parts, progress index": Query("parts", progress="index"),
     "parts, stretch ends": Query("parts", stretch="ends"),
     "parts, stretch path": Query("parts", stretch="path"),
     "parts, not avoiding": Query("parts", avoid_self_intersecting=False),
@@ -48,7 +51,7 @@ VARIANTS = {
 ALPHAS = np.linspace(0.0, 1.0, 7)
 
 
-def measure(name: str, data: Path) -> dict:
+def measure(name: str, data: Path, variants: list[str]) -> dict:
     config = experiment(name)
     db = ingest(data / name)
     pipeline = build_pipeline(db, 0, config["segment"]["parts"])
@@ -67,7 +70,8 @@ def measure(name: str, data: Path) -> dict:
 
     inner = ALPHAS[1:-1]
     out = {"part_count": seg.part_count, "pairs": len(pairs)}
-    for label, query in VARIANTS.items():
+    for label in variants:
+        query = VARIANTS[label]
         rows = []
         for s, t in pairs:
             frames = interp.interpolate(s, t, ALPHAS, query).frames[1:-1]
@@ -91,8 +95,12 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("names", nargs="*", default=DATABASES)
     parser.add_argument("--data", type=Path, default=ROOT.parent / "shared/data")
+    parser.add_argument(
+        "--variants", nargs="+", choices=list(VARIANTS), default=list(VARIANTS)
+    )
     args = parser.parse_args()
-    print(json.dumps({name: measure(name, args.data) for name in args.names}, indent=2))
+    results = {name: measure(name, args.data, args.variants) for name in args.names}
+    print(json.dumps(results, indent=2))
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ interpolate:
   avoid: []
   avoid_self_intersecting: null
   stretch: auto
-  progress: index
+  progress: length
 evaluate:
   parts: []
   pairs: 3

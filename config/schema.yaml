@@ -228,7 +228,7 @@ properties:
       progress:
         type: string
         enum: [index, length]
-        default: index
+        default: length
         description: >
           Method parts: how far along its path each part is at an alpha.
           index = by its path shapes' index, as the paper's Bezier curves;

@@ -281,8 +281,8 @@ def test_the_progress_reaches_the_frames_and_the_summary(interpolator):
     alphas = np.linspace(0, 1, 5)
     names = tuple(f"s{i}" for i in range(len(interpolator.X)))
     parts = interpolator.segmentation.part_names
-    index = interpolator.interpolate(2, 9, alphas, Query("parts"))
-    length = interpolator.interpolate(2, 9, alphas, Query("parts", progress="length"))
+    index = interpolator.interpolate(2, 9, alphas, Query("parts", progress="index"))
+    length = interpolator.interpolate(2, 9, alphas, Query("parts"))
     assert index.progress == "index" and length.progress == "length"
     assert length.summary(names, parts)["progress"] == "length"
     assert any(len(p.shapes) > 2 for p in length.paths)

@@ -181,9 +181,9 @@ def _add_query_options(p: argparse.ArgumentParser) -> None:
         choices=PROGRESSES,
         default=QUERY.progress,
         help="method parts: how far along its path each part is at an alpha: "
-        "by its path shapes' index, as the paper's Bezier curves (index, the "
-        "default), or by its path's length, so that all parts progress alike "
-        "(length)",
+        "by its path shapes' index, as the paper's Bezier curves (index), or "
+        "by its path's length, so that all parts progress alike (length, the "
+        "default)",
     )
     p.add_argument(
         "--seam-width",

@@ -130,7 +130,7 @@ class Query:
     taubin_passes: int = 20
     avoid_self_intersecting: bool | None = None
     stretch: str = "auto"
-    progress: str = "index"
+    progress: str = "length"
 
     def __post_init__(self) -> None:
         for field, choices in _CHOICES.items():
