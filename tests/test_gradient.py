@@ -4,6 +4,7 @@ from conftest import bent_tubes, real_database, twisting_tubes
 
 from partmorph.arap import ArapMorph
 from partmorph.bezier import bezier_frames, length_times
+from partmorph.errors import PartmorphError
 from partmorph.geometry import close_boundaries, self_intersecting_faces, signed_volume
 from partmorph.gradient import (
     ONE_SUBJECT_AREA_SPREAD,
@@ -82,6 +83,8 @@ def test_progress_by_length_times_each_part_by_its_own_paths_length():
     np.testing.assert_array_equal(times[0], length_times(np.array(lengths), alphas))
     assert all(np.array_equal(t, alphas) for t in times[1:])  # one step each
     assert all(t is alphas for t in parts.part_times(paths, alphas, "index"))
+    with pytest.raises(PartmorphError, match="unknown progress 'fast'; choose one"):
+        parts.part_times(paths, alphas, "fast")
 
 
 def test_progress_by_length_keeps_the_ends_and_places_by_the_dominant_time():

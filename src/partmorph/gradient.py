@@ -36,8 +36,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bezier import bezier_frames, length_times
+from .errors import PartmorphError
 from .geometry import face_areas, face_frame_entries
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
+from .query import PROGRESSES
 from .rotations import (
     bezier_entries,
     continuous_quaternions,
@@ -286,6 +288,10 @@ class GradientParts:
         -------
         K arrays (T,).
         """
+        if progress not in PROGRESSES:
+            raise PartmorphError(
+                f"unknown progress {progress!r}; choose one of {', '.join(PROGRESSES)}"
+            )
         if progress == "index":
             return [alphas] * len(paths)
         times = []
