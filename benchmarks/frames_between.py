@@ -8,7 +8,9 @@ Usage:
 A change meant to keep the frames (a faster solve, say) is checked by
 dumping the frames of the same seeded random pairs with each tree and
 comparing: "compare" prints the largest coordinate difference per query and
-over all, and the largest coordinate, for scale.
+over all, and the largest coordinate, for scale. Each tree runs its own
+default queries: across a change of a default (the progress of `parts` at
+commit 9d78e7f), the comparison measures that change too.
 """
 
 from __future__ import annotations

@@ -30,11 +30,16 @@ def test_two_control_points_move_exactly_linearly():
 
 def test_length_times_cover_each_fraction_of_the_paths_length():
     rng = np.random.default_rng(3)
-    alphas = np.r_[0.0, np.sort(rng.uniform(size=20)), 1.0]
+    # Near the ends too, where a zero-length first or last step flattens the
+    # curve (Newton's method alone converges slowly there).
+    tails = [1e-6, 1e-4, 0.9995, 1.0 - 1e-6]
+    alphas = np.sort(np.r_[0.0, rng.uniform(size=20), tails, 1.0])
     for lengths in (
         [1.0, 1.0, 8.0],
         rng.uniform(0.1, 3.0, size=9),
         [0.0, 2.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 3.0, 1.0, 0.0, 0.0, 0.0],
     ):
         lengths = np.array(lengths)
         t = length_times(lengths, alphas)

@@ -87,6 +87,31 @@ def test_progress_by_length_times_each_part_by_its_own_paths_length():
         parts.part_times(paths, alphas, "fast")
 
 
+def test_every_parts_faces_turn_at_that_parts_own_time():
+    X, F, labels = bent_tubes(m=10, seed=4)
+    parts, seg = _prepared(X, F, labels)
+    paths = _paths(X, labels, 2, 7)
+    alphas = np.array([0.3, 0.6])
+    curves, target_stretch, flat = parts.controls(paths, "ends")
+    faces = np.arange(len(parts.F))
+    times = parts.part_times(paths, alphas, "length")
+    k = next(k for k in range(seg.part_count) if k != seg.dominant)
+    held = list(times)
+    held[k] = np.zeros_like(alphas)  # part k still at its source's rotations
+    A = parts._maps(alphas, held, curves, target_stretch, flat, faces)
+    moving = parts._maps(alphas, times, curves, target_stretch, flat, faces)
+    blocks = parts.part_faces(seg.part_count)
+    # Entry (i, j) of a face's map is A[j, face, time, i] (the solve's layout).
+    maps = np.stack([A[j, blocks[k], :, i] for i in range(3) for j in range(3)])
+    stretch = target_stretch[:, blocks[k], None]
+    expected = (1.0 - alphas) * np.eye(3).reshape(9, 1, 1) + alphas * stretch
+    np.testing.assert_allclose(maps, expected, atol=1e-12)
+    assert not np.allclose(moving[:, blocks[k]], A[:, blocks[k]])
+    others = np.ones(len(parts.F), dtype=bool)
+    others[blocks[k]] = False
+    np.testing.assert_array_equal(A[:, others], moving[:, others])
+
+
 def test_progress_by_length_keeps_the_ends_and_places_by_the_dominant_time():
     X, F, labels = bent_tubes(m=10, seed=6)
     parts, seg = _prepared(X, F, labels)

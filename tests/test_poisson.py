@@ -108,3 +108,23 @@ def test_an_ordering_serves_the_same_faces_in_another_order():
     A = target_gradients(deformation_gradients(V, W, F[shuffle])[None])
     (solved,) = solver.solve(A)
     np.testing.assert_allclose(solved - solved.mean(0), W - W.mean(0), atol=1e-9)
+    assert ordering.has_triangles(F[shuffle][:, [1, 2, 0]])
+
+
+def test_an_ordering_of_other_triangles_is_not_reused():
+    V, F = _sphere(1)
+    ordering = mesh_ordering(F, len(V))
+    with pytest.raises(PartmorphError, match="not those of the mesh ordering"):
+        ordering.for_faces(F[1:])
+    # Two spheres handed the ordering of one: the solver makes its own.
+    V2 = np.concatenate([V, V + [3.0, 0, 0]])
+    F2 = np.concatenate([F, F + len(V)])
+    assert not ordering.has_triangles(F2)
+    W = V2 * 0.8
+    solver = PoissonSolver.prepare(V2, F2, ordering)
+    assert len(np.unique(solver.components)) == 2
+    A = target_gradients(deformation_gradients(V2, W, F2)[None])
+    (solved,) = solver.solve(A)
+    for half in (slice(0, len(V)), slice(len(V), None)):
+        got, want = solved[half], W[half]
+        np.testing.assert_allclose(got - got.mean(0), want - want.mean(0), atol=1e-9)

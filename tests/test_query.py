@@ -86,7 +86,7 @@ def test_bad_parameters_are_named_by_whoever_asks():
         f"interpolate.taubin_passes must be between 0 and {MAX_TAUBIN_PASSES}, got -1"
     )
     assert config_query({"frames": 7, "stretch": "path"}) == Query(stretch="path")
-    assert config_query({"progress": "length"}) == Query(progress="length")
+    assert config_query({"progress": "index"}) == Query(progress="index")
 
 
 @pytest.mark.parametrize(

@@ -41,8 +41,13 @@ def bezier_frames(P: np.ndarray, alphas: np.ndarray) -> np.ndarray:
 
 
 LENGTH_GRID = 1025
-"""`length_times` first inverts on a grid of this many times, then polishes
-by Newton's method."""
+"""`length_times` first brackets each time in a cell of a grid of this many
+times, then refines it (Newton's method, bisection where that fails)."""
+LENGTH_STEPS = 64
+"""At most this many refinements (bisection alone halves a grid cell of
+1/1024 to below 1e-16 in 44)."""
+LENGTH_TOLERANCE = 1e-15
+"""A time is done when its curve is this near its alpha."""
 
 
 def length_times(lengths: np.ndarray, alphas: np.ndarray) -> np.ndarray:
@@ -76,17 +81,29 @@ def length_times(lengths: np.ndarray, alphas: np.ndarray) -> np.ndarray:
     s[-1] = 1.0
     degree = len(lengths)
     # The curve of s rises from 0 to 1 (its controls do, and every Bernstein
-    # polynomial is positive inside (0, 1)): its inverse on a grid, then
-    # Newton steps with its derivative, the curve of the scaled differences.
+    # polynomial is positive inside (0, 1)): a grid's cell brackets each
+    # time, then Newton steps with its derivative (the curve of the scaled
+    # differences) where they stay inside the bracket, else bisection (where
+    # a zero-length first or last step flattens the curve).
     grid = np.linspace(0.0, 1.0, LENGTH_GRID)
-    t = np.interp(alphas, bernstein_basis(degree, grid) @ s, grid)
+    curve = bernstein_basis(degree, grid) @ s
+    cell = np.searchsorted(curve, alphas, side="right") - 1
+    cell = np.clip(cell, 0, LENGTH_GRID - 2)
+    low, high = grid[cell], grid[cell + 1]
+    t = np.clip(np.interp(alphas, curve, grid), low, high)
     slopes = degree * np.diff(s)
-    for _ in range(2):
+    for _ in range(LENGTH_STEPS):
         residual = bernstein_basis(degree, t) @ s - alphas
+        done = (np.abs(residual) <= LENGTH_TOLERANCE) | (high - low <= 1e-16)
+        if done.all():
+            break
+        np.copyto(high, t, where=residual > 0)
+        np.copyto(low, t, where=residual < 0)
         slope = bernstein_basis(degree - 1, t) @ slopes
-        moving = slope > 0
-        t[moving] -= residual[moving] / slope[moving]
-        np.clip(t, 0.0, 1.0, out=t)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = t - residual / slope
+        inside = (slope > 0) & (newton > low) & (newton < high)
+        t = np.where(done, t, np.where(inside, newton, 0.5 * (low + high)))
     t[alphas == 0.0], t[alphas == 1.0] = 0.0, 1.0
     return t
 

@@ -8,8 +8,11 @@ the part shrinks. Here each part's *deformation* follows its path instead:
 1. every face's map from the source to each shape on its part's path is split
    into a rotation and a stretch (polar decomposition);
 2. the rotations follow the path: a Bezier curve on the rotation group
-   (`rotations.bezier_entries` of the quaternions) through them, under the
-   one alpha all parts share; consecutive path shapes are near, so each step
+   (`rotations.bezier_entries` of the quaternions) through them, at each
+   part's time for the one alpha all parts share (`part_times`: by default
+   where the part has covered the fraction alpha of its path's length, so
+   that parts with differently spaced paths progress alike); consecutive
+   path shapes are near, so each step
    turns the short way, and a part that turns by more than pi over the whole
    path, in the database's steps, turns the right way round (a direct step
    beyond pi turns the short way, as ARAP does);
@@ -329,7 +332,9 @@ class GradientParts:
             decomposition of every face's maps and the source's
             factorisation) and "frames" (the curves and the solves).
         progress : "index" or "length", how far along its path each part is
-            at an alpha (`part_times`).
+            at an alpha (`part_times`). The default here is the paper's
+            Bezier time, "index"; a `query.Query` (the command line, the
+            workflow) defaults to "length".
 
         Returns
         -------

@@ -45,10 +45,31 @@ class MeshOrdering:
     order: np.ndarray
     assembly: SystemAssembly
 
+    def has_triangles(self, F: np.ndarray) -> bool:
+        """Whether F (f, 3) holds the triangles this ordering was made for,
+        in any order (and with their corners in any order)."""
+        F = np.asarray(F, dtype=np.int64)
+        faces = self.assembly.faces
+        return F.shape == faces.shape and np.array_equal(
+            _sorted_triangles(F), _sorted_triangles(faces)
+        )
+
     def for_faces(self, F: np.ndarray) -> MeshOrdering:
         """The same ordering for F (f, 3), the same triangles in another
-        order: only the assembly changes."""
+        order (`has_triangles`): only the assembly changes.
+
+        Raises
+        ------
+        PartmorphError : F holds other triangles (its components and pins
+            could differ: make a new `mesh_ordering`).
+        """
         F = np.asarray(F, dtype=np.int64)
+        if np.array_equal(self.assembly.faces, F):
+            return self
+        if not self.has_triangles(F):
+            raise PartmorphError(
+                "the faces are not those of the mesh ordering in another order"
+            )
         factor_order = self.unknowns[self.order]
         return replace(
             self, assembly=SystemAssembly.of(F, len(self.components), factor_order)
@@ -120,8 +141,16 @@ class SystemAssembly:
         )
 
 
+def _sorted_triangles(F: np.ndarray) -> np.ndarray:
+    """The triangles F (f, 3), each with its corners sorted, in lexicographic
+    order: equal for two arrays of the same triangles in any order."""
+    corners = np.sort(F, axis=1)
+    return corners[np.lexsort(corners.T[::-1])]
+
+
 def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
-    """The components, unknowns and elimination order of a triangle mesh.
+    """The components, unknowns, elimination order and system assembly of a
+    triangle mesh.
 
     Parameters
     ----------
@@ -219,7 +248,12 @@ class PoissonSolver:
         if ordering is None or not good.all():
             ordering = mesh_ordering(F[faces], len(V))
         elif not np.array_equal(ordering.assembly.faces, F):
-            ordering = ordering.for_faces(F)
+            # The same triangles in another order need a new assembly only;
+            # other triangles, a new ordering.
+            if ordering.has_triangles(F):
+                ordering = ordering.for_faces(F)
+            else:
+                ordering = mesh_ordering(F, len(V))
         factor_order = ordering.unknowns[ordering.order]
         L, divergence = assembled_system(
             frames[:, faces] if len(faces) < len(F) else frames,

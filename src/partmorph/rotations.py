@@ -138,9 +138,8 @@ def _newton(
 
 
 NEWTON_BLOCK = 8192
-"""`polar_rotation_entries` iterates on this many matrices at a time: blocks
-whose buffers stay in the cache are faster than one pass over them all
-(`benchmarks/bench_engine.py`)."""
+"""`polar_rotation_entries` iterates on this many matrices at a time, so
+that a block's buffers (a few of 9 x 8192 floats) stay in the cache."""
 
 
 def polar_rotation_entries(
