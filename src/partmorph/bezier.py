@@ -40,19 +40,28 @@ def bezier_frames(P: np.ndarray, alphas: np.ndarray) -> np.ndarray:
     return np.tensordot(B, P, axes=1)
 
 
-LENGTH_GRID = 1025
-"""`length_times` first brackets each time in a cell of a grid of this many
-times, then refines it (Newton's method, bisection where that fails)."""
 LENGTH_STEPS = 64
-"""At most this many refinements (bisection alone halves a grid cell of
-1/1024 to below 1e-16 in 44)."""
+"""`length_times` refines each time at most this many times (Newton's
+method inside a bracket, else bisection, which alone halves [0, 1] to below
+1e-16 in 54)."""
 LENGTH_TOLERANCE = 1e-15
 """A time is done when its curve is this near its alpha."""
 
 
+def _value_and_slope(c: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scalar Bezier curves with controls c (G, d + 1) and their derivatives
+    at the times t (G, T), by one De Casteljau pass: its last two points give
+    both."""
+    points = np.repeat(c.T[:, :, None], t.shape[1], axis=2)
+    for _ in range(c.shape[1] - 2):
+        points = (1.0 - t) * points[:-1] + t * points[1:]
+    value = (1.0 - t) * points[0] + t * points[1]
+    return value, (c.shape[1] - 1) * (points[1] - points[0])
+
+
 def length_times(lengths: np.ndarray, alphas: np.ndarray) -> np.ndarray:
-    """The times at which a Bezier curve has covered each fraction of its
-    control polygon's length.
+    """The times at which Bezier curves have covered each fraction of their
+    control polygons' lengths.
 
     At time t, a Bezier curve weighs its c controls by their index, however
     unevenly they are spaced: a part whose path takes several short steps
@@ -63,48 +72,54 @@ def length_times(lengths: np.ndarray, alphas: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    lengths : (c - 1,) non-negative lengths of a path's steps.
+    lengths : (c - 1,) non-negative lengths of a path's steps, or (G, c - 1)
+        those of G paths of c shapes each.
     alphas : (T,) fractions in [0, 1].
 
     Returns
     -------
-    (T,) times in [0, 1], increasing with alpha; alpha itself where every
-    step has the same length (up to rounding), or where the path has one
-    step or no length; exactly 0 and 1 at alpha = 0 and 1.
+    (T,), or (G, T), times in [0, 1], increasing with alpha; alpha itself
+    where every step has the same length (up to rounding), or where a path
+    has one step or no length; exactly 0 and 1 at alpha = 0 and 1.
     """
     lengths = np.asarray(lengths, dtype=np.float64)
     alphas = np.asarray(alphas, dtype=np.float64)
-    total = lengths.sum()
-    if len(lengths) < 2 or not total > 0:
-        return alphas.copy()
-    s = np.concatenate([[0.0], np.cumsum(lengths) / total])
-    s[-1] = 1.0
-    degree = len(lengths)
-    # The curve of s rises from 0 to 1 (its controls do, and every Bernstein
-    # polynomial is positive inside (0, 1)): a grid's cell brackets each
-    # time, then Newton steps with its derivative (the curve of the scaled
-    # differences) where they stay inside the bracket, else bisection (where
-    # a zero-length first or last step flattens the curve).
-    grid = np.linspace(0.0, 1.0, LENGTH_GRID)
-    curve = bernstein_basis(degree, grid) @ s
-    cell = np.searchsorted(curve, alphas, side="right") - 1
-    cell = np.clip(cell, 0, LENGTH_GRID - 2)
-    low, high = grid[cell], grid[cell + 1]
-    t = np.clip(np.interp(alphas, curve, grid), low, high)
-    slopes = degree * np.diff(s)
+    rows = lengths.reshape(-1, lengths.shape[-1])
+    times = np.tile(alphas, (len(rows), 1))
+    total = rows.sum(axis=1)
+    curved = np.flatnonzero(total > 0) if rows.shape[1] > 1 else []
+    if len(curved):
+        s = np.zeros((len(curved), rows.shape[1] + 1))
+        np.cumsum(rows[curved] / total[curved, None], axis=1, out=s[:, 1:])
+        s[:, -1] = 1.0
+        times[curved] = _inverse(s, alphas)
+    return times.reshape(*lengths.shape[:-1], len(alphas))
+
+
+def _inverse(s: np.ndarray, alphas: np.ndarray) -> np.ndarray:
+    """(G, T) the times at which the Bezier curves of the rising controls s
+    (G, c) from 0 to 1 reach each of `alphas` (T,).
+
+    Each curve rises (its controls do, and every Bernstein polynomial is
+    positive inside (0, 1)): Newton steps from alpha where they stay inside
+    the bracket of the times tried, else bisection (where a zero-length first
+    or last step flattens the curve)."""
+    target = np.broadcast_to(alphas, (len(s), len(alphas)))
+    t = target.copy()
+    low, high = np.zeros_like(t), np.ones_like(t)
     for _ in range(LENGTH_STEPS):
-        residual = bernstein_basis(degree, t) @ s - alphas
+        value, slope = _value_and_slope(s, t)
+        residual = value - target
         done = (np.abs(residual) <= LENGTH_TOLERANCE) | (high - low <= 1e-16)
         if done.all():
             break
         np.copyto(high, t, where=residual > 0)
         np.copyto(low, t, where=residual < 0)
-        slope = bernstein_basis(degree - 1, t) @ slopes
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = t - residual / slope
         inside = (slope > 0) & (newton > low) & (newton < high)
         t = np.where(done, t, np.where(inside, newton, 0.5 * (low + high)))
-    t[alphas == 0.0], t[alphas == 1.0] = 0.0, 1.0
+    t[target == 0.0], t[target == 1.0] = 0.0, 1.0
     return t
 
 

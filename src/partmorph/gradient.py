@@ -297,12 +297,21 @@ class GradientParts:
             )
         if progress == "index":
             return [alphas] * len(paths)
-        times = []
+        # The paths of one count of shapes go through `length_times` at once.
+        lengths = []
         for k, path in enumerate(paths):
             P = self.X[np.ix_(list(path), np.flatnonzero(self.labels == k))]
             steps = P[1:] - P[:-1]
-            lengths = np.sqrt(np.einsum("cvx,cvx->c", steps, steps))
-            times.append(length_times(lengths, alphas))
+            lengths.append(np.sqrt(np.einsum("cvx,cvx->c", steps, steps)))
+        times = [alphas] * len(paths)
+        for count in {len(path) for path in paths if len(path) > 2}:
+            same = [k for k, path in enumerate(paths) if len(path) == count]
+            for k, t in zip(
+                same,
+                length_times(np.array([lengths[k] for k in same]), alphas),
+                strict=True,
+            ):
+                times[k] = t
         return times
 
     def frames(
