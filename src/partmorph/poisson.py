@@ -70,6 +70,10 @@ class MeshOrdering:
             raise PartmorphError(
                 "the faces are not those of the mesh ordering in another order"
             )
+        return self._reassembled(F)
+
+    def _reassembled(self, F: np.ndarray) -> MeshOrdering:
+        """This ordering with the assembly of F, unchecked (`for_faces`)."""
         factor_order = self.unknowns[self.order]
         return replace(
             self, assembly=SystemAssembly.of(F, len(self.components), factor_order)
@@ -251,7 +255,7 @@ class PoissonSolver:
             # The same triangles in another order need a new assembly only;
             # other triangles, a new ordering.
             if ordering.has_triangles(F):
-                ordering = ordering.for_faces(F)
+                ordering = ordering._reassembled(F)
             else:
                 ordering = mesh_ordering(F, len(V))
         factor_order = ordering.unknowns[ordering.order]
