@@ -5,7 +5,7 @@ from conftest import tube
 from partmorph.errors import PartmorphError
 from partmorph.graphs import edge_weights
 from partmorph.io.artifacts import save_npz
-from partmorph.io.database import Database, ingest
+from partmorph.io.database import SYNTHESIZED_FILE, Database, ingest, write_database
 from partmorph.io.meshes import coordinate_limit, read_mesh, write_mesh
 
 
@@ -206,3 +206,26 @@ def _ascii_ply(V, F):
         "property list uchar int vertex_indices\nend_header\n"
     )
     return header + _off(V, F).split("\n", 2)[2]
+
+
+def test_synthesized_shapes_survive_writing_ingesting_and_the_artifact(tmp_path):
+    _write_db(tmp_path / "db", count=4)
+    db = ingest(tmp_path / "db")
+    assert db.synthesized == () and not db.synthesized_mask.any()
+    marked = Database(db.X, db.F, db.names, ("s3", "s1"))
+    np.testing.assert_array_equal(marked.synthesized_mask, [False, True, False, True])
+    write_database(marked, tmp_path / "out")
+    back = ingest(tmp_path / "out")
+    assert set(back.synthesized) == {"s1", "s3"}
+    back.save(tmp_path / "a.npz")
+    assert set(Database.load(tmp_path / "a.npz").synthesized) == {"s1", "s3"}
+
+
+def test_a_synthesized_name_that_is_no_shape_is_refused(tmp_path):
+    _write_db(tmp_path / "db")
+    db = ingest(tmp_path / "db")
+    with pytest.raises(PartmorphError, match="'s7'.*not in the database"):
+        Database(db.X, db.F, db.names, ("s7",))
+    (tmp_path / "db" / SYNTHESIZED_FILE).write_text("s1\ns9\n")
+    with pytest.raises(PartmorphError, match=f"{SYNTHESIZED_FILE}.*s9"):
+        ingest(tmp_path / "db")

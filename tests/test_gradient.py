@@ -288,3 +288,67 @@ def test_a_face_degenerate_in_the_target_leaves_the_path_stretch_finite():
     frames = parts.frames(paths, np.array([0.5, 1.0 - 1e-12]), stretch="path")
     assert np.isfinite(frames).all()
     np.testing.assert_allclose(frames[1], X[7], atol=1e-6)
+
+
+def _with_synthesized(parts, synthesized):
+    return GradientParts.prepare(
+        parts.X, parts.F, parts.labels, parts.dominant, parts.ordering, synthesized
+    )
+
+
+@pytest.mark.parametrize("stretch", ["ends", "path"])
+def test_a_synthesized_shape_lends_no_maps_but_its_place_on_the_path(stretch):
+    X, F, labels = bent_tubes(m=12, seed=8)
+    parts, seg = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 11)
+    k = max(range(seg.part_count), key=lambda k: len(paths[k]))
+    assert len(paths[k]) >= 4  # a path with at least two inner shapes
+    path = paths[k]
+    synthesized = np.zeros(len(X), dtype=bool)
+    synthesized[path[1]] = True  # the first inner shape: measured on both sides
+    measured_curves, *_ = parts.controls(paths, stretch)
+    curves, *_ = _with_synthesized(parts, synthesized).controls(paths, stretch)
+    vertices = labels == k
+    before, here, after = (X[path[i]][vertices] for i in range(3))
+    w = np.linalg.norm(here - before) / (
+        np.linalg.norm(here - before) + np.linalg.norm(after - here)
+    )
+    between = (1 - w) * measured_curves[k][..., 0] + w * measured_curves[k][..., 2]
+    np.testing.assert_allclose(curves[k][..., 1], between, atol=1e-12)
+    # Its measured neighbours and every other part keep their own maps.
+    np.testing.assert_array_equal(
+        np.delete(curves[k], 1, axis=-1), np.delete(measured_curves[k], 1, axis=-1)
+    )
+    for j in set(range(seg.part_count)) - {k}:
+        if path[1] not in paths[j]:
+            np.testing.assert_array_equal(curves[j], measured_curves[j])
+
+
+def test_synthesized_shapes_still_say_which_way_round_a_part_turns():
+    # The database holds only the two ends of a 270-degree twist; the poses in
+    # between are synthesized. Their maps are not blended, yet the chain of
+    # their small steps still turns the part the long way round.
+    X, F, labels = twisting_tubes(turn=1.5 * np.pi, m=7)
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 6)
+    assert len(paths[1]) > 2
+    synthesized = np.zeros(len(X), dtype=bool)
+    synthesized[1:6] = True
+    frames = _with_synthesized(parts, synthesized).frames(paths, np.array([0.5]))
+    end = np.flatnonzero(np.isclose(X[0][:, 2], 3.0))
+    a = np.arctan2(frames[0][end, 1], frames[0][end, 0]) - np.arctan2(
+        X[0][end, 1], X[0][end, 0]
+    )
+    assert abs(np.degrees(np.angle(np.exp(1j * a).mean())) - 135.0) < 10.0
+
+
+def test_no_synthesized_shape_leaves_the_frames_bit_for_bit():
+    X, F, labels = bent_tubes(m=12, seed=8)
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 0, 11)
+    alphas = np.linspace(0, 1, 5)
+    none = _with_synthesized(parts, np.zeros(len(X), dtype=bool))
+    for stretch in ("ends", "path"):
+        np.testing.assert_array_equal(
+            none.frames(paths, alphas, stretch), parts.frames(paths, alphas, stretch)
+        )

@@ -72,6 +72,10 @@ def test_parts_avoid_the_shapes_their_part_self_intersects_in(interpolator):
         Interpolator.prepare(
             known.X, known.F, known.segmentation, known.W, self_intersecting=hit[:1]
         )
+    with pytest.raises(PartmorphError, match="synthesized-shape mask"):
+        Interpolator.prepare(
+            known.X, known.F, known.segmentation, known.W, synthesized=hit[0, :-1]
+        )
 
 
 @pytest.mark.parametrize("factor", [1.5, 0.05])  # 0.05 needs fallback factors

@@ -751,6 +751,8 @@ def test_augmentation_admits_samples_that_trace_back_to_their_pair(augmented_run
     # The mesh directory re-ingests (normal validation) into 24 + 8 shapes.
     db = ingest(augment / "database" / "meshes")
     assert db.shape_count == 32 and set(shapes["original_shapes"]) < set(db.names)
+    # It knows its samples from its measured shapes (`Database.synthesized`).
+    assert sorted(db.synthesized) == sorted(a["name"] for a in shapes["added"])
     aligned = Database.load(results / "humanoid" / "align" / "latest" / "aligned.npz")
     for name in shapes["original_shapes"]:
         assert np.array_equal(db.X[db.index(name)], aligned.X[aligned.index(name)])
@@ -798,6 +800,9 @@ def test_the_augmented_database_runs_the_whole_chain(augmented_run):
         Database.load(augmented / "ingest" / "latest" / "database.npz").shape_count
         == 32
     )
+    # The chain's aligned database still knows its 8 synthesized shapes.
+    aligned = Database.load(augmented / "align" / "latest" / "aligned.npz")
+    assert len(aligned.synthesized) == 8
     original = np.load(results / "humanoid" / "segment" / "latest" / "segmentation.npz")
     inherited = np.load(augmented / "segment" / "latest" / "segmentation.npz")
     assert np.array_equal(original["labels"], inherited["labels"])

@@ -28,6 +28,12 @@ the part shrinks. Here each part's *deformation* follows its path instead:
    fit glues the parts, so the seams need no translation and no smoothing;
 5. the dominant part's centroid follows its Bezier curve, which places the
    frame in the aligned database's coordinates.
+
+A synthesized shape (an augmented database's sample, `io.database.Database.
+synthesized`) is the method's own output: a path may walk through it, but
+its controls are those of the measured shapes around it (`GradientParts.
+controls`), so that the least-squares residuals of one solve are not fed to
+the next.
 """
 
 from __future__ import annotations
@@ -152,6 +158,9 @@ class GradientParts:
     ordering : the connectivity's elimination order and the assembly of its
         system for F (`poisson.mesh_ordering`), shared by every source's
         factorisation.
+    synthesized : (m,) bool, the shapes that are interpolations of the
+        others (an augmented database's samples): they route the paths, and
+        lend no deformation (`controls`).
     """
 
     X: np.ndarray
@@ -160,6 +169,7 @@ class GradientParts:
     face_part: np.ndarray
     dominant: int
     ordering: MeshOrdering
+    synthesized: np.ndarray
 
     @classmethod
     def prepare(
@@ -169,11 +179,13 @@ class GradientParts:
         labels: np.ndarray,
         dominant: int,
         ordering: MeshOrdering | None = None,
+        synthesized: np.ndarray | None = None,
     ) -> GradientParts:
         """Parameters: X (m, n, 3) aligned database; F (f, 3) triangles;
         labels (n,) part index per vertex; dominant, the dominant part;
         ordering, `poisson.mesh_ordering(F, n)` if at hand (of F in any
-        order)."""
+        order); synthesized, (m,) bool, the synthesized shapes (default
+        none)."""
         F = np.asarray(F, dtype=np.int64)
         part = face_parts(F, labels)
         order = np.argsort(part, kind="stable")
@@ -183,7 +195,10 @@ class GradientParts:
             ordering = mesh_ordering(F, X.shape[1])
         else:
             ordering = ordering.for_faces(F)
-        return cls(X, F, labels, part[order], dominant, ordering)
+        if synthesized is None:
+            synthesized = np.zeros(len(X), dtype=bool)
+        synthesized = np.asarray(synthesized, dtype=bool)
+        return cls(X, F, labels, part[order], dominant, ordering, synthesized)
 
     def part_faces(self, K: int) -> list[slice]:
         """The block of F of each of the K parts."""
@@ -227,6 +242,16 @@ class GradientParts:
         A face that is degenerate in the source (not in `faces`) has no map
         from it: it gets the identity here, and no weight in the solve, so
         that its vertices follow their other faces.
+
+        A `synthesized` shape on a path is an interpolation the method made
+        itself: its maps carry the least-squares residuals of its own solve,
+        and taking them again would compound them, frame after frame of an
+        augmented database (generation loss). It keeps its place on the path
+        (the path still walks through it), and its rotations still choose
+        the signs of the quaternion chain (which way round each face turns),
+        but it lends no maps: its controls lie between those of the measured
+        shapes before and after it, at its fraction of the path's length
+        between them (`path_lengths`).
         """
         source, target = paths[0][0], paths[0][-1]
         degenerate = np.zeros(len(self.F), dtype=bool)
@@ -242,7 +267,8 @@ class GradientParts:
         q_target = quaternion_entries(R)
         with_shapes = stretch == "path"
         curves, flat = [], np.zeros(len(self.F), dtype=bool)
-        for path, part in zip(paths, self.part_faces(len(paths)), strict=True):
+        parts = self.part_faces(len(paths))
+        for k, (path, part) in enumerate(zip(paths, parts, strict=True)):
             count = part.stop - part.start
             # Shapes last, so that a part's Bezier curves are one matrix product.
             C = np.empty((10 if with_shapes else 4, count, len(path)))
@@ -261,14 +287,59 @@ class GradientParts:
                 q[:, 1:-1] = quaternion_entries(Rp)
                 if with_shapes:
                     S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
+            # Every shape of the path, synthesized or not, sets the signs: the
+            # chain's small steps tell which way round each face turns.
             C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
+            measured = self._measured(path)
             if with_shapes:
+                S = S[:, measured]
                 det = _determinant(S)
                 flat[part] = (det <= FLAT_DETERMINANT).any(axis=0)
                 unit = S[UPPER] * _determinant_power(det, -1.0 / 3.0)
-                C[4:] = unit.transpose(0, 2, 1)
+                C[4:, :, measured] = unit.transpose(0, 2, 1)
+            if len(measured) < len(path):
+                self._between_measured(C, path, k, measured)
             curves.append(C)
         return curves, target_stretch, flat
+
+    def _measured(self, path: Sequence[int]) -> np.ndarray:
+        """Positions on `path` of its ends and its measured (not
+        `synthesized`) shapes, in order."""
+        keep = ~self.synthesized[list(path)]
+        keep[[0, -1]] = True
+        return np.flatnonzero(keep)
+
+    def _between_measured(
+        self, C: np.ndarray, path: Sequence[int], k: int, measured: np.ndarray
+    ) -> None:
+        """Fills the controls C (e, f_k, c) of the synthesized shapes of part
+        k's path, in place, from those of the measured shapes around each,
+        at its fraction of the path's length between them (`controls`)."""
+        travelled = np.concatenate([[0.0], np.cumsum(self.path_lengths(path, k))])
+        position = np.arange(len(path))
+        # The measured shapes before and after every position.
+        after = measured[np.searchsorted(measured, position)]
+        before = measured[np.searchsorted(measured, position, side="right") - 1]
+        gap = travelled[after] - travelled[before]
+        # A stretch of no length (synthesized copies): by the shapes' count.
+        weight = np.where(
+            gap > 0,
+            (travelled - travelled[before]) / np.where(gap > 0, gap, 1.0),
+            (position - before) / np.maximum(after - before, 1),
+        )
+        between = np.setdiff1d(position, measured)
+        w = weight[between]
+        C[..., between] = (1.0 - w) * C[..., before[between]] + w * C[
+            ..., after[between]
+        ]
+
+    def path_lengths(self, path: Sequence[int], k: int) -> np.ndarray:
+        """(c - 1,) the lengths of the steps of part k's path of c shapes: the
+        L2 distance of the part's vertices between consecutive shapes (the
+        square root of Eq. 2's weight)."""
+        P = self.X[np.ix_(list(path), np.flatnonzero(self.labels == k))]
+        steps = P[1:] - P[:-1]
+        return np.sqrt(np.einsum("cvx,cvx->c", steps, steps))
 
     def part_times(
         self, paths: Sequence[Sequence[int]], alphas: np.ndarray, progress: str
@@ -298,11 +369,7 @@ class GradientParts:
         if progress == "index":
             return [alphas] * len(paths)
         # The paths of one count of shapes go through `length_times` at once.
-        lengths = []
-        for k, path in enumerate(paths):
-            P = self.X[np.ix_(list(path), np.flatnonzero(self.labels == k))]
-            steps = P[1:] - P[:-1]
-            lengths.append(np.sqrt(np.einsum("cvx,cvx->c", steps, steps)))
+        lengths = [self.path_lengths(path, k) for k, path in enumerate(paths)]
         times = [alphas] * len(paths)
         for count in {len(path) for path in paths if len(path) > 2}:
             same = [k for k, path in enumerate(paths) if len(path) == count]

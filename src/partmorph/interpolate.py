@@ -125,6 +125,8 @@ class Interpolator:
         found when first needed.
     whole_W : the whole shape's graph, (1, m, m) or one `graphs.KnnGraphs`;
         None: the sum of the complete part graphs `W`.
+    synthesized : (m,) bool, the shapes that are interpolations of the
+        others (`io.database.Database.synthesized`); None: none.
     """
 
     X: np.ndarray
@@ -133,6 +135,7 @@ class Interpolator:
     W: np.ndarray | KnnGraphs
     self_intersecting: np.ndarray | None = None
     whole_W: np.ndarray | KnnGraphs | None = None
+    synthesized: np.ndarray | None = None
 
     @classmethod
     def prepare(
@@ -143,6 +146,7 @@ class Interpolator:
         W: np.ndarray | KnnGraphs,
         self_intersecting: np.ndarray | None = None,
         whole_W: np.ndarray | KnnGraphs | None = None,
+        synthesized: np.ndarray | None = None,
     ) -> Interpolator:
         """Check a database, its segmentation and graphs for queries.
 
@@ -156,6 +160,7 @@ class Interpolator:
             the database, when already at hand (the workflow's artifact).
         whole_W : the whole shape's graph (`graphs.PartGraphs.whole_graph`);
             needed beside `graphs.KnnGraphs`.
+        synthesized : (m,) bool, the synthesized shapes, if any.
         """
         m = len(X)
         for graph, parts in ((W, segmentation.part_count), (whole_W, 1)):
@@ -172,7 +177,12 @@ class Interpolator:
                 f"self-intersection mask of shape {np.shape(self_intersecting)} does "
                 f"not match {K} parts and {m} shapes"
             )
-        return cls(X, F, segmentation, W, self_intersecting, whole_W)
+        if synthesized is not None and np.shape(synthesized) != (m,):
+            raise PartmorphError(
+                f"synthesized-shape mask of shape {np.shape(synthesized)} does "
+                f"not match {m} shapes"
+            )
+        return cls(X, F, segmentation, W, self_intersecting, whole_W, synthesized)
 
     @cached_property
     def _seams(self) -> dict[tuple[int, int], tuple[SeamSmoother, SeamBlend | None]]:
@@ -227,7 +237,7 @@ class Interpolator:
         """The method "parts" of this database."""
         seg = self.segmentation
         return GradientParts.prepare(
-            self.X, self.F, seg.labels, seg.dominant, self.ordering
+            self.X, self.F, seg.labels, seg.dominant, self.ordering, self.synthesized
         )
 
     @cached_property

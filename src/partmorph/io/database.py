@@ -15,6 +15,9 @@ from ..errors import PartmorphError, indices_outside
 from .artifacts import atomic_directory, load_npz, save_npz
 from .meshes import MESH_SUFFIXES, coordinate_problem, read_mesh, write_meshes
 
+SYNTHESIZED_FILE = "synthesized.txt"
+"""In a database directory, the names of its synthesized shapes, one per
+line (`Database.synthesized`); `write_database` writes it, `ingest` reads it."""
 MAX_SEED = 2**32 - 1
 """Largest seed of a config (`database.generate.seed`, `interpolate.pairs_seed`,
 `evaluate.seed`, `augment.seed`): NumPy's classic seed range."""
@@ -29,14 +32,30 @@ class Database:
     X : (m, n, 3) float64 vertex positions of the m shapes.
     F : (f, 3) int64 triangles shared by every shape.
     names : the m shape names, in the order of `X`.
+    synthesized : the names of the shapes that are interpolations of the
+        others (an augmented database's admitted samples), not measured
+        shapes; the method "parts" lets them route its paths but takes no
+        deformation from them (`gradient.GradientParts.controls`).
     """
 
     X: np.ndarray
     F: np.ndarray
     names: tuple[str, ...]
+    synthesized: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         validate_database(self.X, self.F, self.names)
+        unknown = sorted(set(self.synthesized) - set(self.names))
+        if unknown:
+            raise PartmorphError(
+                f"synthesized shapes {', '.join(map(repr, unknown[:5]))}"
+                f"{', ...' if len(unknown) > 5 else ''} are not in the database"
+            )
+
+    @property
+    def synthesized_mask(self) -> np.ndarray:
+        """(m,) bool: which shapes are `synthesized`."""
+        return np.isin(np.array(self.names), np.array(self.synthesized, dtype=str))
 
     @property
     def shape_count(self) -> int:
@@ -64,13 +83,23 @@ class Database:
             ) from None
 
     def save(self, path: str | os.PathLike) -> None:
-        save_npz(path, {"X": self.X, "F": self.F, "names": np.array(self.names)})
+        save_npz(
+            path,
+            {
+                "X": self.X,
+                "F": self.F,
+                "names": np.array(self.names),
+                "synthesized": np.array(self.synthesized, dtype=str),
+            },
+        )
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Database:
         data = load_npz(path, "database")
         try:
-            return cls(data["X"], data["F"], tuple(str(s) for s in data["names"]))
+            names = tuple(str(s) for s in data["names"])
+            synthesized = tuple(str(s) for s in data.get("synthesized", ()))
+            return cls(data["X"], data["F"], names, synthesized)
         except KeyError as key:
             raise PartmorphError(
                 f"{path}: not a database artifact (no {key})"
@@ -190,7 +219,9 @@ def ingest(directory: str | os.PathLike) -> Database:
 
     Parameters
     ----------
-    directory : folder of OFF/OBJ/PLY files (any mix); other files are ignored.
+    directory : folder of OFF/OBJ/PLY files (any mix), and optionally
+        `SYNTHESIZED_FILE`, the names of its synthesized shapes; other
+        files are ignored.
 
     Returns
     -------
@@ -227,7 +258,22 @@ def ingest(directory: str | os.PathLike) -> Database:
         raise _disagreement(directory, files, counts, vertex_counts=True)
     if len(set(faces)) > 1:
         raise _disagreement(directory, files, faces, vertex_counts=False)
-    return Database(X, F0, tuple(names))
+    return Database(X, F0, tuple(names), _synthesized(directory, names))
+
+
+def _synthesized(directory: Path, names: list[str]) -> tuple[str, ...]:
+    """The names listed in the directory's `SYNTHESIZED_FILE`, if any."""
+    path = directory / SYNTHESIZED_FILE
+    if not path.exists():
+        return ()
+    listed = [line.strip() for line in path.read_text().splitlines() if line.strip()]
+    unknown = [name for name in listed if name not in set(names)]
+    if unknown:
+        raise PartmorphError(
+            f"{path}: names no mesh file of the directory: "
+            f"{', '.join(unknown[:5])}{', ...' if len(unknown) > 5 else ''}"
+        )
+    return tuple(listed)
 
 
 def write_database(
@@ -236,11 +282,12 @@ def write_database(
     progress: Callable[[int, int], None] | None = None,
     extras: Callable[[Path], None] | None = None,
 ) -> Path:
-    """Write every shape as `<name>.ply` (binary float64) into a new directory.
+    """Write every shape as `<name>.ply` (binary float64) into a new directory,
+    and the names of its synthesized shapes, if any, as `SYNTHESIZED_FILE`.
 
-    The directory reads back through `ingest` with the same names and
-    coordinates, the shapes in natural name order (which need not be the
-    order of `db`).
+    The directory reads back through `ingest` with the same names,
+    coordinates and synthesized shapes, the shapes in natural name order
+    (which need not be the order of `db`).
 
     Parameters
     ----------
@@ -253,6 +300,10 @@ def write_database(
     """
     with atomic_directory(directory) as tmp:
         write_meshes(tmp, [f"{name}.ply" for name in db.names], db.X, db.F, progress)
+        if db.synthesized:
+            (tmp / SYNTHESIZED_FILE).write_text(
+                "".join(f"{n}\n" for n in db.synthesized)
+            )
         if extras is not None:
             extras(tmp)
     return Path(directory)

@@ -98,7 +98,7 @@ def aligned_database(
     """
     dominant = np.flatnonzero(segmentation.labels == segmentation.dominant)
     Y, R, t = rigid_alignment(db.X, dominant, reference)
-    return Database(Y, db.F, db.names), R, t
+    return Database(Y, db.F, db.names, db.synthesized), R, t
 
 
 def segmentation_graphs(
@@ -146,8 +146,9 @@ def graphs_interpolator(
         (the workflow's artifact), if known.
     """
     return Interpolator.prepare(
-        aligned.X, aligned.F, segmentation, graphs.W, self_intersecting, graphs.whole
-    )
+        aligned.X, aligned.F, segmentation, graphs.W, self_intersecting,
+        graphs.whole, aligned.synthesized_mask,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False)
