@@ -23,7 +23,7 @@ from partmorph.augment import (
 from partmorph.errors import PartmorphError
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
 from partmorph.io.artifacts import remesh_cache, tetwild_folder
-from partmorph.io.database import mesh_files, shape_name
+from partmorph.io.database import SYNTHESIZED_FILE, mesh_files, shape_name
 from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import read_mesh
 from partmorph.present.viewer import bundle_path
@@ -114,6 +114,10 @@ else:
             f"database.path: the workflow cannot use shape names with {{ or }}: "
             f"{', '.join(_braced)}; rename the file(s)"
         )
+    # The list of synthesized shapes, if any, is an input too (`ingest`).
+    MESH_INPUTS += [
+        str(p) for p in [Path(MESH_DIR) / SYNTHESIZED_FILE] if p.is_file()
+    ]
     V_INGEST = _version("ingest", {}, [], files_digest(MESH_INPUTS))
     TRUTH = []
 

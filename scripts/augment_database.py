@@ -24,7 +24,8 @@ with stage(smk) as log:
         data = load_npz(smk.input[f"samples/{source}/{target}"], "augmentation samples")
         frames[(source, target)] = (data["alphas"], data["frames"])
     X, names = augmented_shapes(db.X, db.names, admitted, frames)
-    augmented = Database(X, db.F, names, tuple(s.name for s in admitted))
+    synthesized = (*db.synthesized, *(s.name for s in admitted))  # any earlier too
+    augmented = Database(X, db.F, names, synthesized)
     write_database(augmented, smk.output.meshes)
     write_json(
         smk.output.shapes,

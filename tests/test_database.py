@@ -221,11 +221,34 @@ def test_synthesized_shapes_survive_writing_ingesting_and_the_artifact(tmp_path)
     assert set(Database.load(tmp_path / "a.npz").synthesized) == {"s1", "s3"}
 
 
-def test_a_synthesized_name_that_is_no_shape_is_refused(tmp_path):
+@pytest.mark.parametrize(
+    ("listed", "message"),
+    [
+        (b"s1\ns9\n", "'s9' is not among the shapes"),
+        (b"s1\ns2\ns1\n", "'s1' is listed twice"),
+        (b"s1\n\xff\n", "not UTF-8 text"),
+    ],
+)
+def test_a_bad_list_of_synthesized_shapes_is_refused(tmp_path, listed, message):
+    _write_db(tmp_path / "db")
+    (tmp_path / "db" / SYNTHESIZED_FILE).write_bytes(listed)
+    with pytest.raises(PartmorphError, match=f"{SYNTHESIZED_FILE}: .*{message}"):
+        ingest(tmp_path / "db")
+
+
+def test_a_synthesized_name_must_be_a_shape_and_old_artifacts_have_none(tmp_path):
     _write_db(tmp_path / "db")
     db = ingest(tmp_path / "db")
-    with pytest.raises(PartmorphError, match="'s7'.*not in the database"):
+    with pytest.raises(PartmorphError, match="'s7' is not among the shapes"):
         Database(db.X, db.F, db.names, ("s7",))
-    (tmp_path / "db" / SYNTHESIZED_FILE).write_text("s1\ns9\n")
-    with pytest.raises(PartmorphError, match=f"{SYNTHESIZED_FILE}.*s9"):
-        ingest(tmp_path / "db")
+    # An artifact written before shapes could be synthesized.
+    save_npz(tmp_path / "old.npz", {"X": db.X, "F": db.F, "names": np.array(db.names)})
+    assert Database.load(tmp_path / "old.npz").synthesized == ()
+
+
+def test_a_name_with_spaces_round_trips_as_synthesized(tmp_path):
+    V, F = tube(rings=5, sections=6)
+    X = np.stack([V, V + 1, V + 2])
+    db = Database(X, F, ("a", " b ", "c"), (" b ",))
+    write_database(db, tmp_path / "out")
+    assert ingest(tmp_path / "out").synthesized == (" b ",)

@@ -342,13 +342,28 @@ def test_synthesized_shapes_still_say_which_way_round_a_part_turns():
     assert abs(np.degrees(np.angle(np.exp(1j * a).mean())) - 135.0) < 10.0
 
 
-def test_no_synthesized_shape_leaves_the_frames_bit_for_bit():
+def test_synthesized_shapes_off_the_path_or_at_its_ends_change_nothing():
     X, F, labels = bent_tubes(m=12, seed=8)
     parts, _ = _prepared(X, F, labels)
     paths = _paths(X, labels, 0, 11)
     alphas = np.linspace(0, 1, 5)
-    none = _with_synthesized(parts, np.zeros(len(X), dtype=bool))
-    for stretch in ("ends", "path"):
-        np.testing.assert_array_equal(
-            none.frames(paths, alphas, stretch), parts.frames(paths, alphas, stretch)
-        )
+    off_path = np.ones(len(X), dtype=bool)
+    off_path[[s for path in paths for s in path]] = False
+    ends = np.zeros(len(X), dtype=bool)
+    ends[[0, 11]] = True  # the query's own ends lend their maps
+    assert off_path.any()
+    for synthesized in (off_path, ends):
+        marked = _with_synthesized(parts, synthesized)
+        for stretch in ("ends", "path"):
+            np.testing.assert_array_equal(
+                marked.frames(paths, alphas, stretch),
+                parts.frames(paths, alphas, stretch),
+            )
+
+
+def test_a_synthesized_mask_must_be_one_bool_per_shape():
+    X, F, labels = bent_tubes(m=6, seed=8)
+    parts, _ = _prepared(X, F, labels)
+    for mask in (np.zeros(5, dtype=bool), np.array([2, 3])):
+        with pytest.raises(PartmorphError, match="synthesized shapes must be"):
+            _with_synthesized(parts, mask)

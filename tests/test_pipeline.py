@@ -63,3 +63,13 @@ def test_parts_come_from_labels_a_label_file_or_an_origin(tmp_path):
                      small.names)  # fmt: skip
     with pytest.raises(PartmorphError, match="segmentation.npz: .* labels for"):
         database_segmentation(small, 0, inherit=tmp_path / "segmentation.npz")
+
+
+def test_the_synthesized_shapes_reach_the_method_parts():
+    db, labels = _database()
+    marked = Database(db.X, db.F, db.names, db.names[2:4])
+    pipeline = build_pipeline(marked, 0, labels=labels)
+    assert pipeline.aligned.synthesized == db.names[2:4]
+    np.testing.assert_array_equal(
+        pipeline.interpolator.gradient.synthesized, marked.synthesized_mask
+    )

@@ -544,6 +544,30 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+def test_a_list_of_synthesized_shapes_is_part_of_the_ingest_version(tmp_path):
+    db = tmp_path / "db"
+    db.mkdir()
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    for i in range(3):
+        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    config = {
+        "database": {"name": "s", "path": str(db)},
+        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
+        "evaluate": {"pairs": 1, "parts": []},
+        "augment": {"pairs": 0},
+    }
+    config = override(tmp_path, "db", config)
+
+    def planned():
+        result = snakemake(tmp_path, "--configfile", config, "-n")
+        return set(re.findall(r"ingest/([0-9a-f]{10})/database.npz", result.stdout))
+
+    measured = planned()
+    (db / "synthesized.txt").write_text("2\n")
+    marked = planned()
+    assert len(measured) == len(marked) == 1 and measured != marked
+
+
 def test_what_would_fail_late_fails_before_any_job(tmp_path):
     hand = real_database("hand")
     db = tmp_path / "db"

@@ -29,11 +29,11 @@ the part shrinks. Here each part's *deformation* follows its path instead:
 5. the dominant part's centroid follows its Bezier curve, which places the
    frame in the aligned database's coordinates.
 
-A synthesized shape (an augmented database's sample, `io.database.Database.
-synthesized`) is the method's own output: a path may walk through it, but
-its controls are those of the measured shapes around it (`GradientParts.
-controls`), so that the least-squares residuals of one solve are not fed to
-the next.
+A synthesized shape (an augmented database's sample,
+`io.database.Database.synthesized`) is the method's own output: a path may
+walk through it, but its controls are those of the measured shapes around
+it (`GradientParts.controls`), so that the least-squares residuals of one
+solve are not fed to the next.
 """
 
 from __future__ import annotations
@@ -197,7 +197,11 @@ class GradientParts:
             ordering = ordering.for_faces(F)
         if synthesized is None:
             synthesized = np.zeros(len(X), dtype=bool)
-        synthesized = np.asarray(synthesized, dtype=bool)
+        if np.shape(synthesized) != (len(X),) or np.asarray(synthesized).dtype != bool:
+            raise PartmorphError(
+                f"the synthesized shapes must be a ({len(X)},) bool mask, got "
+                f"{np.asarray(synthesized).dtype} of shape {np.shape(synthesized)}"
+            )
         return cls(X, F, labels, part[order], dominant, ordering, synthesized)
 
     def part_faces(self, K: int) -> list[slice]:
@@ -251,7 +255,10 @@ class GradientParts:
         the signs of the quaternion chain (which way round each face turns),
         but it lends no maps: its controls lie between those of the measured
         shapes before and after it, at its fraction of the path's length
-        between them (`path_lengths`).
+        between them (`path_lengths`). Its vertex positions still count
+        where positions do: in the path's lengths (the progress "length")
+        and in the dominant part's centroid curve (`_goal`). A synthesized
+        source or target is the query's own end, and lends its maps.
         """
         source, target = paths[0][0], paths[0][-1]
         degenerate = np.zeros(len(self.F), dtype=bool)
@@ -290,9 +297,10 @@ class GradientParts:
             # Every shape of the path, synthesized or not, sets the signs: the
             # chain's small steps tell which way round each face turns.
             C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
-            measured = self._measured(path)
+            measured = self._measured_positions(path)
             if with_shapes:
-                S = S[:, measured]
+                if len(measured) < len(path):
+                    S = S[:, measured]
                 det = _determinant(S)
                 flat[part] = (det <= FLAT_DETERMINANT).any(axis=0)
                 unit = S[UPPER] * _determinant_power(det, -1.0 / 3.0)
@@ -302,7 +310,7 @@ class GradientParts:
             curves.append(C)
         return curves, target_stretch, flat
 
-    def _measured(self, path: Sequence[int]) -> np.ndarray:
+    def _measured_positions(self, path: Sequence[int]) -> np.ndarray:
         """Positions on `path` of its ends and its measured (not
         `synthesized`) shapes, in order."""
         keep = ~self.synthesized[list(path)]
@@ -314,24 +322,27 @@ class GradientParts:
     ) -> None:
         """Fills the controls C (e, f_k, c) of the synthesized shapes of part
         k's path, in place, from those of the measured shapes around each,
-        at its fraction of the path's length between them (`controls`)."""
+        at its fraction of the path's length between them (`controls`).
+
+        The blend is linear in the controls: between two measured shapes a
+        face turns from one's quaternion to the other's with the signs the
+        whole chain gave them (the long way round, if the synthesized shapes
+        in between turned it past pi); it is undefined only where the two
+        are opposite, a full turn apart.
+        """
         travelled = np.concatenate([[0.0], np.cumsum(self.path_lengths(path, k))])
-        position = np.arange(len(path))
-        # The measured shapes before and after every position.
-        after = measured[np.searchsorted(measured, position)]
-        before = measured[np.searchsorted(measured, position, side="right") - 1]
+        between = np.setdiff1d(np.arange(len(path)), measured)
+        # The ends are measured: every synthesized position has both.
+        index = np.searchsorted(measured, between)
+        before, after = measured[index - 1], measured[index]
         gap = travelled[after] - travelled[before]
-        # A stretch of no length (synthesized copies): by the shapes' count.
-        weight = np.where(
+        # Synthesized copies (a run of no length) go by their count instead.
+        w = np.where(
             gap > 0,
-            (travelled - travelled[before]) / np.where(gap > 0, gap, 1.0),
-            (position - before) / np.maximum(after - before, 1),
+            (travelled[between] - travelled[before]) / np.where(gap > 0, gap, 1.0),
+            (between - before) / (after - before),
         )
-        between = np.setdiff1d(position, measured)
-        w = weight[between]
-        C[..., between] = (1.0 - w) * C[..., before[between]] + w * C[
-            ..., after[between]
-        ]
+        C[..., between] = (1.0 - w) * C[..., before] + w * C[..., after]
 
     def path_lengths(self, path: Sequence[int], k: int) -> np.ndarray:
         """(c - 1,) the lengths of the steps of part k's path of c shapes: the

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import os
 import re
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,12 +46,9 @@ class Database:
 
     def __post_init__(self) -> None:
         validate_database(self.X, self.F, self.names)
-        unknown = sorted(set(self.synthesized) - set(self.names))
-        if unknown:
-            raise PartmorphError(
-                f"synthesized shapes {', '.join(map(repr, unknown[:5]))}"
-                f"{', ...' if len(unknown) > 5 else ''} are not in the database"
-            )
+        problem = _synthesized_problem(self.synthesized, self.names)
+        if problem:
+            raise PartmorphError(f"synthesized shapes: {problem}")
 
     @property
     def synthesized_mask(self) -> np.ndarray:
@@ -244,6 +242,7 @@ def ingest(directory: str | os.PathLike) -> Database:
                 f"{path} and {seen[name]} both give the shape name {name!r}"
             )
         seen[name] = path
+    synthesized = _synthesized(directory, names)
     X = F0 = None
     counts, faces = [], []
     for i, path in enumerate(files):
@@ -258,22 +257,45 @@ def ingest(directory: str | os.PathLike) -> Database:
         raise _disagreement(directory, files, counts, vertex_counts=True)
     if len(set(faces)) > 1:
         raise _disagreement(directory, files, faces, vertex_counts=False)
-    return Database(X, F0, tuple(names), _synthesized(directory, names))
+    return Database(X, F0, tuple(names), synthesized)
+
+
+def _synthesized_problem(synthesized: tuple[str, ...], names) -> str | None:
+    """What is wrong with a list of synthesized shape names, if anything:
+    names that are no shape, or names given twice."""
+    known, counts = set(names), Counter(synthesized)
+    unknown = [name for name in synthesized if name not in known]
+    twice = sorted(name for name, count in counts.items() if count > 1)
+    for found, what in ((unknown, "not among the shapes"), (twice, "listed twice")):
+        if found:
+            shown = ", ".join(map(repr, found[:5])) + (
+                ", ..." if len(found) > 5 else ""
+            )
+            return f"{shown} {'is' if len(found) == 1 else 'are'} {what}"
+    return None
 
 
 def _synthesized(directory: Path, names: list[str]) -> tuple[str, ...]:
-    """The names listed in the directory's `SYNTHESIZED_FILE`, if any."""
+    """The shape names listed in the directory's `SYNTHESIZED_FILE`, one per
+    line (a shape's name is its file name without the mesh suffix), if any."""
     path = directory / SYNTHESIZED_FILE
     if not path.exists():
         return ()
-    listed = [line.strip() for line in path.read_text().splitlines() if line.strip()]
-    unknown = [name for name in listed if name not in set(names)]
-    if unknown:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise PartmorphError(f"cannot read {path}: {error}") from None
+    except UnicodeDecodeError as error:
         raise PartmorphError(
-            f"{path}: names no mesh file of the directory: "
-            f"{', '.join(unknown[:5])}{', ...' if len(unknown) > 5 else ''}"
-        )
-    return tuple(listed)
+            f"{path}: not UTF-8 text (byte {error.start}); expected shape names, "
+            "one per line"
+        ) from None
+    # Only the line ends go: a name may begin or end with a space.
+    listed = tuple(line for line in text.splitlines() if line)
+    problem = _synthesized_problem(listed, names)
+    if problem:
+        raise PartmorphError(f"{path}: {problem}")
+    return listed
 
 
 def write_database(
@@ -301,9 +323,8 @@ def write_database(
     with atomic_directory(directory) as tmp:
         write_meshes(tmp, [f"{name}.ply" for name in db.names], db.X, db.F, progress)
         if db.synthesized:
-            (tmp / SYNTHESIZED_FILE).write_text(
-                "".join(f"{n}\n" for n in db.synthesized)
-            )
+            listed = "".join(f"{name}\n" for name in db.synthesized)
+            (tmp / SYNTHESIZED_FILE).write_text(listed, encoding="utf-8")
         if extras is not None:
             extras(tmp)
     return Path(directory)
