@@ -115,9 +115,8 @@ else:
             f"{', '.join(_braced)}; rename the file(s)"
         )
     # The list of synthesized shapes, if any, is an input too (`ingest`).
-    MESH_INPUTS += [
-        str(p) for p in [Path(MESH_DIR) / SYNTHESIZED_FILE] if p.is_file()
-    ]
+    if (Path(MESH_DIR) / SYNTHESIZED_FILE).is_file():
+        MESH_INPUTS.append(str(Path(MESH_DIR) / SYNTHESIZED_FILE))
     V_INGEST = _version("ingest", {}, [], files_digest(MESH_INPUTS))
     TRUTH = []
 

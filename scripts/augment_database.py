@@ -23,8 +23,9 @@ with stage(smk) as log:
     for source, target in dict.fromkeys((s.source, s.target) for s in admitted):
         data = load_npz(smk.input[f"samples/{source}/{target}"], "augmentation samples")
         frames[(source, target)] = (data["alphas"], data["frames"])
-    X, names = augmented_shapes(db.X, db.names, admitted, frames)
-    synthesized = (*db.synthesized, *(s.name for s in admitted))  # any earlier too
+    X, names, synthesized = augmented_shapes(
+        db.X, db.names, admitted, frames, db.synthesized
+    )
     augmented = Database(X, db.F, names, synthesized)
     write_database(augmented, smk.output.meshes)
     write_json(

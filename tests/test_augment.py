@@ -70,10 +70,12 @@ def test_augmented_shapes_append_the_admitted_samples(tmp_path):
     alphas = sample_alphas(3)
     frames = {("s0", "s2"): (alphas, 0.5 * (X[0] + X[2]) + alphas[:, None, None])}
     admitted = [Sample("s0", "s2", alphas[2], 1.0, 0.0, 1.0)]
-    X_out, names = augmented_shapes(X, db.names, admitted, frames)
-    out = Database(X_out, F, names)
+    # s3 is itself a sample of an earlier augmentation: it stays synthesized.
+    X_out, names, synthesized = augmented_shapes(X, db.names, admitted, frames, ["s3"])
+    out = Database(X_out, F, names, synthesized)
     assert out.names == (*db.names, sample_name("s0", "s2", alphas[2]))
     assert out.names[-1] == "s0+s2+a7500"
+    assert out.synthesized == ("s3", "s0+s2+a7500")
     assert np.array_equal(out.X[-1], frames[("s0", "s2")][1][2])
     # Written out, it re-ingests bit for bit, in natural name order: the
     # sample right after its source.
@@ -84,7 +86,7 @@ def test_augmented_shapes_append_the_admitted_samples(tmp_path):
     with pytest.raises(PartmorphError, match="no sample at alpha 0.3"):
         augmented_shapes(X, db.names, [Sample("s0", "s2", 0.3, 1.0, 0.0, 1.0)], frames)
     broken = {("s0", "s2"): (alphas, np.full_like(frames[("s0", "s2")][1], np.nan))}
-    X_broken, names = augmented_shapes(X, db.names, admitted, broken)
+    X_broken, names, _ = augmented_shapes(X, db.names, admitted, broken)
     with pytest.raises(PartmorphError, match="non-finite"):
         Database(X_broken, F, names)
 

@@ -252,3 +252,9 @@ def test_a_name_with_spaces_round_trips_as_synthesized(tmp_path):
     db = Database(X, F, ("a", " b ", "c"), (" b ",))
     write_database(db, tmp_path / "out")
     assert ingest(tmp_path / "out").synthesized == (" b ",)
+
+
+def test_a_byte_order_mark_and_windows_line_ends_are_no_part_of_a_name(tmp_path):
+    _write_db(tmp_path / "db")
+    (tmp_path / "db" / SYNTHESIZED_FILE).write_bytes(b"\xef\xbb\xbfs1\r\ns2\r\n")
+    assert ingest(tmp_path / "db").synthesized == ("s1", "s2")

@@ -364,6 +364,6 @@ def test_synthesized_shapes_off_the_path_or_at_its_ends_change_nothing():
 def test_a_synthesized_mask_must_be_one_bool_per_shape():
     X, F, labels = bent_tubes(m=6, seed=8)
     parts, _ = _prepared(X, F, labels)
-    for mask in (np.zeros(5, dtype=bool), np.array([2, 3])):
+    for mask in (np.zeros(5, dtype=bool), np.array([2, 3]), np.zeros(6, dtype=int)):
         with pytest.raises(PartmorphError, match="synthesized shapes must be"):
             _with_synthesized(parts, mask)

@@ -72,7 +72,7 @@ def test_parts_avoid_the_shapes_their_part_self_intersects_in(interpolator):
         Interpolator.prepare(
             known.X, known.F, known.segmentation, known.W, self_intersecting=hit[:1]
         )
-    with pytest.raises(PartmorphError, match="synthesized-shape mask"):
+    with pytest.raises(PartmorphError, match="synthesized shapes must be"):
         Interpolator.prepare(
             known.X, known.F, known.segmentation, known.W, synthesized=hit[0, :-1]
         )

@@ -181,7 +181,8 @@ def augmented_shapes(
     names: tuple[str, ...],
     admitted: Sequence[Sample],
     sample_frames: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray]],
-) -> tuple[np.ndarray, tuple[str, ...]]:
+    synthesized: Sequence[str] = (),
+) -> tuple[np.ndarray, tuple[str, ...], tuple[str, ...]]:
     """The original shapes followed by the admitted samples.
 
     Parameters
@@ -190,11 +191,15 @@ def augmented_shapes(
     names : its m shape names.
     admitted : samples to add (`lowest_volume_change`).
     sample_frames : (source, target) -> ((k,) alphas, (k, n, 3) samples).
+    synthesized : the names of the database's own synthesized shapes, if any
+        (`io.database.Database.synthesized`).
 
     Returns
     -------
     X : (m + len(admitted), n, 3) shapes.
     names : their names, unique.
+    synthesized : the synthesized among them: the database's own, then the
+        admitted samples.
     """
     added = []
     for sample in admitted:
@@ -206,7 +211,9 @@ def augmented_shapes(
                 f"for {sample.source} -> {sample.target}"
             )
         added.append(frames[hit[0]])
-    names = tuple(names) + tuple(s.name for s in admitted)
+    added_names = tuple(s.name for s in admitted)
+    names = tuple(names) + added_names
     if len(set(names)) != len(names):
         raise PartmorphError("augmented shape names collide with the database's")
-    return np.concatenate([X, np.asarray(added).reshape(-1, *X.shape[1:])]), names
+    X = np.concatenate([X, np.asarray(added).reshape(-1, *X.shape[1:])])
+    return X, names, tuple(synthesized) + added_names

@@ -143,6 +143,25 @@ def database_stretch(X: np.ndarray, F: np.ndarray) -> str:
     return "path" if area_spread(X, F) < ONE_SUBJECT_AREA_SPREAD else "ends"
 
 
+def synthesized_mask(synthesized: np.ndarray | None, m: int) -> np.ndarray:
+    """(m,) bool, the synthesized shapes of a database of m shapes (`None`:
+    none), checked.
+
+    Raises
+    ------
+    PartmorphError : unless it is one bool per shape.
+    """
+    if synthesized is None:
+        return np.zeros(m, dtype=bool)
+    mask = np.asarray(synthesized)
+    if mask.shape != (m,) or mask.dtype != bool:
+        raise PartmorphError(
+            f"the synthesized shapes must be a ({m},) bool mask, got {mask.dtype} "
+            f"of shape {mask.shape}"
+        )
+    return mask
+
+
 @dataclass(frozen=True, eq=False)
 class GradientParts:
     """A database prepared for gradient-domain part interpolation.
@@ -195,13 +214,7 @@ class GradientParts:
             ordering = mesh_ordering(F, X.shape[1])
         else:
             ordering = ordering.for_faces(F)
-        if synthesized is None:
-            synthesized = np.zeros(len(X), dtype=bool)
-        if np.shape(synthesized) != (len(X),) or np.asarray(synthesized).dtype != bool:
-            raise PartmorphError(
-                f"the synthesized shapes must be a ({len(X)},) bool mask, got "
-                f"{np.asarray(synthesized).dtype} of shape {np.shape(synthesized)}"
-            )
+        synthesized = synthesized_mask(synthesized, len(X))
         return cls(X, F, labels, part[order], dominant, ordering, synthesized)
 
     def part_faces(self, K: int) -> list[slice]:

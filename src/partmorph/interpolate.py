@@ -11,7 +11,7 @@ import numpy as np
 from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError, check_index
-from .gradient import GradientParts, database_stretch
+from .gradient import GradientParts, database_stretch, synthesized_mask
 from .graphs import (
     KnnGraphs,
     PartPath,
@@ -177,11 +177,8 @@ class Interpolator:
                 f"self-intersection mask of shape {np.shape(self_intersecting)} does "
                 f"not match {K} parts and {m} shapes"
             )
-        if synthesized is not None and np.shape(synthesized) != (m,):
-            raise PartmorphError(
-                f"synthesized-shape mask of shape {np.shape(synthesized)} does "
-                f"not match {m} shapes"
-            )
+        if synthesized is not None:
+            synthesized = synthesized_mask(synthesized, m)
         return cls(X, F, segmentation, W, self_intersecting, whole_W, synthesized)
 
     @cached_property

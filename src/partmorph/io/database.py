@@ -264,7 +264,7 @@ def _synthesized_problem(synthesized: tuple[str, ...], names) -> str | None:
     """What is wrong with a list of synthesized shape names, if anything:
     names that are no shape, or names given twice."""
     known, counts = set(names), Counter(synthesized)
-    unknown = [name for name in synthesized if name not in known]
+    unknown = list(dict.fromkeys(n for n in synthesized if n not in known))
     twice = sorted(name for name, count in counts.items() if count > 1)
     for found, what in ((unknown, "not among the shapes"), (twice, "listed twice")):
         if found:
@@ -282,7 +282,7 @@ def _synthesized(directory: Path, names: list[str]) -> tuple[str, ...]:
     if not path.exists():
         return ()
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is no name
     except OSError as error:
         raise PartmorphError(f"cannot read {path}: {error}") from None
     except UnicodeDecodeError as error:
@@ -291,7 +291,8 @@ def _synthesized(directory: Path, names: list[str]) -> tuple[str, ...]:
             "one per line"
         ) from None
     # Only the line ends go: a name may begin or end with a space.
-    listed = tuple(line for line in text.splitlines() if line)
+    lines = (line.removesuffix("\r") for line in text.split("\n"))
+    listed = tuple(line for line in lines if line)
     problem = _synthesized_problem(listed, names)
     if problem:
         raise PartmorphError(f"{path}: {problem}")
