@@ -74,7 +74,7 @@ class Database:
         try:
             return self.names.index(name)
         except ValueError:
-            shown = ", ".join(self.names[:8]) + (", ..." if len(self.names) > 8 else "")
+            shown = _first(self.names, most=8)
             raise PartmorphError(
                 f"unknown shape name {name!r}; the database has {len(self.names)} "
                 f"shapes: {shown}"
@@ -163,10 +163,14 @@ def mesh_files(directory: str | os.PathLike) -> list[Path]:
     return sorted(files, key=lambda p: _natural_key(shape_name(p)))
 
 
+def _first(items: list[str] | tuple[str, ...], most: int = 5) -> str:
+    """Up to `most` of the items, comma-separated, then "..." if there are more."""
+    return ", ".join(items[:most]) + (", ..." if len(items) > most else "")
+
+
 def _shown(paths: list[Path], full: bool = False, most: int = 5) -> str:
     """Up to `most` of the paths (their names unless `full`), then "..."."""
-    shown = [str(p) if full else p.name for p in paths[:most]]
-    return ", ".join(shown) + (", ..." if len(paths) > most else "")
+    return _first([str(p) if full else p.name for p in paths], most)
 
 
 def _disagreement(
@@ -268,9 +272,7 @@ def _synthesized_problem(synthesized: tuple[str, ...], names) -> str | None:
     twice = sorted(name for name, count in counts.items() if count > 1)
     for found, what in ((unknown, "not among the shapes"), (twice, "listed twice")):
         if found:
-            shown = ", ".join(map(repr, found[:5])) + (
-                ", ..." if len(found) > 5 else ""
-            )
+            shown = _first([repr(name) for name in found])
             return f"{shown} {'is' if len(found) == 1 else 'are'} {what}"
     return None
 
