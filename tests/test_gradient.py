@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 from conftest import bent_tubes, real_database, twisting_tubes
+from scipy.spatial.transform import Rotation
 
 from partmorph.arap import ArapMorph
 from partmorph.bezier import bezier_frames, length_times
@@ -112,6 +113,71 @@ def test_every_parts_faces_turn_at_that_parts_own_time():
     np.testing.assert_array_equal(A[:, others], moving[:, others])
 
 
+def test_with_the_ends_stretch_a_path_shape_lends_its_parts_pose():
+    X, F, labels = bent_tubes(m=10, seed=4)
+    parts, seg = _prepared(X, F, labels)
+    paths = _paths(X, labels, 2, 7)
+    k = max(range(seg.part_count), key=lambda k: len(paths[k]))
+    path = list(paths[k])
+    assert len(path) > 2
+    curves, *_ = parts.controls(paths, "ends")
+    C = curves[k][:4] / np.linalg.norm(curves[k][:4], axis=0)
+    faces = parts.F[parts.part_faces(seg.part_count)[k]]
+    vertices = labels == k
+    # Oracle: the part's best-fit rotation from the source to each path
+    # shape, times each face's rest of its turn to the target (its polar
+    # rotation with the part's taken out), slerped by the steps taken.
+    pose = [
+        Rotation.align_vectors(
+            X[i][vertices] - X[i][vertices].mean(axis=0),
+            X[path[0]][vertices] - X[path[0]][vertices].mean(axis=0),
+        )[0]
+        for i in path
+    ]
+    J = _face_maps(X[path[0]], X[path[-1]], faces)
+    turn = Rotation.from_matrix(np.linalg.svd(J)[0] @ np.linalg.svd(J)[2])
+    rest = (pose[-1].inv() * turn).as_rotvec()
+    for c in range(len(path)):
+        expected = (
+            pose[c] * Rotation.from_rotvec(rest * c / (len(path) - 1))
+        ).as_quat()
+        dots = np.abs(np.sum(C[:, :, c].T * expected, axis=1))
+        np.testing.assert_allclose(dots, 1.0, atol=1e-9)
+    # The form of a path shape lends nothing: stretching one part of an inner
+    # shape along the right singular vectors of its best fit turns its faces
+    # but keeps its best-fit rotation, and so the frames.
+    inner = path[1]
+    source = X[path[0]][vertices] - X[path[0]][vertices].mean(axis=0)
+    centre = X[inner][vertices].mean(axis=0)
+    _, _, Vt = np.linalg.svd(source.T @ (X[inner][vertices] - centre))
+    M = Vt.T @ np.diag([1.3, 0.8, 1.1]) @ Vt
+    grown = X.copy()
+    grown[inner, vertices] = centre + (X[inner][vertices] - centre) @ M
+    other, _ = _prepared(grown, F, labels)
+    alphas = np.array([0.25, 0.5, 0.75])
+    np.testing.assert_allclose(
+        other.frames(paths, alphas, "ends"),
+        parts.frames(paths, alphas, "ends"),
+        atol=1e-10,
+    )
+    assert not np.allclose(
+        other.frames(paths, alphas, "path"), parts.frames(paths, alphas, "path")
+    )
+
+
+def _face_maps(source, target, faces):
+    """(f, 3, 3) the affine maps of the faces from source to target, each
+    on its two edges and the scaled normal."""
+
+    def frame(V):
+        e1, e2 = V[faces[:, 1]] - V[faces[:, 0]], V[faces[:, 2]] - V[faces[:, 0]]
+        n = np.cross(e1, e2)
+        n /= np.sqrt(np.linalg.norm(n, axis=1, keepdims=True))
+        return np.stack([e1, e2, n], axis=2)
+
+    return frame(target) @ np.linalg.inv(frame(source))
+
+
 def test_progress_by_length_keeps_the_ends_and_places_by_the_dominant_time():
     X, F, labels = bent_tubes(m=10, seed=6)
     parts, seg = _prepared(X, F, labels)
@@ -133,13 +199,16 @@ def test_progress_by_length_keeps_the_ends_and_places_by_the_dominant_time():
     )
 
 
-def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding():
+@pytest.mark.parametrize(("stretch", "thinnest"), [("path", 0.95), ("ends", 0.85)])
+def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding(stretch, thinnest):
     X, F, labels = twisting_tubes(turn=1.5 * np.pi, m=7)
+    # One subject: "auto" (the method parts' default) takes the path's stretch.
+    assert database_stretch(X, F) == "path"
     parts, _ = _prepared(X, F, labels)
     paths = _paths(X, labels, 0, 6)
     assert len(paths[1]) > 2  # the twisting part walks through the database
     alphas = np.linspace(0, 1, 7)[1:-1]
-    frames = parts.frames(paths, alphas)
+    frames = parts.frames(paths, alphas, stretch)
     arap = ArapMorph.prepare(X[0], X[6], F).frames(alphas)
     end = np.flatnonzero(np.isclose(X[0][:, 2], 3.0))  # the far ring
 
@@ -158,9 +227,12 @@ def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding():
     assert max(changes) < 0.015
     assert all(len(self_intersecting_faces(V, F)) == 0 for V in frames)
     # ARAP's faces turn the short way, those past pi the other way round than
-    # their neighbours: the tube pinches shut there (a candy wrapper).
+    # their neighbours: the tube pinches shut there (a candy wrapper). The
+    # ends' stretch turns each face's rest (beyond the part's own rigid turn)
+    # straight to the target's, which misses the twist's shear on the way and
+    # thins the tube a little; the path's stretch follows the database's.
     assert min(_thinnest(V, X[0]) for V in arap) < 0.3 * 0.3
-    assert min(_thinnest(V, X[0]) for V in frames) > 0.95 * 0.3
+    assert min(_thinnest(V, X[0]) for V in frames) > thinnest * 0.3
     assert min(_volume(V, F) for V in arap) < 0.85 * volume
 
 

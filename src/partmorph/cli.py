@@ -171,7 +171,8 @@ def _add_query_options(p: argparse.ArgumentParser) -> None:
         choices=STRETCHES,
         default=QUERY.stretch,
         help="method parts: each face's stretch goes straight from the source's "
-        "to the target's (ends), or its shape follows the path and only its "
+        "to the target's and a path shape lends only each part's rigid turn "
+        "(ends), or its shape follows the path and only its "
         "scale goes from end to end (path; for databases of one subject), or "
         "auto (the default): path where the shapes' surface areas spread by "
         "less than 5%% (one subject), else ends",

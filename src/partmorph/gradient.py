@@ -6,7 +6,11 @@ hold a part at different angles, blending positions averages the angles and
 the part shrinks. Here each part's *deformation* follows its path instead:
 
 1. every face's map from the source to each shape on its part's path is split
-   into a rotation and a stretch (polar decomposition);
+   into a rotation and a stretch (polar decomposition); with the ends'
+   stretch (3.), a path shape lends only its part's pose: a face's rotation
+   there is the part's best-fit (Kabsch) rotation, times the rest of the
+   face's turn to the target by the fraction of the path's steps taken
+   (`GradientParts._posed_rotations`);
 2. the rotations follow the path: a Bezier curve on the rotation group
    (`rotations.bezier_entries` of the quaternions) through them, at each
    part's time for the one alpha all parts share (`part_times`: by default
@@ -17,12 +21,13 @@ the part shrinks. Here each part's *deformation* follows its path instead:
    path, in the database's steps, turns the right way round (a direct step
    beyond pi turns the short way, as ARAP does);
 3. the stretch either goes straight from the source's to the target's
-   ("ends": the path gives the pose, the two ends give the form, so that a
-   path through other people of a multi-person database lends their poses,
-   not their bodies), or its shape follows the path too and only its scale
-   goes from end to end ("path", for a database of one subject, where the
-   path shapes' stretches are the body's own); `database_stretch` chooses
-   from the database (the query's default stretch, "auto");
+   ("ends": the path gives each part's pose, the two ends give every face's
+   form, so that a path through other people of a multi-person database
+   lends their poses, not their bodies), or its shape follows the path too
+   and only its scale goes from end to end ("path", for a database of one
+   subject, where the path shapes' stretches are the body's own);
+   `database_stretch` chooses from the database (the query's default
+   stretch, "auto");
 4. one Poisson solve per frame (`poisson.PoissonSolver`: the source's
    Laplacian, factorised once per pair) rebuilds the mesh; the least-squares
    fit glues the parts, so the seams need no translation and no smoothing;
@@ -44,6 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .align import kabsch
 from .bezier import bezier_frames, length_times
 from .errors import PartmorphError
 from .geometry import face_areas, face_frame_entries
@@ -51,11 +57,15 @@ from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_component
 from .query import PROGRESSES
 from .rotations import (
     bezier_entries,
+    conjugate_quaternions,
     continuous_quaternions,
+    entries,
     inverse_entries,
     multiply_entries,
+    multiply_quaternions,
     polar_rotation_entries,
     quaternion_entries,
+    quaternion_powers,
     rotation_entries,
     transpose_entries,
 )
@@ -245,8 +255,9 @@ class GradientParts:
             "path": the Bezier controls of the faces of part k
             (`part_faces`) in the c_k shapes of its path. Entries 0-3 are
             their sign-continuous quaternions, the first the identity (the
-            source); with stretch "path", entries 4-9 are the `UPPER`
-            entries of their stretches scaled to determinant 1.
+            source; with stretch "ends", those of the inner shapes are
+            `_posed_rotations`); with stretch "path", entries 4-9 are the
+            `UPPER` entries of their stretches scaled to determinant 1.
         target_stretch : (9, f) every face's stretch from the source to the
             target.
         flat : (f,) bool, with stretch "path" the faces that are (nearly)
@@ -298,15 +309,16 @@ class GradientParts:
                 S = np.empty((9, len(path), count))
                 S[:, 0], S[:, -1] = IDENTITY[:, None], target_stretch[:, part]
             inner = list(path[1:-1])
-            if inner:
+            if inner and with_shapes:
                 Jp = multiply_entries(
                     face_frame_entries(self.X[inner], self.F[part]),
                     inverse[:, None, part],  # a block: a view
                 )
                 Rp = polar_rotation_entries(Jp)
                 q[:, 1:-1] = quaternion_entries(Rp)
-                if with_shapes:
-                    S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
+                S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
+            elif inner:
+                q[:, 1:-1] = self._posed_rotations(path, k, q[:, -1])[:, 1:-1]
             # Every shape of the path, synthesized or not, sets the signs: the
             # chain's small steps tell which way round each face turns.
             C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
@@ -322,6 +334,35 @@ class GradientParts:
                 self._between_measured(C, path, k, measured)
             curves.append(C)
         return curves, target_stretch, flat
+
+    def _posed_rotations(
+        self, path: Sequence[int], k: int, target: np.ndarray
+    ) -> np.ndarray:
+        """(4, c, f_k) the rotations of the stretch "ends" in the c shapes of
+        part k's path: the part's own rigid turn from the source to each
+        shape (its best-fit, Kabsch, rotation), times the rest of every
+        face's turn to the target (`target`, (4, f_k) quaternions) by the
+        fraction of the path's steps taken.
+
+        With the ends' stretch the path lends each part its pose, and the two
+        ends give every face its form: the rest of a face's turn, like its
+        stretch, goes straight from source to target (as ARAP turns it), where
+        a path shape's own face rotations would also carry its form (another
+        person's, or another skinning's), which the ends' stretch does not
+        match, and the solve's residual would change the volume.
+        """
+        vertices = np.flatnonzero(self.labels == k)
+        P = self.X[np.ix_(list(path), vertices)]
+        R, _ = kabsch(np.broadcast_to(P[0], P.shape), P)
+        pose = quaternion_entries(entries(R))
+        pose[:, 0] = IDENTITY_QUATERNION  # the source's own, exactly
+        pose = continuous_quaternions(pose)
+        rest = multiply_quaternions(conjugate_quaternions(pose[:, -1, None]), target)
+        rest *= np.where(rest[3] < 0, -1.0, 1.0)  # the short way round
+        steps = np.arange(len(path)) / (len(path) - 1)
+        return multiply_quaternions(
+            pose[:, :, None], quaternion_powers(rest, steps).transpose(0, 2, 1)
+        )
 
     def _measured_positions(self, path: Sequence[int]) -> np.ndarray:
         """Positions on `path` of its ends and its measured (not
@@ -422,7 +463,8 @@ class GradientParts:
         alphas : (T,) times in [0, 1].
         stretch : where each face's stretch comes from. "ends": straight
             from the source's to the target's (the form of the two ends; a
-            path through other people lends only their poses). "path": its
+            path through other people lends only their poses: each part's
+            rigid turn, `_posed_rotations`). "path": its
             shape (the stretch scaled to determinant 1) follows the Bezier
             curve of the path shapes', so that it matches the rotations the
             path gives, and only its scale goes straight from end to end;
