@@ -281,6 +281,25 @@ def test_the_stretch_auto_is_the_one_the_database_calls_for(interpolator):
     assert np.array_equal(auto.frames, same.frames)
 
 
+def test_the_stretch_auto_counts_the_measured_shapes_only():
+    # Two subjects (half of the tubes 8 % larger: areas spread by 7.7 %),
+    # and many synthesized in-betweens of the smaller one that would narrow
+    # the spread below 5 %: the samples do not make it one subject.
+    X, F, labels = bent_tubes(m=12, seed=3)
+    X[6:] *= 1.08
+    X = np.concatenate([X, np.repeat(X[:1], 60, axis=0)])
+    seg = segmentation_from_labels(labels, X[0], F)
+    synthesized = np.arange(len(X)) >= 12
+    assert database_stretch(X[:12], F) == "ends"
+    assert database_stretch(X, F) == "path"
+    W = edge_weights(X, labels)
+    assert Interpolator.prepare(X, F, seg, W).database_stretch == "path"
+    augmented = Interpolator.prepare(X, F, seg, W, synthesized=synthesized)
+    assert augmented.database_stretch == "ends"
+    seq = augmented.interpolate(2, 9, np.linspace(0, 1, 3), Query("parts"))
+    assert seq.stretch == "ends"
+
+
 def test_the_progress_reaches_the_frames_and_the_summary(interpolator):
     alphas = np.linspace(0, 1, 5)
     names = tuple(f"s{i}" for i in range(len(interpolator.X)))
