@@ -1,0 +1,54 @@
+"""The V a sequence scores from its ends alone.
+
+Usage: python benchmarks/linear_volume_floor.py [RESULTS_DB_DIR ...]
+       (default: results/hand and results/faust)
+
+V (Eq. 4) measures each in-between's volume against the mean of the two
+ends' volumes. A sequence whose volume went exactly from the source's to
+the target's (V_lerp = 0) would still score mean_i |alpha_i - 1/2| times
+|vol_target - vol_source| over the unit: on databases whose shapes differ in
+volume (Hand, FAUST) most of every method's V. For the newest evaluation of
+each database directory given, prints that floor's mean over the pairs, in
+the units of the pair's `scores.json`, beside every method's mean V.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def floors(db_dir: Path) -> dict:
+    pairs = sorted((db_dir / "evaluate" / "latest").glob("*/*/scores.json"))
+    if not pairs:
+        raise SystemExit(f"no evaluation under {db_dir}/evaluate/latest")
+    floor, V = [], {}
+    for path in pairs:
+        scores = json.loads(path.read_text())
+        for method, s in scores.items():
+            V.setdefault(method, []).append(s["V"])
+        s = next(iter(scores.values()))
+        alphas = [f["alpha"] for f in s["frames"]]
+        spread = statistics.fmean(abs(a - 0.5) for a in alphas)
+        floor.append(spread * abs(s["target_volume"] - s["source_volume"]) / s["unit"])
+    return {
+        "pairs": len(pairs),
+        "linear_volume_floor": statistics.fmean(floor),
+        "V": {method: statistics.fmean(v) for method, v in V.items()},
+    }
+
+
+def main() -> None:
+    dirs = [Path(d) for d in sys.argv[1:]] or [
+        ROOT / "results/hand",
+        ROOT / "results/faust",
+    ]
+    print(json.dumps({d.name: floors(d) for d in dirs}, indent=2))
+
+
+if __name__ == "__main__":
+    main()
