@@ -1,5 +1,7 @@
 """The spread of every real database's surface areas, and what the stretch
-"auto" of the method parts picks for it (`gradient.database_stretch`).
+"auto" of the method parts picks for it (`gradient.database_stretch`), both
+of its measured shapes (a mesh directory's `synthesized.txt` lists the
+others).
 
 Usage: python benchmarks/area_spreads.py [NAME ...] [--data DIR]
 """
@@ -24,8 +26,10 @@ def main() -> None:
     print(f"one subject below {ONE_SUBJECT_AREA_SPREAD:.1%}")
     for name in args.names:
         db = ingest(args.data / name)
-        spread = area_spread(db.X, db.F)
-        print(f"{name}: {spread:.2%} -> {database_stretch(db.X, db.F)}")
+        synthesized = db.synthesized_mask
+        spread = area_spread(db.X[~synthesized], db.F)
+        chosen = database_stretch(db.X, db.F, synthesized)
+        print(f"{name}: {spread:.2%} -> {chosen}")
 
 
 if __name__ == "__main__":

@@ -221,10 +221,11 @@ properties:
         description: >
           Method parts: where each face's stretch comes from. ends = straight
           from the source's to the target's (the ends' form; a path through
-          other people lends only their poses, each part's rigid turn); path = its shape follows the
-          path and only its scale goes from end to end (for databases of one
-          subject); auto = path where the database's surface areas spread by
-          less than 5 % (one subject), else ends.
+          other people lends only their poses, each part's rigid turn);
+          path = its shape follows the path and only its scale goes from end
+          to end (for databases of one subject); auto = path where the
+          measured (not synthesized) shapes' surface areas spread by less
+          than 5 % (one subject), else ends.
       progress:
         type: string
         enum: [index, length]

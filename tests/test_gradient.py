@@ -1,3 +1,5 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import bent_tubes, real_database, twisting_tubes
@@ -134,8 +136,8 @@ def test_with_the_ends_stretch_a_path_shape_lends_its_parts_pose():
         )[0]
         for i in path
     ]
-    J = _face_maps(X[path[0]], X[path[-1]], faces)
-    turn = Rotation.from_matrix(np.linalg.svd(J)[0] @ np.linalg.svd(J)[2])
+    U, _, Vt = np.linalg.svd(_face_maps(X[path[0]], X[path[-1]], faces))
+    turn = Rotation.from_matrix(U @ Vt)
     rest = (pose[-1].inv() * turn).as_rotvec()
     for c in range(len(path)):
         expected = (
@@ -163,6 +165,27 @@ def test_with_the_ends_stretch_a_path_shape_lends_its_parts_pose():
     assert not np.allclose(
         other.frames(paths, alphas, "path"), parts.frames(paths, alphas, "path")
     )
+
+
+def test_a_part_on_a_line_keeps_the_sources_pose():
+    # Two vertices have no best-fit rotation (any spin about their line fits):
+    # the part keeps the source's pose, and each face turns all the way by
+    # its rest, straight from the identity to the target's rotation.
+    X, F, labels = bent_tubes(m=10, seed=4)
+    parts, seg = _prepared(X, F, labels)
+    k = seg.part_count  # a new part of two vertices
+    line = replace(
+        parts, labels=np.where(np.isin(np.arange(len(labels)), [0, 1]), k, labels)
+    )
+    path = [2, 5, 8, 7]
+    target = Rotation.random(6, random_state=1).as_quat().T
+    target *= np.where(target[3] < 0, -1.0, 1.0)
+    rotations = line._posed_rotations(path, k, target)
+    assert rotations.shape == (4, 2, 6)
+    for c, u in enumerate([1 / 3, 2 / 3]):
+        expected = Rotation.from_rotvec(u * Rotation.from_quat(target.T).as_rotvec())
+        dots = np.abs(np.sum(rotations[:, c].T * expected.as_quat(), axis=1))
+        np.testing.assert_allclose(dots, 1.0, atol=1e-12)
 
 
 def _face_maps(source, target, faces):
@@ -199,7 +222,7 @@ def test_progress_by_length_keeps_the_ends_and_places_by_the_dominant_time():
     )
 
 
-@pytest.mark.parametrize(("stretch", "thinnest"), [("path", 0.95), ("ends", 0.85)])
+@pytest.mark.parametrize(("stretch", "thinnest"), [("path", 0.95), ("ends", 0.87)])
 def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding(stretch, thinnest):
     X, F, labels = twisting_tubes(turn=1.5 * np.pi, m=7)
     # One subject: "auto" (the method parts' default) takes the path's stretch.
@@ -230,7 +253,8 @@ def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding(stretch, thin
     # their neighbours: the tube pinches shut there (a candy wrapper). The
     # ends' stretch turns each face's rest (beyond the part's own rigid turn)
     # straight to the target's, which misses the twist's shear on the way and
-    # thins the tube a little; the path's stretch follows the database's.
+    # thins the tube by about 11 % (measured 0.887 of its radius); the path's
+    # stretch follows the database's (0.958).
     assert min(_thinnest(V, X[0]) for V in arap) < 0.3 * 0.3
     assert min(_thinnest(V, X[0]) for V in frames) > thinnest * 0.3
     assert min(_volume(V, F) for V in arap) < 0.85 * volume

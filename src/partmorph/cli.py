@@ -174,8 +174,8 @@ def _add_query_options(p: argparse.ArgumentParser) -> None:
         "to the target's and a path shape lends only each part's rigid turn "
         "(ends), or its shape follows the path and only its "
         "scale goes from end to end (path; for databases of one subject), or "
-        "auto (the default): path where the shapes' surface areas spread by "
-        "less than 5%% (one subject), else ends",
+        "auto (the default): path where the measured (not synthesized) shapes' "
+        "surface areas spread by less than 5%% (one subject), else ends",
     )
     p.add_argument(
         "--progress",

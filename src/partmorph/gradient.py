@@ -85,6 +85,12 @@ SYMMETRIC = (0, 1, 2, 1, 3, 4, 2, 4, 5)
 `UPPER` six."""
 
 
+PLANAR_SPREAD = 1e-6
+"""A part whose source vertices' second singular value (about their centroid)
+is at most this times their first lies on a line (or a point): it has no
+best-fit rotation (`GradientParts._posed_rotations`)."""
+
+
 FLAT_DETERMINANT = 1e-9
 """A face whose stretch from the source to a shape has a determinant at most
 this is (nearly) flat there: its stretch has no shape of determinant 1."""
@@ -139,9 +145,13 @@ def area_spread(X: np.ndarray, F: np.ndarray) -> float:
     return float(areas.std() / areas.mean())
 
 
-def database_stretch(X: np.ndarray, F: np.ndarray) -> str:
+def database_stretch(
+    X: np.ndarray, F: np.ndarray, synthesized: np.ndarray | None = None
+) -> str:
     """The stretch "auto" stands for: "path" for a database of one subject,
-    "ends" for one of several.
+    "ends" for one of several, from its measured shapes (`synthesized`, (m,)
+    bool: the shapes to leave out, an augmented database's samples, which
+    are in-betweens of the others and narrow the spread; default none).
 
     A subject's poses bend it nearly isometrically, so its surface area
     barely changes; different people's areas differ. Where every shape is
@@ -150,6 +160,8 @@ def database_stretch(X: np.ndarray, F: np.ndarray) -> str:
     the form follows the path; where the area varies, a path walks through
     other bodies, and the form comes from the two ends.
     """
+    if synthesized is not None and not np.all(synthesized):
+        X = X[~synthesized_mask(synthesized, len(X))]
     return "path" if area_spread(X, F) < ONE_SUBJECT_AREA_SPREAD else "ends"
 
 
@@ -255,9 +267,10 @@ class GradientParts:
             "path": the Bezier controls of the faces of part k
             (`part_faces`) in the c_k shapes of its path. Entries 0-3 are
             their sign-continuous quaternions, the first the identity (the
-            source; with stretch "ends", those of the inner shapes are
-            `_posed_rotations`); with stretch "path", entries 4-9 are the
-            `UPPER` entries of their stretches scaled to determinant 1.
+            source); of the inner shapes, their polar rotations with stretch
+            "path", `_posed_rotations` with stretch "ends". With stretch
+            "path", entries 4-9 are the `UPPER` entries of their stretches
+            scaled to determinant 1.
         target_stretch : (9, f) every face's stretch from the source to the
             target.
         flat : (f,) bool, with stretch "path" the faces that are (nearly)
@@ -318,7 +331,7 @@ class GradientParts:
                 q[:, 1:-1] = quaternion_entries(Rp)
                 S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
             elif inner:
-                q[:, 1:-1] = self._posed_rotations(path, k, q[:, -1])[:, 1:-1]
+                q[:, 1:-1] = self._posed_rotations(path, k, q[:, -1])
             # Every shape of the path, synthesized or not, sets the signs: the
             # chain's small steps tell which way round each face turns.
             C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
@@ -338,30 +351,39 @@ class GradientParts:
     def _posed_rotations(
         self, path: Sequence[int], k: int, target: np.ndarray
     ) -> np.ndarray:
-        """(4, c, f_k) the rotations of the stretch "ends" in the c shapes of
-        part k's path: the part's own rigid turn from the source to each
-        shape (its best-fit, Kabsch, rotation), times the rest of every
-        face's turn to the target (`target`, (4, f_k) quaternions) by the
-        fraction of the path's steps taken.
+        """(4, c - 2, f_k) the rotations of the stretch "ends" in the c - 2
+        inner shapes of part k's path: the part's own rigid turn from the
+        source to each shape (its best-fit, Kabsch, rotation), times the rest
+        of every face's turn to the target (`target`, (4, f_k) quaternions)
+        by the fraction of the path's steps taken.
 
         With the ends' stretch the path lends each part its pose, and the two
-        ends give every face its form: the rest of a face's turn, like its
-        stretch, goes straight from source to target (as ARAP turns it), where
-        a path shape's own face rotations would also carry its form (another
+        ends give every face its form: the rest of a face's turn goes
+        straight from its source's to its target's, as ARAP turns it (at the
+        part's time, `part_times`, where the stretch goes at alpha). A path
+        shape's own face rotations would also carry its form (another
         person's, or another skinning's), which the ends' stretch does not
-        match, and the solve's residual would change the volume.
+        match, and the solve's residual would change the volume. This is the
+        near-rigid part of the method's segmentation: a part that holds a
+        joint (a coarse segmentation) loses the joint's bending on the way.
+
+        A part whose source vertices span less than a plane has no best-fit
+        rotation (it could spin about its line): it keeps the source's pose,
+        and all of each face's turn is its rest.
         """
         vertices = np.flatnonzero(self.labels == k)
         P = self.X[np.ix_(list(path), vertices)]
-        R, _ = kabsch(np.broadcast_to(P[0], P.shape), P)
-        pose = quaternion_entries(entries(R))
-        pose[:, 0] = IDENTITY_QUATERNION  # the source's own, exactly
-        pose = continuous_quaternions(pose)
+        spread = np.linalg.svd(P[0] - P[0].mean(axis=0), compute_uv=False)
+        pose = np.tile(IDENTITY_QUATERNION[:, None], (1, len(path)))
+        if len(spread) > 1 and spread[1] > PLANAR_SPREAD * spread[0]:
+            R, _ = kabsch(np.broadcast_to(P[0], P[1:].shape), P[1:])
+            pose[:, 1:] = quaternion_entries(entries(R))
+            pose = continuous_quaternions(pose)  # from the source's own
         rest = multiply_quaternions(conjugate_quaternions(pose[:, -1, None]), target)
         rest *= np.where(rest[3] < 0, -1.0, 1.0)  # the short way round
-        steps = np.arange(len(path)) / (len(path) - 1)
+        steps = np.arange(1, len(path) - 1) / (len(path) - 1)
         return multiply_quaternions(
-            pose[:, :, None], quaternion_powers(rest, steps).transpose(0, 2, 1)
+            pose[:, 1:-1, None], quaternion_powers(rest, steps).transpose(0, 2, 1)
         )
 
     def _measured_positions(self, path: Sequence[int]) -> np.ndarray:

@@ -376,14 +376,10 @@ class Interpolator:
 
     @cached_property
     def database_stretch(self) -> str:
-        """What the stretch "auto" stands for here (`gradient.database_stretch`),
-        from the measured shapes alone: the synthesized ones are the method's
-        own in-betweens, which narrow the spread of the areas (Hand's 31
-        shapes spread by 6.0 %, with 56 of its samples by 5.0 %) and must not
-        make a database of several subjects one of a single subject."""
-        if self.synthesized is None or self.synthesized.all():
-            return database_stretch(self.X, self.F)
-        return database_stretch(self.X[~self.synthesized], self.F)
+        """What the stretch "auto" stands for here (`gradient.database_stretch`,
+        from the measured shapes: the synthesized ones must not make a
+        database of several subjects one of a single subject)."""
+        return database_stretch(self.X, self.F, self.synthesized)
 
     def _stretch(self, query: Query) -> str:
         """The query's stretch, "auto" resolved."""

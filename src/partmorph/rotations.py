@@ -296,8 +296,9 @@ def quaternion_powers(q: np.ndarray, powers: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    q : (4, ...) unit quaternions (x, y, z, w); the turn is the one q itself
-        makes (the short way round where w >= 0).
+    q : (4, ...) unit quaternions (x, y, z, w), w > -1; the turn is the one
+        q itself makes (the short way round where w >= 0). Of -1, a full
+        turn about no axis in particular, there are no fractions.
     powers : (c,) the fractions u.
 
     Returns

@@ -1,15 +1,17 @@
-"""The V a sequence scores from its ends alone.
+"""The V of a volume that goes straight from the source's to the target's.
 
-Usage: python benchmarks/linear_volume_floor.py [RESULTS_DB_DIR ...]
+Usage: python benchmarks/straight_volume_v.py [RESULTS_DB_DIR ...]
        (default: results/hand and results/faust)
 
 V (Eq. 4) measures each in-between's volume against the mean of the two
 ends' volumes. A sequence whose volume went exactly from the source's to
-the target's (V_lerp = 0) would still score mean_i |alpha_i - 1/2| times
+the target's (V_lerp = 0) would score mean_i |alpha_i - 1/2| times
 |vol_target - vol_source| over the unit: on databases whose shapes differ in
-volume (Hand, FAUST) most of every method's V. For the newest evaluation of
-each database directory given, prints that floor's mean over the pairs, in
-the units of the pair's `scores.json`, beside every method's mean V.
+volume (Hand, FAUST), most of every method's V. (It is no lower bound: a
+volume that stays at the ends' mean scores 0.) For the newest evaluation of
+each database directory given (`evaluate/latest`), prints its mean over the
+pairs, in the units of each pair's `scores.json`, beside every method's
+mean V.
 """
 
 from __future__ import annotations
@@ -22,11 +24,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def floors(db_dir: Path) -> dict:
+def straight_volume_v(db_dir: Path) -> dict:
     pairs = sorted((db_dir / "evaluate" / "latest").glob("*/*/scores.json"))
     if not pairs:
         raise SystemExit(f"no evaluation under {db_dir}/evaluate/latest")
-    floor, V = [], {}
+    straight, V = [], {}
     for path in pairs:
         scores = json.loads(path.read_text())
         for method, s in scores.items():
@@ -34,10 +36,12 @@ def floors(db_dir: Path) -> dict:
         s = next(iter(scores.values()))
         alphas = [f["alpha"] for f in s["frames"]]
         spread = statistics.fmean(abs(a - 0.5) for a in alphas)
-        floor.append(spread * abs(s["target_volume"] - s["source_volume"]) / s["unit"])
+        straight.append(
+            spread * abs(s["target_volume"] - s["source_volume"]) / s["unit"]
+        )
     return {
         "pairs": len(pairs),
-        "linear_volume_floor": statistics.fmean(floor),
+        "straight_volume_V": statistics.fmean(straight),
         "V": {method: statistics.fmean(v) for method, v in V.items()},
     }
 
@@ -47,7 +51,7 @@ def main() -> None:
         ROOT / "results/hand",
         ROOT / "results/faust",
     ]
-    print(json.dumps({d.name: floors(d) for d in dirs}, indent=2))
+    print(json.dumps({d.name: straight_volume_v(d) for d in dirs}, indent=2))
 
 
 if __name__ == "__main__":
