@@ -8,7 +8,13 @@ from scipy.spatial.transform import Rotation
 from partmorph.arap import ArapMorph
 from partmorph.bezier import bezier_frames, length_times
 from partmorph.errors import PartmorphError
-from partmorph.geometry import close_boundaries, self_intersecting_faces, signed_volume
+from partmorph.geometry import (
+    close_boundaries,
+    deformation_gradients,
+    polar,
+    self_intersecting_faces,
+    signed_volume,
+)
 from partmorph.gradient import (
     ONE_SUBJECT_AREA_SPREAD,
     SYMMETRIC,
@@ -136,8 +142,9 @@ def test_with_the_ends_stretch_a_path_shape_lends_its_parts_pose():
         )[0]
         for i in path
     ]
-    U, _, Vt = np.linalg.svd(_face_maps(X[path[0]], X[path[-1]], faces))
-    turn = Rotation.from_matrix(U @ Vt)
+    turn = Rotation.from_matrix(
+        polar(deformation_gradients(X[path[0]], X[path[-1]], faces))[0]
+    )
     rest = (pose[-1].inv() * turn).as_rotvec()
     for c in range(len(path)):
         expected = (
@@ -186,19 +193,6 @@ def test_a_part_on_a_line_keeps_the_sources_pose():
         expected = Rotation.from_rotvec(u * Rotation.from_quat(target.T).as_rotvec())
         dots = np.abs(np.sum(rotations[:, c].T * expected.as_quat(), axis=1))
         np.testing.assert_allclose(dots, 1.0, atol=1e-12)
-
-
-def _face_maps(source, target, faces):
-    """(f, 3, 3) the affine maps of the faces from source to target, each
-    on its two edges and the scaled normal."""
-
-    def frame(V):
-        e1, e2 = V[faces[:, 1]] - V[faces[:, 0]], V[faces[:, 2]] - V[faces[:, 0]]
-        n = np.cross(e1, e2)
-        n /= np.sqrt(np.linalg.norm(n, axis=1, keepdims=True))
-        return np.stack([e1, e2, n], axis=2)
-
-    return frame(target) @ np.linalg.inv(frame(source))
 
 
 def test_progress_by_length_keeps_the_ends_and_places_by_the_dominant_time():

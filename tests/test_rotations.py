@@ -7,16 +7,13 @@ from partmorph.geometry import polar
 from partmorph.rotations import (
     NEWTON_BLOCK,
     bezier_entries,
-    conjugate_quaternions,
     continuous_quaternions,
     entries,
     inverse_entries,
     matrices,
     multiply_entries,
-    multiply_quaternions,
     polar_rotation_entries,
     quaternion_entries,
-    quaternion_powers,
     rotation_entries,
     transpose_entries,
 )
@@ -121,42 +118,3 @@ def test_bezier_quaternions_hit_the_ends_and_follow_the_geodesic_of_two():
         * (Rotation.from_matrix(R[0]).inv() * Rotation.from_matrix(R[1])).as_rotvec()
     )
     np.testing.assert_allclose(curve[1], half.as_matrix(), atol=1e-12)
-
-
-def test_quaternion_products_and_conjugates_are_those_of_the_rotations():
-    rng = np.random.default_rng(11)
-    A, B = random_rotations(rng, 6), random_rotations(rng, 6)
-    a, b = quaternion_entries(entries(A)), quaternion_entries(entries(B))
-    np.testing.assert_allclose(
-        matrices(rotation_entries(multiply_quaternions(a, b))), A @ B, atol=1e-12
-    )
-    np.testing.assert_allclose(
-        matrices(rotation_entries(conjugate_quaternions(a))),
-        np.swapaxes(A, 1, 2),
-        atol=1e-12,
-    )
-    # Broadcast after the 4: one rotation times many.
-    np.testing.assert_allclose(
-        matrices(rotation_entries(multiply_quaternions(a[:, :1], b))),
-        A[:1] @ B,
-        atol=1e-12,
-    )
-
-
-def test_quaternion_powers_are_slerps_from_the_identity():
-    rng = np.random.default_rng(12)
-    R = random_rotations(rng, 5)
-    q = quaternion_entries(entries(R))  # w >= 0: the short way round
-    u = np.array([0.0, 0.25, 0.5, 1.0])
-    powers = quaternion_powers(q, u)
-    assert powers.shape == (4, 5, 4)
-    expected = Rotation.from_rotvec(
-        (Rotation.from_matrix(R).as_rotvec()[:, None, :] * u[:, None]).reshape(-1, 3)
-    ).as_matrix()
-    got = matrices(rotation_entries(powers)).reshape(-1, 3, 3)
-    np.testing.assert_allclose(got, expected, atol=1e-12)
-    np.testing.assert_array_equal(powers[..., 0], np.tile([[0], [0], [0], [1.0]], 5))
-    np.testing.assert_allclose(powers[..., -1], q, atol=1e-15)
-    # The identity's powers are the identity (no division by its zero sine).
-    still = quaternion_powers(np.array([0.0, 0.0, 0.0, 1.0]), u)
-    np.testing.assert_array_equal(still, np.tile([[0], [0], [0], [1.0]], 4))

@@ -48,6 +48,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from .align import kabsch
 from .bezier import bezier_frames, length_times
@@ -57,15 +58,11 @@ from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_component
 from .query import PROGRESSES
 from .rotations import (
     bezier_entries,
-    conjugate_quaternions,
     continuous_quaternions,
-    entries,
     inverse_entries,
     multiply_entries,
-    multiply_quaternions,
     polar_rotation_entries,
     quaternion_entries,
-    quaternion_powers,
     rotation_entries,
     transpose_entries,
 )
@@ -160,8 +157,9 @@ def database_stretch(
     the form follows the path; where the area varies, a path walks through
     other bodies, and the form comes from the two ends.
     """
-    if synthesized is not None and not np.all(synthesized):
-        X = X[~synthesized_mask(synthesized, len(X))]
+    synthesized = synthesized_mask(synthesized, len(X))
+    if synthesized.any() and not synthesized.all():
+        X = X[~synthesized]
     return "path" if area_spread(X, F) < ONE_SUBJECT_AREA_SPREAD else "ends"
 
 
@@ -374,16 +372,22 @@ class GradientParts:
         vertices = np.flatnonzero(self.labels == k)
         P = self.X[np.ix_(list(path), vertices)]
         spread = np.linalg.svd(P[0] - P[0].mean(axis=0), compute_uv=False)
-        pose = np.tile(IDENTITY_QUATERNION[:, None], (1, len(path)))
         if len(spread) > 1 and spread[1] > PLANAR_SPREAD * spread[0]:
+            # In the shapes after the source: the inner ones and the target.
             R, _ = kabsch(np.broadcast_to(P[0], P[1:].shape), P[1:])
-            pose[:, 1:] = quaternion_entries(entries(R))
-            pose = continuous_quaternions(pose)  # from the source's own
-        rest = multiply_quaternions(conjugate_quaternions(pose[:, -1, None]), target)
-        rest *= np.where(rest[3] < 0, -1.0, 1.0)  # the short way round
+            pose = Rotation.from_matrix(R)
+        else:
+            pose = Rotation.identity(len(path) - 1)
+        # The rest's geodesic, as `arap.ArapMorph` turns a face: a rotation
+        # vector, of angle at most pi (the short way round).
+        rest = (pose[-1].inv() * Rotation.from_quat(target.T)).as_rotvec()
         steps = np.arange(1, len(path) - 1) / (len(path) - 1)
-        return multiply_quaternions(
-            pose[:, 1:-1, None], quaternion_powers(rest, steps).transpose(0, 2, 1)
+        return np.stack(
+            [
+                (pose[i] * Rotation.from_rotvec(u * rest)).as_quat().T
+                for i, u in enumerate(steps)
+            ],
+            axis=1,
         )
 
     def _measured_positions(self, path: Sequence[int]) -> np.ndarray:

@@ -268,53 +268,6 @@ def rotation_entries(q: np.ndarray) -> np.ndarray:
     return R.reshape(9, *q.shape[1:])
 
 
-def multiply_quaternions(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(4, ...) Hamilton products a b of (4, ...) quaternions (x, y, z, w),
-    shapes broadcast after the 4: the rotation of a after that of b, as
-    ``rotation_entries(a b) = rotation_entries(a) rotation_entries(b)``."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ]
-    )
-
-
-def conjugate_quaternions(q: np.ndarray) -> np.ndarray:
-    """(4, ...) conjugates of (4, ...) quaternions: of unit ones, the
-    inverse rotations."""
-    return np.concatenate([-q[:3], q[3:]])
-
-
-def quaternion_powers(q: np.ndarray, powers: np.ndarray) -> np.ndarray:
-    """Fractions of rotations: q ** u, the turn about q's axis by u times its
-    angle (slerp from the identity to q at u).
-
-    Parameters
-    ----------
-    q : (4, ...) unit quaternions (x, y, z, w), w > -1; the turn is the one
-        q itself makes (the short way round where w >= 0). Of -1, a full
-        turn about no axis in particular, there are no fractions.
-    powers : (c,) the fractions u.
-
-    Returns
-    -------
-    (4, ..., c) unit quaternions; u = 0 gives the identity, u = 1 gives q.
-    """
-    q = np.asarray(q, dtype=np.float64)
-    powers = np.asarray(powers, dtype=np.float64)
-    sine = np.sqrt(np.einsum("k...,k...->...", q[:3], q[:3]))
-    half = np.arctan2(sine, q[3])[..., None] * powers  # (..., c)
-    # sin(u h) / sin(h) times the axis part; where sin(h) vanishes, q is (near)
-    # the identity and so is every power of it.
-    scale = np.sin(half) / np.where(sine > 1e-300, sine, 1.0)[..., None]
-    return np.concatenate([q[:3, ..., None] * scale, np.cos(half)[None]])
-
-
 def continuous_quaternions(q: np.ndarray) -> np.ndarray:
     """Signs chosen along a chain so that consecutive quaternions agree.
 
