@@ -4,6 +4,10 @@ of its measured shapes (a mesh directory's `synthesized.txt` lists the
 others).
 
 Usage: python benchmarks/area_spreads.py [NAME ...] [--data DIR]
+
+A NAME ending in .npz is a database artifact (an augmented database's
+`results/<db>-A/ingest/latest/database.npz`); for one with synthesized
+shapes the spread of all its shapes is printed too.
 """
 
 from __future__ import annotations
@@ -12,7 +16,7 @@ import argparse
 from pathlib import Path
 
 from partmorph.gradient import ONE_SUBJECT_AREA_SPREAD, area_spread, database_stretch
-from partmorph.io.database import ingest
+from partmorph.io.database import Database, ingest
 
 ROOT = Path(__file__).resolve().parents[1]
 DATABASES = ("scape", "hand", "faust", "cat", "horse", "dancer")
@@ -25,11 +29,14 @@ def main() -> None:
     args = parser.parse_args()
     print(f"one subject below {ONE_SUBJECT_AREA_SPREAD:.1%}")
     for name in args.names:
-        db = ingest(args.data / name)
+        db = Database.load(name) if name.endswith(".npz") else ingest(args.data / name)
         synthesized = db.synthesized_mask
         spread = area_spread(db.X[~synthesized], db.F)
         chosen = database_stretch(db.X, db.F, synthesized)
-        print(f"{name}: {spread:.2%} -> {chosen}")
+        every = (
+            f" (all shapes: {area_spread(db.X, db.F):.2%})" if synthesized.any() else ""
+        )
+        print(f"{name}: {spread:.2%}{every} -> {chosen}")
 
 
 if __name__ == "__main__":
