@@ -247,8 +247,8 @@ def test_a_turn_beyond_pi_is_followed_the_long_way_without_folding(stretch, thin
     # their neighbours: the tube pinches shut there (a candy wrapper). The
     # ends' stretch turns each face's rest (beyond the part's own rigid turn)
     # straight to the target's, which misses the twist's shear on the way and
-    # thins the tube by about 11 % (measured 0.887 of its radius); the path's
-    # stretch follows the database's (0.958).
+    # thins the tube more than the path's stretch, which follows the
+    # database's.
     assert min(_thinnest(V, X[0]) for V in arap) < 0.3 * 0.3
     assert min(_thinnest(V, X[0]) for V in frames) > thinnest * 0.3
     assert min(_volume(V, F) for V in arap) < 0.85 * volume
