@@ -2,6 +2,7 @@
 
 Usage: python benchmarks/pair_figures.py [DB_DIR] [--source NAME] [--target NAME]
        [--parts K] [--frames N] [--stretch ends|path|auto] [--by-part]
+       [--via PART]
 
 Default: SCAPE mesh016 -> mesh007, 9 parts, 7 frames (alpha = 1/6 .. 5/6 for
 the in-betweens), the database aligned and segmented as the experiment
@@ -14,7 +15,13 @@ number of shapes on each part's path; and the source's and target's own P;
 as one JSON object. With --by-part, also where the triangles intersect: for
 the source, the target and each in-between, the number of intersecting
 triangle pairs by the parts of the two triangles ("part0/part0" for a fold
-within part0, "part2/part3" for two parts in contact).
+within part0, "part2/part3" for two parts in contact). With --via PART (a
+part's index), also how much another path of that part would change the
+method `parts`: for every other shape m, the part walks the shortest path to m
+and on from m to the target in its own pruned graph (without the query's
+avoidance of self-intersecting shapes; the other parts keep their paths), and
+"via" lists, best P first, each route's mean P and volume
+change and its length over the part's own path's (`GradientParts.path_lengths`).
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ import numpy as np
 from experiments import experiment_parts
 
 from partmorph.geometry import close_boundaries, self_intersecting_pairs, signed_volume
+from partmorph.graphs import shortest_part_paths
 from partmorph.io.database import ingest
 from partmorph.metrics import self_intersection_percent
 from partmorph.query import METHODS, STRETCHES, Query
@@ -45,6 +53,7 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=7)
     parser.add_argument("--stretch", choices=STRETCHES, default=Query().stretch)
     parser.add_argument("--by-part", action="store_true")
+    parser.add_argument("--via", type=int, metavar="PART")
     args = parser.parse_args()
 
     db = ingest(args.db_dir)
@@ -69,6 +78,17 @@ def main() -> None:
         }
 
     reference = 0.5 * (volume(X[s]) + volume(X[t]))
+
+    def figures(frames) -> dict:
+        """Mean volume change and P of the in-betweens, and each one's P."""
+        change = [abs(volume(V) - reference) / reference for V in frames]
+        P = [self_intersection_percent(V, db.F) for V in frames]
+        return {
+            "volume_change_percent": 100 * float(np.mean(change)),
+            "P_percent": float(np.mean(P)),
+            "P_percent_per_frame": [round(float(x), 4) for x in P],
+        }
+
     result = {"database": str(args.db_dir), "source": args.source,
               "target": args.target, "part_count": seg.part_count,
               "source_P_percent": self_intersection_percent(X[s], db.F),
@@ -83,17 +103,41 @@ def main() -> None:
             s, t, np.linspace(0, 1, args.frames), Query(method, stretch=args.stretch)
         )
         frames = sequence.frames[1:-1]
-        change = [abs(volume(V) - reference) / reference for V in frames]
-        P = [self_intersection_percent(V, db.F) for V in frames]
         result[method] = {
-            "volume_change_percent": 100 * float(np.mean(change)),
-            "P_percent": float(np.mean(P)),
-            "P_percent_per_frame": [round(float(x), 4) for x in P],
+            **figures(frames),
             "path_shapes": [len(path.shapes) for path in sequence.paths],
         }
         if args.by_part:
             result[method]["by_part_per_frame"] = [by_part(V) for V in frames]
+    if args.via is not None:
+        query = Query(stretch=args.stretch)
+        result["via"] = routes_via(interp, s, t, args.via, args.frames, query, figures)
     print(json.dumps(result, indent=2))
+
+
+def routes_via(interp, s, t, k, frames, query, figures) -> list[dict]:
+    """Part k's routes through every other shape, best P first (`--via`)."""
+    stretch = interp.database_stretch if query.stretch == "auto" else query.stretch
+    alphas = np.linspace(0, 1, frames)
+    paths = [p.shapes for p in interp.interpolate(s, t, alphas, query).paths]
+    gradient = interp.gradient
+    own = gradient.path_lengths(paths[k], k).sum()
+    routes, seen = [], {tuple(paths[k])}
+    for m in sorted(set(range(len(interp.X))) - {s, t}):
+        there = shortest_part_paths(interp.W, s, m, query.prune_factor)[k].shapes
+        on = shortest_part_paths(interp.W, m, t, query.prune_factor)[k].shapes
+        route = tuple(there) + tuple(on[1:])
+        if route in seen or len(set(route)) < len(route):  # known, or a loop
+            continue
+        seen.add(route)
+        trial = [*paths[:k], route, *paths[k + 1 :]]
+        sequence = gradient.frames(trial, alphas, stretch, progress=query.progress)
+        length = gradient.path_lengths(route, k).sum()
+        routes.append(
+            {"shapes": [int(x) for x in route], "length_ratio": float(length / own)}
+            | figures(sequence[1:-1])
+        )
+    return sorted(routes, key=lambda r: r["P_percent"])
 
 
 if __name__ == "__main__":
