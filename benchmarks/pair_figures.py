@@ -2,26 +2,27 @@
 
 Usage: python benchmarks/pair_figures.py [DB_DIR] [--source NAME] [--target NAME]
        [--parts K] [--frames N] [--stretch ends|path|auto] [--by-part]
-       [--via PART]
+       [--contact-routes N] [--via PART]
 
 Default: SCAPE mesh016 -> mesh007, 9 parts, 7 frames (alpha = 1/6 .. 5/6 for
-the in-betweens), the database aligned and segmented as the experiment
-config does (shape 0 the alignment reference). For every method, prints the
-mean relative volume change of the in-betweens, mean |vol_i - vol*| / vol* in
-% with vol* the mean of the two ends' volumes, each volume the signed volume
-of the surface with its holes closed (`geometry.close_boundaries`), and the
-mean P (% of self-intersecting triangles), with each in-between's P and the
-number of shapes on each part's path; and the source's and target's own P;
-as one JSON object. With --by-part, also where the triangles intersect: for
-the source, the target and each in-between, the number of intersecting
+the in-betweens), the database aligned and segmented as the experiment config
+does (shape 0 the alignment reference). For every method, prints the mean
+relative volume change of the in-betweens, mean |vol_i - vol*| / vol* in %
+with vol* the mean of the two ends' volumes, each volume the signed volume of
+the surface with its holes closed (`geometry.close_boundaries`), and the mean
+P (% of self-intersecting triangles), with each in-between's P and the number
+of shapes on each part's path; and the source's and target's own P; as one
+JSON object. --contact-routes N is the query's (`query.Query.contact_routes`,
+for the method `parts`). With --by-part, also where the triangles intersect:
+for the source, the target and each in-between, the number of intersecting
 triangle pairs by the parts of the two triangles ("part0/part0" for a fold
 within part0, "part2/part3" for two parts in contact). With --via PART (a
-part's index), also how much another path of that part would change the
-method `parts`: for every other shape m, the part walks the shortest path to m
-and on from m to the target in its own pruned graph (without the query's
-avoidance of self-intersecting shapes; the other parts keep their paths), and
-"via" lists, best P first, each route's mean P and volume
-change and its length over the part's own path's (`GradientParts.path_lengths`).
+part's index), also how much another path of that part would change the method
+`parts`: for every other shape m, the part walks the shortest path to m and on
+from m to the target in its own pruned graph (without the query's avoidance of
+self-intersecting shapes; the other parts keep their paths), and "via" lists,
+best P first, each route's mean P and volume change and its length over the
+part's own path's (`GradientParts.path_lengths`).
 """
 
 from __future__ import annotations
@@ -53,6 +54,7 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=7)
     parser.add_argument("--stretch", choices=STRETCHES, default=Query().stretch)
     parser.add_argument("--by-part", action="store_true")
+    parser.add_argument("--contact-routes", type=int, default=0, metavar="N")
     parser.add_argument("--via", type=int, metavar="PART")
     args = parser.parse_args()
 
@@ -100,7 +102,10 @@ def main() -> None:
         )
     for method in METHODS:
         sequence = interp.interpolate(
-            s, t, np.linspace(0, 1, args.frames), Query(method, stretch=args.stretch)
+            s,
+            t,
+            np.linspace(0, 1, args.frames),
+            Query(method, stretch=args.stretch, contact_routes=args.contact_routes),
         )
         frames = sequence.frames[1:-1]
         result[method] = {

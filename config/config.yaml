@@ -25,6 +25,7 @@ interpolate:
   avoid_self_intersecting: null
   stretch: auto
   progress: length
+  contact_routes: 0
 evaluate:
   parts: []
   pairs: 3

@@ -236,6 +236,17 @@ properties:
           length = by its path's length (each step the L2 distance of the
           part's vertices), so that all parts progress alike however unevenly
           their paths are spaced.
+      contact_routes:
+        type: integer
+        minimum: 0
+        maximum: 100
+        default: 0
+        description: >
+          Method parts: every part but the dominant one tries its this many
+          shortest routes through one other shape and keeps the one whose
+          in-betweens have the fewest self-intersecting triangles (0 = the
+          shortest paths). Each try solves and tests the frames: seconds per
+          query.
   evaluate:
     type: object
     additionalProperties: false

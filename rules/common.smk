@@ -146,9 +146,12 @@ QUERY = {
     **{
         f.name: INTERPOLATE[f.name]
         for f in fields(Query)
-        if f.name not in ("method", "avoid_self_intersecting")
+        if f.name not in ("method", "avoid_self_intersecting", "contact_routes")
     },
 }
+# As avoidance below: in the query (and its version) only when asked for.
+if INTERPOLATE["contact_routes"]:
+    QUERY["contact_routes"] = INTERPOLATE["contact_routes"]
 # Avoiding shapes is optional: it enters the query (and its version) only when
 # asked for, so that runs without it keep their versions.
 _unknown = [name for name in INTERPOLATE["avoid"] if name not in NAMES]

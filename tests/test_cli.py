@@ -64,6 +64,13 @@ def test_hand_end_to_end_and_byte_identical(hand_dir, tmp_path):
     assert all(p["shapes"][0] == "0" and p["shapes"][-1] == "20" for p in paths)
 
 
+def test_contact_routes_reach_the_summary(hand_dir, tmp_path):
+    result = interpolate(hand_dir, tmp_path / "o", "--parts", 6, "--contact-routes", 1)
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["contact_routes"] == 1 and "contacts" in summary["timings_ms"]
+
+
 @pytest.mark.parametrize("method", ["whole", "linear"])
 def test_hand_baselines(hand_dir, tmp_path, method):
     result = interpolate(
@@ -170,6 +177,7 @@ def _copy_hand(hand_dir, tmp_path, names=("0", "1", "2", "20")):
         ("seam width", "--seam-width must be between 0 and 1000, got 1000000000"),
         ("blend width", "--blend-width must be between 0 and 1000, got 1000000000"),
         ("taubin passes", "--taubin-passes must be between 0 and 1000, got -1"),
+        ("contact routes", "--contact-routes must be between 0 and 100, got 101"),
         ("neighbours", "--neighbours must be between 1 and 1000, got 0"),
         ("dense", "--dense-max-shapes must be between 0 and 10000, got 10001"),
         ("labels", "has 3 labels but the meshes have 1515 vertices"),
@@ -206,6 +214,8 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
         extra = ["--method", "paper", f"--{case.replace(' ', '-')}", 10**9]
     elif case == "taubin passes":
         extra = ["--method", "paper", "--taubin-passes", -1]
+    elif case == "contact routes":
+        extra = ["--contact-routes", 101]
     elif case == "neighbours":
         extra = ["--neighbours", 0]
     elif case == "dense":

@@ -312,3 +312,71 @@ def test_the_progress_reaches_the_frames_and_the_summary(interpolator):
     assert not np.allclose(index.frames[1:-1], length.frames[1:-1])
     paper = interpolator.interpolate(2, 9, alphas, Query("paper", progress="length"))
     assert paper.progress is None and "progress" not in paper.summary(names, parts)
+
+
+def _right_faces(V, F) -> np.ndarray:
+    """A stand-in for the self-intersection test: the faces right of x = 0.35
+    count as intersecting, so that a route's count depends on its frames."""
+    return np.flatnonzero(V[F].mean(axis=1)[:, 0] > 0.35)
+
+
+def test_contact_routes_keep_the_route_with_the_fewest_contacts(
+    interpolator, monkeypatch
+):
+    import partmorph.interpolate as module
+
+    monkeypatch.setattr(module, "self_intersecting_faces", _right_faces)
+    alphas = np.linspace(0, 1, 5)
+    free = {"avoid_self_intersecting": False}
+    s, t = 2, 9
+    own = interpolator.interpolate(s, t, alphas, Query("parts", **free))
+    routed = interpolator.interpolate(
+        s, t, alphas, Query("parts", contact_routes=100, **free)
+    )
+    gradient, F, W = interpolator.gradient, interpolator.F, interpolator.W
+    stretch = interpolator.database_stretch
+
+    def contacts(paths):
+        frames = gradient.frames(paths, alphas[1:-1], stretch, progress="length")
+        return sum(len(_right_faces(V, F)) for V in frames)
+
+    default = [p.shapes for p in own.paths]
+    # Every route of the first part that tries: through each other shape.
+    k = next(k for k in range(len(default)) if k != interpolator.segmentation.dominant)
+    best = contacts(default)
+    for m in set(range(len(interpolator.X))) - {s, t}:
+        route = (
+            shortest_part_paths(W, s, m)[k].shapes
+            + shortest_part_paths(W, m, t)[k].shapes[1:]
+        )
+        if len(set(route)) == len(route):
+            best = min(best, contacts([*default[:k], route, *default[k + 1 :]]))
+    chosen = [p.shapes for p in routed.paths]
+    assert contacts(chosen) <= best < contacts(default)
+    assert all(p[0] == s and p[-1] == t for p in chosen)
+    assert np.array_equal(routed.frames[0], interpolator.X[s])
+    assert np.array_equal(routed.frames[-1], interpolator.X[t])
+    assert "contacts" in routed.timings_ms and "contacts" not in own.timings_ms
+    names = tuple(f"s{i}" for i in range(len(interpolator.X)))
+    parts = interpolator.segmentation.part_names
+    assert routed.summary(names, parts)["contact_routes"] == 100
+    assert "contact_routes" not in own.summary(names, parts)
+
+
+def test_contact_routes_lower_the_scape_pairs_self_intersections(scape_dir):
+    from partmorph.geometry import self_intersecting_faces
+    from partmorph.io.database import ingest
+    from partmorph.workflow.pipeline import build_pipeline
+
+    db = ingest(scape_dir)
+    interp = build_pipeline(db, 0, 9).interpolator
+    s, t = db.index("mesh016"), db.index("mesh007")
+    alphas = np.linspace(0, 1, 7)
+    counts = []
+    for routes in (0, 1):
+        seq = interp.interpolate(s, t, alphas, Query("parts", contact_routes=routes))
+        assert np.array_equal(seq.frames[-1], interp.X[t])
+        counts.append(
+            sum(len(self_intersecting_faces(V, db.F)) for V in seq.frames[1:-1])
+        )
+    assert counts[1] < counts[0]

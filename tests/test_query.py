@@ -8,6 +8,7 @@ from conftest import ROOT
 from partmorph.errors import PartmorphError
 from partmorph.query import (
     MAX_BLEND_WIDTH,
+    MAX_CONTACT_ROUTES,
     MAX_SEAM_WIDTH,
     MAX_TAUBIN_PASSES,
     METHODS,
@@ -36,6 +37,7 @@ def test_the_schema_defaults_are_the_query_defaults():
     assert evaluate["methods"]["items"]["enum"] == list(METHODS)
     assert interpolate["stretch"]["enum"] == list(STRETCHES)
     assert interpolate["progress"]["enum"] == list(PROGRESSES)
+    assert interpolate["contact_routes"]["maximum"] == MAX_CONTACT_ROUTES
     segment = SCHEMA["properties"]["segment"]["properties"]
     assert segment["parts"]["default"] == DEFAULT_PARTS
     assert segment["max_shapes"]["default"] == SEGMENTATION_SHAPES
@@ -44,7 +46,8 @@ def test_the_schema_defaults_are_the_query_defaults():
 @pytest.mark.parametrize(
     "field, cap",
     [("seam_width", MAX_SEAM_WIDTH), ("blend_width", MAX_BLEND_WIDTH),
-     ("taubin_passes", MAX_TAUBIN_PASSES)],
+     ("taubin_passes", MAX_TAUBIN_PASSES),
+     ("contact_routes", MAX_CONTACT_ROUTES)],
 )  # fmt: skip
 def test_integer_parameters_are_refused_outside_zero_to_their_cap(field, cap):
     assert getattr(Query(**{field: cap}), field) == cap

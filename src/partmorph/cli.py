@@ -38,6 +38,7 @@ from .io.meshes import read_mesh
 from .metrics import BACKENDS, score_sequence
 from .query import (
     MAX_BLEND_WIDTH,
+    MAX_CONTACT_ROUTES,
     MAX_SEAM_WIDTH,
     MAX_TAUBIN_PASSES,
     METHODS,
@@ -185,6 +186,17 @@ def _add_query_options(p: argparse.ArgumentParser) -> None:
         "by its path shapes' index, as the paper's Bezier curves (index), or "
         "by its path's length, so that all parts progress alike (length, the "
         "default)",
+    )
+    p.add_argument(
+        "--contact-routes",
+        type=int,
+        default=QUERY.contact_routes,
+        metavar="N",
+        help=f"method parts: every part but the dominant one tries its N "
+        f"shortest routes through one other shape and keeps the one whose "
+        f"in-betweens have the fewest self-intersecting triangles, 0..."
+        f"{MAX_CONTACT_ROUTES} (default {QUERY.contact_routes}: the shortest "
+        f"paths); seconds per query",
     )
     p.add_argument(
         "--seam-width",

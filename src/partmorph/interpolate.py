@@ -11,6 +11,7 @@ import numpy as np
 from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError, check_index
+from .geometry import self_intersecting_faces
 from .gradient import GradientParts, database_stretch, synthesized_mask
 from .graphs import (
     KnnGraphs,
@@ -51,10 +52,13 @@ class InterpolatedSequence:
     stretch : the method "parts"'s source of stretch (None for the others).
     progress : the method "parts"'s progress along the paths (None for the
         others).
+    contact_routes : the method "parts"'s `query.Query.contact_routes` when
+        it tried routes (None otherwise).
     timings_ms : milliseconds per step: "paths" (the path methods), then
         "bezier" and "merge" (paper, whole, linear), or "setup" (the
         per-pair decomposition; arap also factorises) and "frames" (parts,
-        arap).
+        arap), and "contacts" (parts with `contact_routes`: the routes'
+        tries).
     """
 
     frames: np.ndarray
@@ -65,6 +69,7 @@ class InterpolatedSequence:
     avoided_self_intersecting: bool = False
     stretch: str | None = None
     progress: str | None = None
+    contact_routes: int | None = None
 
     def summary(self, names: tuple[str, ...], part_names: tuple[str, ...]) -> dict:
         """JSON-ready description: per part the path as shape names and, for
@@ -90,6 +95,7 @@ class InterpolatedSequence:
             "avoided_self_intersecting": self.avoided_self_intersecting,
             **({"stretch": self.stretch} if self.stretch else {}),
             **({"progress": self.progress} if self.progress else {}),
+            **({"contact_routes": self.contact_routes} if self.contact_routes else {}),
             "paths": [
                 {"part": part, "shapes": [names[i] for i in path.shapes]}
                 # Linear and ARAP go straight: no graph, no pruning.
@@ -313,6 +319,88 @@ class Interpolator:
             if not again:
                 return paths
 
+    def _fewest_contacts(
+        self, source, target, alphas, query, stretch, paths, avoid, avoid_intersecting
+    ) -> list[PartPath]:
+        """The method "parts"'s paths with `Query.contact_routes`: every part
+        but the dominant one, in turn, tries that many other routes and keeps
+        the one whose in-betweens have the fewest self-intersecting triangles
+        (`geometry.self_intersecting_faces`, counted over all the frames at
+        `alphas` strictly between 0 and 1, the other parts on their paths so
+        far); its own path unless a route has strictly fewer.
+
+        A route of part k goes through one other shape m: its shortest path
+        to m and on from m, in its pruned graph, with the query's avoidance
+        (a shape part k avoids is no m). Its routes are the shortest (by the
+        length of its vertices' steps, `GradientParts.path_lengths`) of
+        those without a loop. Each try solves the frames once and tests them
+        for self-intersection: seconds per query, not milliseconds (and, when
+        the query avoids self-intersecting shapes and the database's test is
+        not at hand, every shape's test once, `intersecting_parts`).
+        """
+        inner = alphas[(alphas > 0.0) & (alphas < 1.0)]
+        if not len(inner):
+            return paths
+        K, m = self.segmentation.part_count, len(self.X)
+        blocked = np.zeros((K, m), dtype=bool)
+        if avoid is not None:
+            blocked |= np.asarray(avoid, dtype=bool)
+        if avoid_intersecting:  # every shape tested, once for the database
+            blocked |= self.intersecting_parts
+        factor = query.prune_factor
+        via = {
+            shape: (
+                self._paths(source, shape, factor, blocked, False),
+                self._paths(shape, target, factor, blocked, False),
+            )
+            for shape in range(m)
+            if shape not in (source, target) and not blocked[:, shape].all()
+        }
+
+        def contacts(trial: list[PartPath]) -> int:
+            frames = self.gradient.frames(
+                [p.shapes for p in trial], inner, stretch, progress=query.progress
+            )
+            return sum(len(self_intersecting_faces(V, self.F)) for V in frames)
+
+        paths = list(paths)
+        fewest = contacts(paths)
+        for k in range(K):
+            if k == self.segmentation.dominant:
+                continue
+            for route in self._routes(k, paths[k], via, blocked, query.contact_routes):
+                trial = [*paths[:k], route, *paths[k + 1 :]]
+                count = contacts(trial)
+                if count < fewest:
+                    paths, fewest = trial, count
+        return paths
+
+    def _routes(
+        self, k: int, own: PartPath, via: dict, blocked: np.ndarray, count: int
+    ) -> list[PartPath]:
+        """Part k's `count` shortest routes through one other shape
+        (`_fewest_contacts`), its own path and loops left out."""
+        routes, seen = [], {own.shapes}
+        for shape, (there, on) in via.items():
+            if blocked[k, shape]:
+                continue
+            to, on = there[k], on[k]
+            shapes = to.shapes + on.shapes[1:]
+            if shapes in seen or len(set(shapes)) < len(shapes):
+                continue
+            seen.add(shapes)
+            widened = [n for n in (to.neighbours, on.neighbours) if n is not None]
+            routes.append(
+                PartPath(
+                    shapes,
+                    max(to.prune_factor, on.prune_factor),
+                    to.fallback or on.fallback,
+                    max(widened) if widened else None,
+                )
+            )
+        lengths = [self.gradient.path_lengths(r.shapes, k).sum() for r in routes]
+        return [routes[i] for i in np.argsort(lengths, kind="stable")[:count]]
+
     def _widen(self, part: int, neighbours: int) -> tuple[np.ndarray, np.ndarray]:
         """Part `part`'s k-nearest-neighbour graph with more neighbours, for a
         sparse graph that cannot connect a pair (`graphs.shortest_part_paths`)."""
@@ -372,6 +460,11 @@ class Interpolator:
             avoided_self_intersecting=avoid_self_intersecting,
             stretch=self._stretch(query) if query.method == "parts" else None,
             progress=query.progress if query.method == "parts" else None,
+            contact_routes=(
+                query.contact_routes
+                if query.method == "parts" and query.contact_routes
+                else None
+            ),
         )
 
     @cached_property
@@ -411,12 +504,16 @@ class Interpolator:
             paths = self._paths(source, target, prune_factor, avoid, avoid_intersecting)
         timings["paths"] = 1e3 * (time.perf_counter() - start)
         if method == "parts":
+            stretch = self._stretch(query)
+            if query.contact_routes:
+                start = time.perf_counter()
+                paths = self._fewest_contacts(
+                    source, target, alphas, query, stretch, paths, avoid,
+                    avoid_intersecting,
+                )  # fmt: skip
+                timings["contacts"] = 1e3 * (time.perf_counter() - start)
             frames = self.gradient.frames(
-                [p.shapes for p in paths],
-                alphas,
-                self._stretch(query),
-                timings,
-                query.progress,
+                [p.shapes for p in paths], alphas, stretch, timings, query.progress
             )
             return InterpolatedSequence(frames, alphas, paths, method, timings)
 

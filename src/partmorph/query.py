@@ -27,6 +27,9 @@ under its pass band by up to 1.0011 per pair (at k = 0.05 of the uniform
 Laplacian), so a deviation that never settles under `tol` grows: at most
 x2.9 after 1000 pairs, while the hand's paper sequence was 0.016 from its
 20-pass one at 1000 and 0.8 (diverging) at 5000."""
+MAX_CONTACT_ROUTES = 100
+"""Most routes per part that `Query.contact_routes` tries (each try solves
+and tests the frames once)."""
 METHODS = ("parts", "paper", "whole", "linear", "arap")
 """parts: gradient-domain part-based interpolation (`gradient`, the default);
 paper: the paper's method exactly (position Bezier, merge, seam Taubin);
@@ -49,6 +52,7 @@ _RANGES = {
     "seam_width": MAX_SEAM_WIDTH,
     "blend_width": MAX_BLEND_WIDTH,
     "taubin_passes": MAX_TAUBIN_PASSES,
+    "contact_routes": MAX_CONTACT_ROUTES,
 }
 """The integer parameters, each 0..its cap."""
 _CHOICES = {"method": METHODS, "stretch": STRETCHES, "progress": PROGRESSES}
@@ -115,6 +119,11 @@ class Query:
         `gradient.database_stretch`).
     progress : "index" or "length", how far along its path each part of the
         method "parts" is at an alpha (`gradient.GradientParts.part_times`).
+    contact_routes : the method "parts": how many other routes (through one
+        other shape) each part but the dominant one tries, keeping the one
+        whose in-betweens have the fewest self-intersecting triangles
+        (`interpolate.Interpolator`); 0 (the default) keeps the shortest
+        paths. 0..`MAX_CONTACT_ROUTES`; each try solves and tests the frames.
 
     Raises
     ------
@@ -131,6 +140,7 @@ class Query:
     avoid_self_intersecting: bool | None = None
     stretch: str = "auto"
     progress: str = "length"
+    contact_routes: int = 0
 
     def __post_init__(self) -> None:
         for field, choices in _CHOICES.items():
