@@ -11,18 +11,20 @@ relative volume change of the in-betweens, mean |vol_i - vol*| / vol* in %
 with vol* the mean of the two ends' volumes, each volume the signed volume of
 the surface with its holes closed (`geometry.close_boundaries`), and the mean
 P (% of self-intersecting triangles), with each in-between's P and the number
-of shapes on each part's path; and the source's and target's own P; as one
-JSON object. --contact-routes N is the query's (`query.Query.contact_routes`,
-for the method `parts`). With --by-part, also where the triangles intersect:
-for the source, the target and each in-between, the number of intersecting
-triangle pairs by the parts of the two triangles ("part0/part0" for a fold
-within part0, "part2/part3" for two parts in contact). With --via PART (a
-part's index), also how much another path of that part would change the method
-`parts`: for every other shape m, the part walks the shortest path to m and on
-from m to the target in its own pruned graph (without the query's avoidance of
-self-intersecting shapes; the other parts keep their paths), and "via" lists,
-best P first, each route's mean P and volume change and its length over the
-part's own path's (`GradientParts.path_lengths`).
+of shapes on each part's path and the query's timings (`parts` runs first: its
+"paths" or "contacts" include the self-intersection tests of the database's
+shapes); and the source's and target's own P; as one JSON object. --contact-
+routes N is the query's (`query.Query.contact_routes`, for the method
+`parts`). With --by-part, also where the triangles intersect: for the source,
+the target and each in-between, the number of intersecting triangle pairs by
+the parts of the two triangles ("part0/part0" for a fold within part0,
+"part2/part3" for two parts in contact). With --via PART (a part's index),
+also how much another path of that part would change the method `parts`: for
+every other shape m, the part walks the shortest path to m and on from m to
+the target in its own pruned graph (without the query's avoidance of self-
+intersecting shapes; the other parts keep their paths), and "via" lists, best
+P first, each route's mean P and volume change and its length over the part's
+own path's (`GradientParts.path_lengths`).
 """
 
 from __future__ import annotations
@@ -111,6 +113,7 @@ def main() -> None:
         result[method] = {
             **figures(frames),
             "path_shapes": [len(path.shapes) for path in sequence.paths],
+            "timings_ms": sequence.timings_ms,
         }
         if args.by_part:
             result[method]["by_part_per_frame"] = [by_part(V) for V in frames]
