@@ -245,7 +245,8 @@ properties:
           Method parts: every part but the dominant one tries its this many
           shortest routes through one other shape and keeps the one whose
           in-betweens have the fewest self-intersecting triangles (0 = the
-          shortest paths). Each try solves and tests the frames: seconds per
+          shortest paths), in the interpolate jobs and the augmentation's
+          samples alike. Each try solves and tests the frames: seconds per
           query.
   evaluate:
     type: object

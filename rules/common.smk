@@ -140,7 +140,7 @@ try:  # what the schema cannot say (a finite prune factor: it lets .inf pass)
 except PartmorphError as error:
     _fail(error)
 # The queries' parameters, as the Query reads them; each job names its method,
-# and avoidance enters only when asked for (below).
+# and avoidance and contact routes enter only when asked for (below).
 QUERY = {
     "frames": INTERPOLATE["frames"],
     **{

@@ -353,6 +353,8 @@ def test_contact_routes_keep_the_route_with_the_fewest_contacts(
             best = min(best, contacts([*default[:k], route, *default[k + 1 :]]))
     chosen = [p.shapes for p in routed.paths]
     assert contacts(chosen) <= best < contacts(default)
+    dominant = interpolator.segmentation.dominant
+    assert chosen[dominant] == default[dominant]  # it places the frame
     assert all(p[0] == s and p[-1] == t for p in chosen)
     assert np.array_equal(routed.frames[0], interpolator.X[s])
     assert np.array_equal(routed.frames[-1], interpolator.X[t])
@@ -380,3 +382,33 @@ def test_contact_routes_lower_the_scape_pairs_self_intersections(scape_dir):
             sum(len(self_intersecting_faces(V, db.F)) for V in seq.frames[1:-1])
         )
     assert counts[1] < counts[0]
+
+
+def test_contact_routes_try_at_most_n_routes_and_keep_off_avoided_shapes(
+    interpolator, monkeypatch
+):
+    import partmorph.interpolate as module
+
+    calls = []
+
+    def counted(V, F):
+        calls.append(1)
+        return _right_faces(V, F)
+
+    monkeypatch.setattr(module, "self_intersecting_faces", counted)
+    alphas = np.linspace(0, 1, 5)  # three in-betweens, each tested per try
+    free = {"avoid_self_intersecting": False}
+    interpolator.interpolate(2, 9, alphas, Query("parts", contact_routes=1, **free))
+    K = interpolator.segmentation.part_count
+    assert len(calls) == 3 * (1 + (K - 1))  # the shortest paths, one route each
+    avoid = np.zeros(len(interpolator.X), dtype=bool)
+    avoid[[0, 1, 4, 6]] = True
+    routed = interpolator.interpolate(
+        2, 9, alphas, Query("parts", contact_routes=100, **free), avoid=avoid
+    )
+    assert not any(avoid[list(p.shapes)].any() for p in routed.paths)
+    calls.clear()
+    ends = interpolator.interpolate(
+        2, 9, np.array([0.0, 1.0]), Query("parts", contact_routes=3, **free)
+    )
+    assert not calls and np.array_equal(ends.frames[1], interpolator.X[9])

@@ -53,7 +53,7 @@ class InterpolatedSequence:
     progress : the method "parts"'s progress along the paths (None for the
         others).
     contact_routes : the method "parts"'s `query.Query.contact_routes` when
-        it tried routes (None otherwise).
+        the query asked for routes (None otherwise).
     timings_ms : milliseconds per step: "paths" (the path methods), then
         "bezier" and "merge" (paper, whole, linear), or "setup" (the
         per-pair decomposition; arap also factorises) and "frames" (parts,
@@ -320,7 +320,15 @@ class Interpolator:
                 return paths
 
     def _fewest_contacts(
-        self, source, target, alphas, query, stretch, paths, avoid, avoid_intersecting
+        self,
+        source: int,
+        target: int,
+        alphas: np.ndarray,
+        query: Query,
+        stretch: str,
+        paths: list[PartPath],
+        avoid: np.ndarray | None,
+        avoid_intersecting: bool,
     ) -> list[PartPath]:
         """The method "parts"'s paths with `Query.contact_routes`: every part
         but the dominant one, in turn, tries that many other routes and keeps
@@ -333,10 +341,22 @@ class Interpolator:
         to m and on from m, in its pruned graph, with the query's avoidance
         (a shape part k avoids is no m). Its routes are the shortest (by the
         length of its vertices' steps, `GradientParts.path_lengths`) of
-        those without a loop. Each try solves the frames once and tests them
-        for self-intersection: seconds per query, not milliseconds (and, when
-        the query avoids self-intersecting shapes and the database's test is
-        not at hand, every shape's test once, `intersecting_parts`).
+        those whose two legs do not meet before m. Each try solves the
+        frames once and tests them for self-intersection: seconds per query,
+        not milliseconds (and, when the query avoids self-intersecting shapes
+        and the database's test is not at hand, every shape's test once,
+        `intersecting_parts`). The routes' legs take two path searches per
+        shape of the database: for a database of thousands of shapes, more
+        than the tries.
+
+        Parameters
+        ----------
+        source, target : the query's shapes. alphas : (T,) its times.
+        query : the query (`Query.contact_routes`, `prune_factor`,
+            `progress`). stretch : its stretch, "auto" resolved.
+        paths : the K shortest paths (`_paths`), with the query's avoidance:
+            `avoid` ((m,) or (K, m) bool, or None) and, if
+            `avoid_intersecting`, the shapes each part self-intersects in.
         """
         inner = alphas[(alphas > 0.0) & (alphas < 1.0)]
         if not len(inner):
@@ -376,15 +396,21 @@ class Interpolator:
         return paths
 
     def _routes(
-        self, k: int, own: PartPath, via: dict, blocked: np.ndarray, count: int
+        self,
+        k: int,
+        own: PartPath,
+        via: dict[int, tuple[list[PartPath], list[PartPath]]],
+        blocked: np.ndarray,
+        count: int,
     ) -> list[PartPath]:
         """Part k's `count` shortest routes through one other shape
-        (`_fewest_contacts`), its own path and loops left out."""
+        (`_fewest_contacts`; `via`: shape -> the K paths to it and on from
+        it), its own path and loops left out."""
         routes, seen = [], {own.shapes}
-        for shape, (there, on) in via.items():
+        for shape, (there, onwards) in via.items():
             if blocked[k, shape]:
                 continue
-            to, on = there[k], on[k]
+            to, on = there[k], onwards[k]
             shapes = to.shapes + on.shapes[1:]
             if shapes in seen or len(set(shapes)) < len(shapes):
                 continue
