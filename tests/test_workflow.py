@@ -34,7 +34,13 @@ from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import write_mesh
 from partmorph.metrics import VOLUME_METHODS
 from partmorph.present.render import MAX_GIF_STEPS, MAX_HEIGHT
-from partmorph.query import MAX_BLEND_WIDTH, MAX_SEAM_WIDTH, MAX_TAUBIN_PASSES, METHODS
+from partmorph.query import (
+    MAX_BLEND_WIDTH,
+    MAX_CONTACT_ROUTES,
+    MAX_SEAM_WIDTH,
+    MAX_TAUBIN_PASSES,
+    METHODS,
+)
 from partmorph.segmentation import MAX_PARTS, MAX_SEGMENTATION_SHAPES, label_agreement
 from partmorph.synthetic import MAX_SHAPES
 from partmorph.workflow.provenance import sha256_file
@@ -651,6 +657,7 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
         "interpolate.seam_width": MAX_SEAM_WIDTH,
         "interpolate.blend_width": MAX_BLEND_WIDTH,
         "interpolate.taubin_passes": MAX_TAUBIN_PASSES,
+        "interpolate.contact_routes": MAX_CONTACT_ROUTES,
         "evaluate.parts[]": MAX_PARTS,
         "evaluate.pairs": MAX_PAIRS,
         "evaluate.seed": MAX_SEED,
