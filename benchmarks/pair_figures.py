@@ -21,10 +21,10 @@ the parts of the two triangles ("part0/part0" for a fold within part0,
 "part2/part3" for two parts in contact). With --via PART (a part's index),
 also how much another path of that part would change the method `parts`: for
 every other shape m, the part walks the shortest path to m and on from m to
-the target in its own pruned graph (without the query's avoidance of self-
-intersecting shapes; the other parts keep their paths), and "via" lists, best
-P first, each route's mean P and volume change and its length over the part's
-own path's (`GradientParts.path_lengths`).
+the target in its own pruned graph, with the query's avoidance (the routes
+--contact-routes chooses from; the other parts keep their paths), and "via"
+lists, best P first, each route's mean P and volume change and its length
+over the part's own path's (`GradientParts.path_lengths`).
 """
 
 from __future__ import annotations
@@ -37,7 +37,6 @@ import numpy as np
 from experiments import experiment_parts
 
 from partmorph.geometry import close_boundaries, self_intersecting_pairs, signed_volume
-from partmorph.graphs import shortest_part_paths
 from partmorph.io.database import ingest
 from partmorph.metrics import self_intersection_percent
 from partmorph.query import METHODS, STRETCHES, Query
@@ -124,26 +123,32 @@ def main() -> None:
 
 
 def routes_via(interp, s, t, k, frames, query, figures) -> list[dict]:
-    """Part k's routes through every other shape, best P first (`--via`)."""
-    stretch = interp.database_stretch if query.stretch == "auto" else query.stretch
+    """Part k's routes through every other shape, best P first (`--via`):
+    those `query.Query.contact_routes` chooses from (`Interpolator.route_legs`,
+    `Interpolator.part_routes`), all of them."""
     alphas = np.linspace(0, 1, frames)
-    paths = [p.shapes for p in interp.interpolate(s, t, alphas, query).paths]
+    sequence = interp.interpolate(s, t, alphas, query)
+    paths = sequence.paths
+    blocked = np.zeros((len(paths), len(interp.X)), dtype=bool)
+    if sequence.avoided_self_intersecting:
+        blocked |= interp.intersecting_parts
+    legs = interp.route_legs(s, t, query.prune_factor, blocked)
     gradient = interp.gradient
-    own = gradient.path_lengths(paths[k], k).sum()
-    routes, seen = [], {tuple(paths[k])}
-    for m in sorted(set(range(len(interp.X))) - {s, t}):
-        there = shortest_part_paths(interp.W, s, m, query.prune_factor)[k].shapes
-        on = shortest_part_paths(interp.W, m, t, query.prune_factor)[k].shapes
-        route = tuple(there) + tuple(on[1:])
-        if route in seen or len(set(route)) < len(route):  # known, or a loop
-            continue
-        seen.add(route)
-        trial = [*paths[:k], route, *paths[k + 1 :]]
-        sequence = gradient.frames(trial, alphas, stretch, progress=query.progress)
-        length = gradient.path_lengths(route, k).sum()
+    own = gradient.path_lengths(paths[k].shapes, k).sum()
+    routes = []
+    for route in interp.part_routes(k, paths[k], legs, blocked, len(interp.X)):
+        trial = [p.shapes for p in paths]
+        trial[k] = route.shapes
+        frames = gradient.frames(
+            trial, alphas, sequence.stretch, progress=query.progress
+        )
+        length = gradient.path_lengths(route.shapes, k).sum()
         routes.append(
-            {"shapes": [int(x) for x in route], "length_ratio": float(length / own)}
-            | figures(sequence[1:-1])
+            {
+                "shapes": [int(x) for x in route.shapes],
+                "length_ratio": float(length / own),
+            }
+            | figures(frames[1:-1])
         )
     return sorted(routes, key=lambda r: r["P_percent"])
 

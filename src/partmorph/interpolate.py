@@ -297,10 +297,7 @@ class Interpolator:
             return shortest_part_paths(
                 self.W, source, target, factor, avoid, self._widen
             )
-        K, m = self.segmentation.part_count, len(self.X)
-        blocked = np.zeros((K, m), dtype=bool)
-        if avoid is not None:
-            blocked |= np.asarray(avoid, dtype=bool)
+        blocked = self._blocked(avoid)
         tested = self._tested_shapes
         while True:
             paths = shortest_part_paths(
@@ -312,7 +309,7 @@ class Interpolator:
                     if shape not in tested:
                         tested[shape] = self_intersecting_parts(
                             self.X[shape : shape + 1], self.F,
-                            self.segmentation.labels, K,
+                            self.segmentation.labels, self.segmentation.part_count,
                         )[:, 0]  # fmt: skip
                     blocked[:, shape] |= tested[shape]
                     again |= bool(tested[shape][k])
@@ -339,9 +336,9 @@ class Interpolator:
 
         A route of part k goes through one other shape m: its shortest path
         to m and on from m, in its pruned graph, with the query's avoidance
-        (a shape part k avoids is no m). Its routes are the shortest (by the
-        length of its vertices' steps, `GradientParts.path_lengths`) of
-        those whose two legs do not meet before m. Each try solves the
+        (a shape part k avoids is no m; `route_legs`). Its routes are the
+        shortest of those whose two legs do not meet before m
+        (`part_routes`). Each try solves the
         frames once and tests them for self-intersection: seconds per query,
         not milliseconds (and, when the query avoids self-intersecting shapes
         and the database's test is not at hand, every shape's test once,
@@ -361,21 +358,10 @@ class Interpolator:
         inner = alphas[(alphas > 0.0) & (alphas < 1.0)]
         if not len(inner):
             return paths
-        K, m = self.segmentation.part_count, len(self.X)
-        blocked = np.zeros((K, m), dtype=bool)
-        if avoid is not None:
-            blocked |= np.asarray(avoid, dtype=bool)
+        blocked = self._blocked(avoid)
         if avoid_intersecting:  # every shape tested, once for the database
             blocked |= self.intersecting_parts
-        factor = query.prune_factor
-        via = {
-            shape: (
-                self._paths(source, shape, factor, blocked, False),
-                self._paths(shape, target, factor, blocked, False),
-            )
-            for shape in range(m)
-            if shape not in (source, target) and not blocked[:, shape].all()
-        }
+        legs = self.route_legs(source, target, query.prune_factor, blocked)
 
         def contacts(trial: list[PartPath]) -> int:
             frames = self.gradient.frames(
@@ -385,29 +371,57 @@ class Interpolator:
 
         paths = list(paths)
         fewest = contacts(paths)
-        for k in range(K):
+        for k in range(self.segmentation.part_count):
             if k == self.segmentation.dominant:
                 continue
-            for route in self._routes(k, paths[k], via, blocked, query.contact_routes):
+            routes = self.part_routes(k, paths[k], legs, blocked, query.contact_routes)
+            for route in routes:
                 trial = [*paths[:k], route, *paths[k + 1 :]]
                 count = contacts(trial)
                 if count < fewest:
                     paths, fewest = trial, count
         return paths
 
-    def _routes(
+    def _blocked(self, avoid: np.ndarray | None) -> np.ndarray:
+        """(K, m) bool, the shapes each part must not pass through: `avoid`
+        ((m,) or (K, m), or None) spread over the parts."""
+        blocked = np.zeros((self.segmentation.part_count, len(self.X)), dtype=bool)
+        if avoid is not None:
+            blocked |= np.asarray(avoid, dtype=bool)
+        return blocked
+
+    def route_legs(
+        self, source: int, target: int, prune_factor: float, blocked: np.ndarray
+    ) -> dict[int, tuple[list[PartPath], list[PartPath]]]:
+        """The legs of the routes through one other shape (`part_routes`):
+        shape m -> the K shortest paths from the source to m and from m to
+        the target (`graphs.shortest_part_paths`, with the widening of sparse
+        graphs), off the shapes `blocked` ((K, m) bool); shapes every part
+        must avoid have none."""
+        return {
+            shape: (
+                self._paths(source, shape, prune_factor, blocked, False),
+                self._paths(shape, target, prune_factor, blocked, False),
+            )
+            for shape in range(len(self.X))
+            if shape not in (source, target) and not blocked[:, shape].all()
+        }
+
+    def part_routes(
         self,
         k: int,
         own: PartPath,
-        via: dict[int, tuple[list[PartPath], list[PartPath]]],
+        legs: dict[int, tuple[list[PartPath], list[PartPath]]],
         blocked: np.ndarray,
         count: int,
     ) -> list[PartPath]:
-        """Part k's `count` shortest routes through one other shape
-        (`_fewest_contacts`; `via`: shape -> the K paths to it and on from
-        it), its own path and loops left out."""
+        """Part k's `count` shortest routes through one other shape, by the
+        length of its vertices' steps (`GradientParts.path_lengths`): the
+        legs (`route_legs`) to and from each shape it may pass through
+        (not `blocked`, (K, m) bool), its own path `own`, repeats and loops
+        left out."""
         routes, seen = [], {own.shapes}
-        for shape, (there, onwards) in via.items():
+        for shape, (there, onwards) in legs.items():
             if blocked[k, shape]:
                 continue
             to, on = there[k], onwards[k]
