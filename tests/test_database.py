@@ -46,6 +46,7 @@ def test_database_artifact_is_reproducible(tmp_path):
         ("faces", "faces differ"),
         ("nan", "non-finite"),
         ("garbage", "s1.obj: (cannot read the mesh|no vertices could be read)"),
+        ("points", r"s1.obj: has 30 vertices but no faces \(a point cloud"),
     ],
 )
 def test_bad_databases_name_the_file_and_the_problem(tmp_path, damage, message):
@@ -59,6 +60,8 @@ def test_bad_databases_name_the_file_and_the_problem(tmp_path, damage, message):
         W = V.copy()
         W[3, 1] = np.nan
         write_mesh(bad, W, F)
+    elif damage == "points":
+        bad.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in V))
     else:
         bad.write_text("this is not an obj file\x00\x01")
     with pytest.raises(PartmorphError, match=message) as info:
@@ -258,3 +261,12 @@ def test_a_byte_order_mark_and_windows_line_ends_are_no_part_of_a_name(tmp_path)
     _write_db(tmp_path / "db")
     (tmp_path / "db" / SYNTHESIZED_FILE).write_bytes(b"\xef\xbb\xbfs1\r\ns2\r\n")
     assert ingest(tmp_path / "db").synthesized == ("s1", "s2")
+
+
+def test_a_ply_point_cloud_is_named_as_one(tmp_path):
+    import trimesh
+
+    V = np.random.default_rng(0).normal(size=(20, 3))
+    trimesh.PointCloud(V).export(tmp_path / "points.ply")
+    with pytest.raises(PartmorphError, match="has 20 vertices but no faces"):
+        read_mesh(tmp_path / "points.ply")

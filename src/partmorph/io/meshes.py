@@ -77,9 +77,10 @@ def _declared_counts(path: Path, data: bytes) -> tuple[int, int] | None:
         header = data[: data.find(b"end_header")]
         elements = (rb"^element %s (\S+)" % key for key in (b"vertex", b"face"))
         found = [re.search(element, header, re.MULTILINE) for element in elements]
-        if not all(found):
+        if found[0] is None:
             return None
-        words = [m.group(1) for m in found]
+        # No face element: a point cloud, of no faces.
+        words = [found[0].group(1), found[1].group(1) if found[1] else b"0"]
     else:
         # "OFF" or "COFF", then the counts "n f e"; "#" starts a comment.
         words = re.sub(rb"#[^\n]*", b"", data[:65536]).split(maxsplit=3)[:3]
@@ -129,6 +130,10 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         raise PartmorphError(
             f"{path}: its header announces {counts[0]} vertices and {counts[1]} "
             f"faces, more than its {len(data)} bytes can hold"
+        )
+    if counts is not None and counts[0] > 0 and counts[1] == 0:
+        raise PartmorphError(
+            f"{path}: has {counts[0]} vertices but no faces (a point cloud, not a mesh)"
         )
     import trimesh  # half a second: not at import (the workflow's parse)
 
