@@ -71,6 +71,23 @@ def test_contact_routes_reach_the_summary(hand_dir, tmp_path):
     assert summary["contact_routes"] == 1 and "contacts" in summary["timings_ms"]
 
 
+def test_options_the_method_does_not_use_are_named_not_dropped(hand_dir, tmp_path):
+    result = interpolate(
+        hand_dir, tmp_path / "o", "--method", "arap", "--parts", 2,
+        "--contact-routes", 2, "--seam-width", 5, "--avoid", "3", frames=3,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    warnings = [line for line in result.stderr.splitlines() if "warning" in line]
+    assert warnings == [
+        "partmorph: warning: --seam-width applies only to --method paper; "
+        "ignored for arap",
+        "partmorph: warning: --contact-routes applies only to --method parts; "
+        "ignored for arap",
+        "partmorph: warning: --avoid applies only to --method parts, paper or "
+        "whole; ignored for arap",
+    ]
+
+
 @pytest.mark.parametrize("method", ["whole", "linear"])
 def test_hand_baselines(hand_dir, tmp_path, method):
     result = interpolate(

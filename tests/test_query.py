@@ -103,3 +103,19 @@ def test_each_method_avoids_self_intersecting_shapes_as_documented(
 ):
     query = Query(method, avoid_self_intersecting=asked)
     assert query.avoids_self_intersecting is avoids
+
+
+def test_a_query_names_the_options_its_method_does_not_use():
+    assert Query().ignored() == () and Query("arap").ignored() == ()
+    assert Query("arap", 2.0, stretch="ends", contact_routes=3).ignored() == (
+        "prune_factor",
+        "stretch",
+        "contact_routes",
+    )
+    assert Query("parts", seam_width=7, avoid_self_intersecting=False).ignored() == (
+        "seam_width",
+    )
+    assert Query("paper", blend_width=2, progress="index").ignored() == ("progress",)
+    assert Query("linear", avoid_self_intersecting=True).ignored() == (
+        "avoid_self_intersecting",
+    )

@@ -41,6 +41,7 @@ from .query import (
     MAX_CONTACT_ROUTES,
     MAX_SEAM_WIDTH,
     MAX_TAUBIN_PASSES,
+    METHOD_FIELDS,
     METHODS,
     PATH_METHODS,
     PROGRESSES,
@@ -491,6 +492,17 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
     except QueryError as error:
         option = f"--{error.field.replace('_', '-')}"
         raise PartmorphError(error.named(option)) from None
+    # Options the method does not use: said, not silently dropped.
+    ignored = {name: METHOD_FIELDS[name] for name in query.ignored()}
+    if args.avoid.strip() and query.method not in PATH_METHODS:
+        ignored["avoid"] = PATH_METHODS
+    for name, users in ignored.items() if not args.quiet else ():
+        methods = " or ".join(
+            [", ".join(users[:-1]), users[-1]] if users[1:] else users
+        )
+        print(f"partmorph: warning: --{name.replace('_', '-')} applies only to "
+              f"--method {methods}; ignored for {query.method}",
+              file=sys.stderr)  # fmt: skip
     return kinds, query
 
 

@@ -48,6 +48,18 @@ PROGRESSES = ("index", "length")
 (`gradient.GradientParts.part_times`): by its path shapes' index (Eq. 3) or
 by its path's length."""
 
+METHOD_FIELDS = {
+    "prune_factor": PATH_METHODS,
+    "avoid_self_intersecting": PATH_METHODS,
+    "stretch": ("parts",),
+    "progress": ("parts",),
+    "contact_routes": ("parts",),
+    "seam_width": ("paper",),
+    "blend_width": ("paper",),
+    "taubin_passes": ("paper",),
+}
+"""The `Query` fields that only some methods use, and those methods."""
+
 _RANGES = {
     "seam_width": MAX_SEAM_WIDTH,
     "blend_width": MAX_BLEND_WIDTH,
@@ -166,6 +178,18 @@ class Query:
                 "avoid_self_intersecting",
                 f"{{name}} must be True, False or None, got {avoid!r}",
             )
+
+    def ignored(self) -> tuple[str, ...]:
+        """The fields set away from their defaults that the query's method
+        does not use (`METHOD_FIELDS`), in field order."""
+        default = Query()
+        return tuple(
+            f.name
+            for f in fields(Query)
+            if f.name in METHOD_FIELDS
+            and self.method not in METHOD_FIELDS[f.name]
+            and getattr(self, f.name) != getattr(default, f.name)
+        )
 
     @property
     def avoids_self_intersecting(self) -> bool:
