@@ -124,19 +124,18 @@ def main() -> None:
 
 def routes_via(interp, s, t, k, frames, query, figures) -> list[dict]:
     """Part k's routes through every other shape, best P first (`--via`):
-    those `query.Query.contact_routes` chooses from (`Interpolator.route_legs`,
-    `Interpolator.part_routes`), all of them."""
+    those `query.Query.contact_routes` chooses from
+    (`Interpolator.part_routes`), all of them."""
     alphas = np.linspace(0, 1, frames)
     sequence = interp.interpolate(s, t, alphas, query)
     paths = sequence.paths
     blocked = np.zeros((len(paths), len(interp.X)), dtype=bool)
     if sequence.avoided_self_intersecting:
         blocked |= interp.intersecting_parts
-    legs = interp.route_legs(s, t, query.prune_factor, blocked)
     gradient = interp.gradient
     own = gradient.path_lengths(paths[k].shapes, k).sum()
     routes = []
-    for route in interp.part_routes(k, paths[k], legs, blocked, len(interp.X)):
+    for route in interp.part_routes(k, paths[k], blocked, len(interp.X)):
         trial = [p.shapes for p in paths]
         trial[k] = route.shapes
         frames = gradient.frames(

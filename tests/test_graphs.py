@@ -14,6 +14,7 @@ from partmorph.graphs import (
     part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
+    shortest_part_tree,
 )
 from partmorph.io.artifacts import load_artifact, save_artifact
 from partmorph.io.database import ingest
@@ -119,6 +120,54 @@ def test_bad_queries_are_refused():
             PartmorphError, match="^the prune factor must be a positive finite number"
         ):
             shortest_part_paths(W, 0, 1, factor=factor)
+
+
+@pytest.mark.parametrize("factor, cut", [(0.4, True), (1.5, True), (1e9, False)])
+def test_a_part_tree_holds_the_path_to_every_shape(factor, cut):
+    rng = np.random.default_rng(12)
+    # Two clusters of shapes: a small factor cuts the pruned graph apart, and
+    # the shapes across the gap take the fallback.
+    X = rng.normal(size=(16, 60, 3))
+    X[8:] += 4.0
+    labels = rng.integers(0, 2, size=60)
+    W = edge_weights(X, labels)
+    avoid = np.zeros((2, 16), dtype=bool)
+    avoid[1, [3, 11, 12]] = True
+    fallbacks = 0
+    for k in range(2):
+        for root in (0, 9):
+            tree = shortest_part_tree(W, k, root, factor, avoid[k])
+            assert tree.path(root) == (root,)
+            for shape in set(range(16)) - {root}:
+                if avoid[k, shape]:
+                    assert tree.path(shape) is None
+                    continue
+                alone = shortest_part_paths(W, root, shape, factor, avoid)[k]
+                assert tree.path(shape) == alone.shapes
+                assert tree.prune_factor[shape] == pytest.approx(alone.prune_factor)
+                assert tree.fallback[shape] == alone.fallback
+                fallbacks += alone.fallback
+    assert (fallbacks > 0) == cut
+
+
+def test_a_part_tree_of_a_knn_graph_follows_its_paths():
+    X, labels = _two_clusters()
+    S = knn_graphs(X, labels, 2, neighbours=3)
+    m = len(X)
+    for root in (0, m - 1):
+        tree = shortest_part_tree(S, 1, root, 1.5)
+        for shape in set(range(m)) - {root}:
+            try:
+                alone = shortest_part_paths(S, root, shape, 1.5)[1]
+            except PartmorphError:  # not even the unpruned graph joins them
+                assert tree.path(shape) is None
+                continue
+            assert tree.path(shape) == alone.shapes
+            assert tree.fallback[shape] == alone.fallback
+    with pytest.raises(PartmorphError, match="part index 2"):
+        shortest_part_tree(S, 2, 0)
+    with pytest.raises(PartmorphError, match="prune factor"):
+        shortest_part_tree(S, 0, 0, factor=0.0)
 
 
 def test_graphs_artifact_round_trips(tmp_path):

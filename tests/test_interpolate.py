@@ -122,6 +122,10 @@ def test_testing_only_the_shapes_on_the_paths_avoids_as_the_full_test(
     # part's), and the known mask needs no test.
     single = lazy.single_part
     assert len(tested) == len(lazy._tested_shapes) + len(single._tested_shapes)
+    # The whole database's test (contact routes need it) tests the rest only.
+    before, done = len(tested), len(lazy._tested_shapes)
+    assert np.array_equal(lazy.intersecting_parts, truth)
+    assert len(tested) - before == m - done
 
 
 def test_linear_is_eq_1(interpolator):
@@ -363,6 +367,35 @@ def test_contact_routes_keep_the_route_with_the_fewest_contacts(
     parts = interpolator.segmentation.part_names
     assert routed.summary(names, parts)["contact_routes"] == 100
     assert "contact_routes" not in own.summary(names, parts)
+
+
+@pytest.mark.parametrize("factor", [0.2, 1.5])
+def test_part_routes_are_the_shortest_through_one_other_shape(interpolator, factor):
+    s, t, m = 1, 10, len(interpolator.X)
+    K = interpolator.segmentation.part_count
+    blocked = np.zeros((K, m), dtype=bool)
+    blocked[1, [0, 5]] = blocked[2, 7] = True
+    own = shortest_part_paths(interpolator.W, s, t, factor, blocked)
+    fallbacks = False
+    for k in range(K):
+        # Every shape's two legs searched alone, as `graphs.shortest_part_paths`
+        # finds them (the fallback where the pruning cuts a shape off).
+        expected = []
+        for shape in sorted(set(range(m)) - {s, t} - set(np.flatnonzero(blocked[k]))):
+            there = shortest_part_paths(interpolator.W, s, shape, factor, blocked)[k]
+            on = shortest_part_paths(interpolator.W, shape, t, factor, blocked)[k]
+            shapes = there.shapes + on.shapes[1:]
+            if len(set(shapes)) == len(shapes) and shapes != own[k].shapes:
+                length = interpolator.gradient.path_lengths(shapes, k).sum()
+                fallback = there.fallback or on.fallback
+                expected.append((length, shapes, fallback))
+        expected = sorted(set(expected))
+        routes = interpolator.part_routes(k, own[k], blocked, m, factor)
+        assert interpolator.part_routes(k, own[k], blocked, 2, factor) == routes[:2]
+        assert [r.shapes for r in routes] == [e[1] for e in expected]
+        assert [r.fallback for r in routes] == [e[2] for e in expected]
+        fallbacks |= any(r.fallback for r in routes)
+    assert fallbacks == (factor < 1)
 
 
 def test_contact_routes_lower_the_scape_pairs_self_intersections(scape_dir):

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -54,6 +54,7 @@ from .align import kabsch
 from .bezier import bezier_frames, length_times
 from .errors import PartmorphError
 from .geometry import face_areas, face_frame_entries
+from .graphs import PartTree
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
 from .query import PROGRESSES
 from .rotations import (
@@ -86,6 +87,11 @@ PLANAR_SPREAD = 1e-6
 """A part whose source vertices' second singular value (about their centroid)
 is at most this times their first lies on a line (or a point): it has no
 best-fit rotation (`GradientParts._posed_rotations`)."""
+
+
+TREE_BLOCK = 1024
+"""`GradientParts.tree_lengths` measures this many shapes' steps at a time,
+so that a database of many shapes is never copied whole."""
 
 
 FLAT_DETERMINANT = 1e-9
@@ -180,6 +186,45 @@ def synthesized_mask(synthesized: np.ndarray | None, m: int) -> np.ndarray:
             f"of shape {mask.shape}"
         )
     return mask
+
+
+@dataclass(frozen=True, eq=False)
+class EndMaps:
+    """A pair's maps at its two ends (`GradientParts.controls`).
+
+    Attributes
+    ----------
+    inverse : (9, f) the inverses of the source's face frames (the identity
+        for its degenerate faces).
+    target_stretch : (9, f) every face's stretch from the source to the target.
+    q_target : (4, f) its rotation there, as quaternions.
+    """
+
+    inverse: np.ndarray
+    target_stretch: np.ndarray
+    q_target: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Pair:
+    """What the frames of one query share (`GradientParts.pair`).
+
+    Attributes
+    ----------
+    paths : K shape-index paths, all from the same source to the same target.
+    stretch : "ends" or "path".
+    solver : the source's factorised Poisson system.
+    ends : the maps of the two ends.
+    curves : K arrays, every part's Bezier controls (`GradientParts.controls`).
+    flat : (f,) bool, the faces that take the ends' stretch.
+    """
+
+    paths: tuple[tuple[int, ...], ...]
+    stretch: str
+    solver: PoissonSolver
+    ends: EndMaps
+    curves: tuple[np.ndarray, ...]
+    flat: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -295,7 +340,24 @@ class GradientParts:
         and in the dominant part's centroid curve (`_goal`). A synthesized
         source or target is the query's own end, and lends its maps.
         """
-        source, target = paths[0][0], paths[0][-1]
+        ends = self._end_maps(paths[0][0], paths[0][-1], faces)
+        curves, flat = self._controls(paths, stretch, ends)
+        return curves, ends.target_stretch, flat
+
+    def _controls(
+        self, paths: Sequence[Sequence[int]], stretch: str, ends: EndMaps
+    ) -> tuple[list[np.ndarray], np.ndarray]:
+        """`controls`' curves and flat faces, from the ends' maps."""
+        parts = self.part_faces(len(paths))
+        curves, flat = [], np.zeros(len(self.F), dtype=bool)
+        for k, path in enumerate(paths):
+            C, flat[parts[k]] = self._part_controls(k, path, parts[k], stretch, ends)
+            curves.append(C)
+        return curves, flat
+
+    def _end_maps(self, source: int, target: int, faces: np.ndarray | None) -> EndMaps:
+        """The maps of a pair's two ends that every part's controls use
+        (`controls`)."""
         degenerate = np.zeros(len(self.F), dtype=bool)
         if faces is not None:
             degenerate[:] = True
@@ -306,45 +368,53 @@ class GradientParts:
         R = polar_rotation_entries(J)
         target_stretch = multiply_entries(transpose_entries(R), J)
         target_stretch[:, degenerate] = IDENTITY[:, None]
-        q_target = quaternion_entries(R)
+        return EndMaps(inverse, target_stretch, quaternion_entries(R))
+
+    def _part_controls(
+        self,
+        k: int,
+        path: Sequence[int],
+        part: slice,
+        stretch: str,
+        ends: EndMaps,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Part k's controls on its path (`controls`), and which of its faces
+        are flat there, (f_k,) bool."""
+        count = part.stop - part.start
         with_shapes = stretch == "path"
-        curves, flat = [], np.zeros(len(self.F), dtype=bool)
-        parts = self.part_faces(len(paths))
-        for k, (path, part) in enumerate(zip(paths, parts, strict=True)):
-            count = part.stop - part.start
-            # Shapes last, so that a part's Bezier curves are one matrix product.
-            C = np.empty((10 if with_shapes else 4, count, len(path)))
-            q = np.empty((4, len(path), count))
-            q[:, 0], q[:, -1] = IDENTITY_QUATERNION[:, None], q_target[:, part]
-            if with_shapes:
-                S = np.empty((9, len(path), count))
-                S[:, 0], S[:, -1] = IDENTITY[:, None], target_stretch[:, part]
-            inner = list(path[1:-1])
-            if inner and with_shapes:
-                Jp = multiply_entries(
-                    face_frame_entries(self.X[inner], self.F[part]),
-                    inverse[:, None, part],  # a block: a view
-                )
-                Rp = polar_rotation_entries(Jp)
-                q[:, 1:-1] = quaternion_entries(Rp)
-                S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
-            elif inner:
-                q[:, 1:-1] = self._posed_rotations(path, k, q[:, -1])
-            # Every shape of the path, synthesized or not, sets the signs: the
-            # chain's small steps tell which way round each face turns.
-            C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
-            measured = self._measured_positions(path)
-            if with_shapes:
-                if len(measured) < len(path):
-                    S = S[:, measured]
-                det = _determinant(S)
-                flat[part] = (det <= FLAT_DETERMINANT).any(axis=0)
-                unit = S[UPPER] * _determinant_power(det, -1.0 / 3.0)
-                C[4:, :, measured] = unit.transpose(0, 2, 1)
+        # Shapes last, so that a part's Bezier curves are one matrix product.
+        C = np.empty((10 if with_shapes else 4, count, len(path)))
+        flat = np.zeros(count, dtype=bool)
+        q = np.empty((4, len(path), count))
+        q[:, 0], q[:, -1] = IDENTITY_QUATERNION[:, None], ends.q_target[:, part]
+        if with_shapes:
+            S = np.empty((9, len(path), count))
+            S[:, 0], S[:, -1] = IDENTITY[:, None], ends.target_stretch[:, part]
+        inner = list(path[1:-1])
+        if inner and with_shapes:
+            Jp = multiply_entries(
+                face_frame_entries(self.X[inner], self.F[part]),
+                ends.inverse[:, None, part],  # a block: a view
+            )
+            Rp = polar_rotation_entries(Jp)
+            q[:, 1:-1] = quaternion_entries(Rp)
+            S[:, 1:-1] = multiply_entries(transpose_entries(Rp), Jp)
+        elif inner:
+            q[:, 1:-1] = self._posed_rotations(path, k, q[:, -1])
+        # Every shape of the path, synthesized or not, sets the signs: the
+        # chain's small steps tell which way round each face turns.
+        C[:4] = continuous_quaternions(q).transpose(0, 2, 1)
+        measured = self._measured_positions(path)
+        if with_shapes:
             if len(measured) < len(path):
-                self._between_measured(C, path, k, measured)
-            curves.append(C)
-        return curves, target_stretch, flat
+                S = S[:, measured]
+            det = _determinant(S)
+            flat[:] = (det <= FLAT_DETERMINANT).any(axis=0)
+            unit = S[UPPER] * _determinant_power(det, -1.0 / 3.0)
+            C[4:, :, measured] = unit.transpose(0, 2, 1)
+        if len(measured) < len(path):
+            self._between_measured(C, path, k, measured)
+        return C, flat
 
     def _posed_rotations(
         self, path: Sequence[int], k: int, target: np.ndarray
@@ -431,6 +501,45 @@ class GradientParts:
         P = self.X[np.ix_(list(path), np.flatnonzero(self.labels == k))]
         steps = P[1:] - P[:-1]
         return np.sqrt(np.einsum("cvx,cvx->c", steps, steps))
+
+    def tree_lengths(self, tree: PartTree, k: int) -> np.ndarray:
+        """(m,) the length of part k's path in `tree` (`graphs.PartTree`)
+        from its root to every shape: the sum of its steps' `path_lengths`;
+        inf where no path reaches a shape. Each step of each of the tree's
+        graphs is measured once, in blocks of `TREE_BLOCK` shapes."""
+        vertices = np.flatnonzero(self.labels == k)
+        m = len(tree.graph)
+        total = np.full(m, np.inf)
+        total[tree.root] = 0.0
+        for g, pred in enumerate(tree.predecessors):
+            shapes = np.flatnonzero(tree.graph == g)
+            shapes = shapes[shapes != tree.root]
+            if not len(shapes):
+                continue
+            parent = np.where(pred >= 0, pred, np.arange(m))
+            # The steps on these shapes' paths: theirs and their ancestors'.
+            needed = np.zeros(m, dtype=bool)
+            while len(shapes):
+                needed[shapes] = True
+                shapes = np.unique(parent[shapes])
+                shapes = shapes[~needed[shapes]]
+            needed[tree.root] = False
+            length = np.zeros(m)
+            steps_of = np.flatnonzero(needed)
+            for start in range(0, len(steps_of), TREE_BLOCK):
+                block = steps_of[start : start + TREE_BLOCK]
+                steps = self.X[np.ix_(block, vertices)]
+                steps -= self.X[np.ix_(parent[block], vertices)]
+                length[block] = np.sqrt(np.einsum("cvx,cvx->c", steps, steps))
+            # Pointer doubling: after each round a shape's length spans twice
+            # as many steps towards the root (its own parent, of length 0).
+            while np.any(parent != parent[parent]):
+                length = length + length[parent]
+                parent = parent[parent]
+            members = tree.graph == g
+            members[tree.root] = False
+            total[members] = length[members]
+        return total
 
     def part_times(
         self, paths: Sequence[Sequence[int]], alphas: np.ndarray, progress: str
@@ -520,19 +629,53 @@ class GradientParts:
         if not inner.any():  # the ends need no solve
             return frames
         start = time.perf_counter()
-        # The source is the rest shape: its Laplacian, factorised once for
-        # all the frames, weighs the fit by the source's own face areas.
-        solver = PoissonSolver.prepare(self.X[source], self.F, self.ordering)
-        curves, target_stretch, flat = self.controls(paths, stretch, solver.faces)
+        pair = self.pair(paths, stretch)
         timings["setup"] = 1e3 * (time.perf_counter() - start)
         start = time.perf_counter()
-        a = alphas[inner]
-        times = self.part_times(paths, a, progress)
-        A = self._maps(a, times, curves, target_stretch, flat, solver.faces)
-        goal = self._goal(paths, times, solver.components)
-        frames[inner] = place_components(solver.solve(A), solver.components, *goal)
+        frames[inner] = self.solve(pair, alphas[inner], progress)
         timings["frames"] = 1e3 * (time.perf_counter() - start)
         return frames
+
+    def pair(self, paths: Sequence[Sequence[int]], stretch: str = "ends") -> Pair:
+        """What every frame of one query shares (`frames`' set-up): the
+        source's factorisation and every part's controls on its path
+        (`controls`; paths and stretch as `frames` takes them)."""
+        # The source is the rest shape: its Laplacian, factorised once for
+        # all the frames, weighs the fit by the source's own face areas.
+        solver = PoissonSolver.prepare(self.X[paths[0][0]], self.F, self.ordering)
+        ends = self._end_maps(paths[0][0], paths[0][-1], solver.faces)
+        curves, flat = self._controls(paths, stretch, ends)
+        paths = tuple(tuple(path) for path in paths)
+        return Pair(paths, stretch, solver, ends, tuple(curves), flat)
+
+    def rerouted(self, pair: Pair, k: int, path: Sequence[int]) -> Pair:
+        """`pair` with part k on another `path` between the same two shapes:
+        only that part's controls are made again (no factorisation)."""
+        part = self.part_faces(len(pair.paths))[k]
+        C, flat_k = self._part_controls(k, path, part, pair.stretch, pair.ends)
+        flat = pair.flat.copy()
+        flat[part] = flat_k
+        paths = (*pair.paths[:k], tuple(path), *pair.paths[k + 1 :])
+        curves = (*pair.curves[:k], C, *pair.curves[k + 1 :])
+        return replace(pair, paths=paths, curves=curves, flat=flat)
+
+    def solve(
+        self, pair: Pair, alphas: np.ndarray, progress: str = "index"
+    ) -> np.ndarray:
+        """(T, n, 3) the frames of `pair` at the times `alphas` (T,), all
+        strictly between 0 and 1 (`frames` keeps the ends exact)."""
+        times = self.part_times(pair.paths, alphas, progress)
+        solver = pair.solver
+        A = self._maps(
+            alphas,
+            times,
+            pair.curves,
+            pair.ends.target_stretch,
+            pair.flat,
+            solver.faces,
+        )
+        goal = self._goal(pair.paths, times, solver.components)
+        return place_components(solver.solve(A), solver.components, *goal)
 
     def _maps(self, alphas, times, curves, target_stretch, flat, faces):
         """(3, g, T, 3) every face's map from the source at every time, in

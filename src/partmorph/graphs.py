@@ -336,8 +336,10 @@ def _csr(rows: np.ndarray, columns: np.ndarray, w: np.ndarray, size: int):
     return sp.csr_matrix((w, columns, indptr), shape=(size, size))
 
 
-def _trace(pred: np.ndarray, source: int, target: int) -> tuple[int, ...] | None:
-    """The path to `target` in a predecessor array, None when unreachable."""
+def traced_path(pred: np.ndarray, source: int, target: int) -> tuple[int, ...] | None:
+    """The path from `source` to `target` in Dijkstra's predecessors (m,)
+    from `source` (for example a row of `path_trees`), None when
+    unreachable."""
     if pred[target] < 0 and target != source:
         return None
     path = [target]
@@ -349,10 +351,7 @@ def _trace(pred: np.ndarray, source: int, target: int) -> tuple[int, ...] | None
 def _dijkstra(
     i: np.ndarray, j: np.ndarray, w: np.ndarray, m: int, source: int, target: int
 ) -> tuple[int, ...] | None:
-    _, pred = dijkstra(
-        _csr(i, j, w, m), directed=False, indices=source, return_predecessors=True
-    )
-    return _trace(pred, source, target)
+    return traced_path(_predecessors(_csr(i, j, w, m), source), source, target)
 
 
 def shortest_part_paths(
@@ -418,7 +417,7 @@ def shortest_part_paths(
     )
     paths = []
     for k in range(K):
-        path = _trace(pred[k, k * m : (k + 1) * m] - k * m, source, target)
+        path = traced_path(pred[k, k * m : (k + 1) * m] - k * m, source, target)
         if path is not None:
             paths.append(PartPath(path, float(factor), False))
             continue
@@ -452,6 +451,115 @@ def shortest_part_paths(
         used = bottleneck / means[k] if fallback else factor
         paths.append(PartPath(path, float(used), bool(fallback), neighbours))
     return paths
+
+
+@dataclass(frozen=True, eq=False)
+class PartTree:
+    """One part's shortest paths from one shape, its root, to every other,
+    each the path `shortest_part_paths` would find from the root to that
+    shape (`shortest_part_tree`).
+
+    Attributes
+    ----------
+    root : the shape the paths start from.
+    predecessors : (g, m) int, Dijkstra's predecessors from the root in each
+        graph the paths took: the pruned graph first, then one per factor a
+        fallback needed.
+    graph : (m,) int, the row of `predecessors` that holds each shape's
+        path; -1 where no path reaches it.
+    prune_factor : (m,) float, the pruning factor of each shape's path.
+    fallback : (m,) bool, where the configured factor cut the shape off, and
+        the smallest connecting one was used (`PartPath.fallback`).
+    """
+
+    root: int
+    predecessors: np.ndarray
+    graph: np.ndarray
+    prune_factor: np.ndarray
+    fallback: np.ndarray
+
+    def path(self, shape: int) -> tuple[int, ...] | None:
+        """The path from the root to `shape`, None when none reaches it."""
+        g = self.graph[shape]
+        return None if g < 0 else traced_path(self.predecessors[g], self.root, shape)
+
+
+def shortest_part_tree(
+    W: np.ndarray | KnnGraphs,
+    part: int,
+    root: int,
+    factor: float = PRUNE_FACTOR,
+    avoid: np.ndarray | None = None,
+    neighbours: int | None = None,
+    widen: Widen | None = None,
+) -> PartTree:
+    """Dijkstra from one shape to every other in one part's pruned graph,
+    each path the one `shortest_part_paths` finds from `root` to that shape:
+    a few searches, where a search per shape would take m.
+
+    Parameters
+    ----------
+    W : (K, m, m) part weights from `edge_weights`, or `KnnGraphs` of K parts.
+    part : the part whose graph it is. root : the shape the paths start from.
+    factor : the pruning factor (`shortest_part_paths`).
+    avoid : (m,) bool, shapes the paths must not pass through (the root is
+        always allowed; a path may end at an avoided shape only if it is
+        the root).
+    neighbours : with `widen`, the k of a widened k-nearest-neighbour graph
+        to search instead of the part's own (a `PartPath.neighbours`).
+
+    Returns
+    -------
+    The `PartTree`. A shape the pruning cuts off from the root takes the
+    fallback: the smallest factor that connects them, which is the same for
+    every shape of its pruned component (the edges within it are lighter
+    than any edge into it), so one search per component serves all of its
+    shapes. A shape no edge of the (widened) graph reaches, even unpruned,
+    has no path (`shortest_part_paths` would widen a k-nearest-neighbour
+    graph further).
+    """
+    K, m, _ = W.shape
+    check_index("part", part, K)
+    check_index("root", root, m)
+    check_prune_factor(factor)
+    blocked = np.zeros(m, dtype=bool)
+    if avoid is not None:
+        blocked |= np.asarray(avoid, dtype=bool)
+    blocked[root] = False
+    if neighbours is None:
+        i, j, w = _part_edges(W, part, blocked)
+    else:
+        i, j, w = _widened_edges(widen, part, neighbours, blocked)
+    mean = W.means[part] if isinstance(W, KnnGraphs) else mean_edge_weight(W[part])
+    light = w <= factor * mean
+    pruned = _csr(i[light], j[light], w[light], m)
+    predecessors = [_predecessors(pruned, root)]
+    reached = predecessors[0] >= 0
+    reached[root] = True
+    graph = np.where(reached, 0, -1)
+    used = np.full(m, float(factor))
+    fallback = np.zeros(m, dtype=bool)
+    _, component = connected_components(pruned, directed=False)
+    # Avoided shapes have no edges: they are no path's end.
+    for c in np.unique(component[~reached & ~blocked]):
+        members = np.flatnonzero((component == c) & ~blocked)
+        bottleneck = _bottleneck(i, j, w, m, root, members[0])
+        if not np.isfinite(bottleneck):
+            continue
+        within = w <= bottleneck
+        predecessors.append(
+            _predecessors(_csr(i[within], j[within], w[within], m), root)
+        )
+        graph[members] = len(predecessors) - 1
+        used[members] = bottleneck / mean
+        fallback[members] = True
+    return PartTree(root, np.array(predecessors), graph, used, fallback)
+
+
+def _predecessors(graph: sp.csr_matrix, source: int) -> np.ndarray:
+    """(m,) Dijkstra's predecessors from `source` in an undirected graph."""
+    _, pred = dijkstra(graph, directed=False, indices=source, return_predecessors=True)
+    return pred
 
 
 def _kept_union(

@@ -12,13 +12,14 @@ from .arap import ArapMorph
 from .bezier import bezier_frames
 from .errors import PartmorphError, check_index
 from .geometry import self_intersecting_faces
-from .gradient import GradientParts, database_stretch, synthesized_mask
+from .gradient import GradientParts, Pair, database_stretch, synthesized_mask
 from .graphs import (
     KnnGraphs,
     PartPath,
     part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
+    shortest_part_tree,
 )
 from .merge import (
     SeamBlend,
@@ -245,12 +246,17 @@ class Interpolator:
 
     @cached_property
     def intersecting_parts(self) -> np.ndarray:
-        """(K, m) bool: where part k of shape i self-intersects."""
+        """(K, m) bool: where part k of shape i self-intersects (the shapes
+        `_paths` already tested are not tested again)."""
         if self.self_intersecting is not None:
             return np.asarray(self.self_intersecting, dtype=bool)
-        return self_intersecting_parts(
-            self.X, self.F, self.segmentation.labels, self.segmentation.part_count
-        )
+        tested = self._tested_shapes
+        hit = np.zeros((self.segmentation.part_count, len(self.X)), dtype=bool)
+        for shape in range(len(self.X)):
+            if shape not in tested:
+                tested[shape] = self._self_intersecting(shape)
+            hit[:, shape] = tested[shape]
+        return hit
 
     @cached_property
     def single_part(self) -> Interpolator:
@@ -270,6 +276,15 @@ class Interpolator:
         """Shape index -> (K,) bool, its parts that self-intersect, for the
         shapes tested one by one (`_paths`)."""
         return {}
+
+    def _self_intersecting(self, shape: int) -> np.ndarray:
+        """(K,) bool, the parts of one shape that self-intersect."""
+        return self_intersecting_parts(
+            self.X[shape : shape + 1],
+            self.F,
+            self.segmentation.labels,
+            self.segmentation.part_count,
+        )[:, 0]
 
     def _paths(
         self,
@@ -307,10 +322,7 @@ class Interpolator:
             for k, path in enumerate(paths):
                 for shape in path.shapes[1:-1]:
                     if shape not in tested:
-                        tested[shape] = self_intersecting_parts(
-                            self.X[shape : shape + 1], self.F,
-                            self.segmentation.labels, self.segmentation.part_count,
-                        )[:, 0]  # fmt: skip
+                        tested[shape] = self._self_intersecting(shape)
                     blocked[:, shape] |= tested[shape]
                     again |= bool(tested[shape][k])
             if not again:
@@ -328,23 +340,20 @@ class Interpolator:
         avoid_intersecting: bool,
     ) -> list[PartPath]:
         """The method "parts"'s paths with `Query.contact_routes`: every part
-        but the dominant one, in turn, tries that many other routes and keeps
-        the one whose in-betweens have the fewest self-intersecting triangles
-        (`geometry.self_intersecting_faces`, counted over all the frames at
-        `alphas` strictly between 0 and 1, the other parts on their paths so
-        far); its own path unless a route has strictly fewer.
+        but the dominant one, in turn, tries at most that many other routes
+        and keeps the one whose in-betweens have the fewest self-intersecting
+        triangles (`geometry.self_intersecting_faces`, counted over all the
+        frames at `alphas` strictly between 0 and 1, the other parts on their
+        paths so far); its own path unless a route has strictly fewer.
 
-        A route of part k goes through one other shape m: its shortest path
-        to m and on from m, in its pruned graph, with the query's avoidance
-        (a shape part k avoids is no m; `route_legs`). Its routes are the
-        shortest of those whose two legs do not meet before m
-        (`part_routes`). Each try solves the
-        frames once and tests them for self-intersection: seconds per query,
-        not milliseconds (and, when the query avoids self-intersecting shapes
-        and the database's test is not at hand, every shape's test once,
-        `intersecting_parts`). The routes' legs take two path searches per
-        shape of the database: for a database of thousands of shapes, more
-        than the tries.
+        A route of part k goes through one other shape j: its shortest path
+        to j and on from j (by Eq. 2's weights, pruned as its own path is),
+        with the query's avoidance (a shape part k avoids is no j); the
+        routes of the shortest vertex steps are tried first (`part_routes`).
+        Each try solves the frames once and tests them for self-intersection:
+        seconds per query, not milliseconds (and, when the query avoids
+        self-intersecting shapes and the database's test is not at hand,
+        every shape's test once, `intersecting_parts`).
 
         Parameters
         ----------
@@ -361,25 +370,28 @@ class Interpolator:
         blocked = self._blocked(avoid)
         if avoid_intersecting:  # every shape tested, once for the database
             blocked |= self.intersecting_parts
-        legs = self.route_legs(source, target, query.prune_factor, blocked)
 
-        def contacts(trial: list[PartPath]) -> int:
-            frames = self.gradient.frames(
-                [p.shapes for p in trial], inner, stretch, progress=query.progress
-            )
+        gradient = self.gradient
+
+        def contacts(pair: Pair) -> int:
+            frames = gradient.solve(pair, inner, query.progress)
             return sum(len(self_intersecting_faces(V, self.F)) for V in frames)
 
         paths = list(paths)
-        fewest = contacts(paths)
+        # One factorisation for every try: a try makes one part's controls.
+        pair = gradient.pair([p.shapes for p in paths], stretch)
+        fewest = contacts(pair)
         for k in range(self.segmentation.part_count):
             if k == self.segmentation.dominant:
                 continue
-            routes = self.part_routes(k, paths[k], legs, blocked, query.contact_routes)
+            routes = self.part_routes(
+                k, paths[k], blocked, query.contact_routes, query.prune_factor
+            )
             for route in routes:
-                trial = [*paths[:k], route, *paths[k + 1 :]]
+                trial = gradient.rerouted(pair, k, route.shapes)
                 count = contacts(trial)
                 if count < fewest:
-                    paths, fewest = trial, count
+                    paths[k], pair, fewest = route, trial, count
         return paths
 
     def _blocked(self, avoid: np.ndarray | None) -> np.ndarray:
@@ -390,56 +402,58 @@ class Interpolator:
             blocked |= np.asarray(avoid, dtype=bool)
         return blocked
 
-    def route_legs(
-        self, source: int, target: int, prune_factor: float, blocked: np.ndarray
-    ) -> dict[int, tuple[list[PartPath], list[PartPath]]]:
-        """The legs of the routes through one other shape (`part_routes`):
-        shape m -> the K shortest paths from the source to m and from m to
-        the target (`graphs.shortest_part_paths`, with the widening of sparse
-        graphs), off the shapes `blocked` ((K, m) bool); shapes every part
-        must avoid have none."""
-        return {
-            shape: (
-                self._paths(source, shape, prune_factor, blocked, False),
-                self._paths(shape, target, prune_factor, blocked, False),
-            )
-            for shape in range(len(self.X))
-            if shape not in (source, target) and not blocked[:, shape].all()
-        }
-
     def part_routes(
         self,
         k: int,
         own: PartPath,
-        legs: dict[int, tuple[list[PartPath], list[PartPath]]],
         blocked: np.ndarray,
         count: int,
+        prune_factor: float,
     ) -> list[PartPath]:
-        """Part k's `count` shortest routes through one other shape, by the
-        length of its vertices' steps (`GradientParts.path_lengths`): the
-        legs (`route_legs`) to and from each shape it may pass through
-        (not `blocked`, (K, m) bool), its own path `own`, repeats and loops
-        left out."""
+        """Part k's `count` shortest routes through one other shape.
+
+        A route through shape j (neither end, not `blocked` for part k) is
+        part k's shortest path from the source to j and on from j to the
+        target, each leg the path `graphs.shortest_part_paths` finds between
+        its two shapes at `prune_factor` (its fallback where the pruning
+        cuts j off), off the shapes `blocked` ((K, m) bool). Two path trees
+        (`graphs.shortest_part_tree`, from the source and from the target)
+        give the legs of every j, so a database of thousands of shapes costs
+        a few searches, not two per shape. Where part k's own path `own`
+        needed a widened k-nearest-neighbour graph, the legs are found in
+        that graph.
+
+        Routes are ranked by the length of the part's vertex steps
+        (`GradientParts.path_lengths`); `own`, repeats, and routes that pass
+        through a shape twice (a leg through the other end, or two legs that
+        meet before j) are left out, so fewer than `count` may remain.
+        """
+        source, target = own.shapes[0], own.shapes[-1]
+        trees = [
+            shortest_part_tree(
+                self.W, k, root, prune_factor, blocked[k], own.neighbours, self._widen
+            )
+            for root in (source, target)
+        ]
+        length = sum(self.gradient.tree_lengths(tree, k) for tree in trees)
+        length[[source, target]] = np.inf
+        length[blocked[k]] = np.inf
+        candidates = np.flatnonzero(np.isfinite(length))
         routes, seen = [], {own.shapes}
-        for shape, (there, onwards) in legs.items():
-            if blocked[k, shape]:
-                continue
-            to, on = there[k], onwards[k]
-            shapes = to.shapes + on.shapes[1:]
+        for shape in candidates[np.argsort(length[candidates], kind="stable")].tolist():
+            if len(routes) == count:
+                break
+            there, back = (tree.path(shape) for tree in trees)
+            shapes = there + back[-2::-1]
             if shapes in seen or len(set(shapes)) < len(shapes):
                 continue
             seen.add(shapes)
-            widened = [n for n in (to.neighbours, on.neighbours) if n is not None]
+            factor = max(tree.prune_factor[shape] for tree in trees)
+            fallback = any(tree.fallback[shape] for tree in trees)
             routes.append(
-                PartPath(
-                    shapes,
-                    max(to.prune_factor, on.prune_factor),
-                    to.fallback or on.fallback,
-                    max(widened) if widened else None,
-                )
+                PartPath(shapes, float(factor), bool(fallback), own.neighbours)
             )
-        lengths = [self.gradient.path_lengths(r.shapes, k).sum() for r in routes]
-        return [routes[i] for i in np.argsort(lengths, kind="stable")[:count]]
+        return routes
 
     def _widen(self, part: int, neighbours: int) -> tuple[np.ndarray, np.ndarray]:
         """Part `part`'s k-nearest-neighbour graph with more neighbours, for a
