@@ -25,7 +25,7 @@ from partmorph.gradient import (
     area_spread,
     database_stretch,
 )
-from partmorph.graphs import edge_weights, shortest_part_paths, shortest_part_tree
+from partmorph.graphs import edge_weights, shortest_part_paths
 from partmorph.io.database import ingest
 from partmorph.rotations import entries, matrices, multiply_entries
 from partmorph.segmentation import segmentation_from_labels
@@ -457,21 +457,3 @@ def test_a_synthesized_mask_must_be_one_bool_per_shape():
     for mask in (np.zeros(5, dtype=bool), np.array([2, 3]), np.zeros(6, dtype=int)):
         with pytest.raises(PartmorphError, match="synthesized shapes must be"):
             _with_synthesized(parts, mask)
-
-
-def test_tree_lengths_sum_the_path_lengths_of_every_path_in_the_tree():
-    X, F, labels = bent_tubes(m=12, seed=5)
-    gp = GradientParts.prepare(X, F, labels, 0)
-    W = edge_weights(X, labels)
-    # A small factor: some shapes take the fallback, in graphs of their own.
-    avoid = np.zeros(len(X), dtype=bool)
-    avoid[4] = True  # no path ends there: its length is inf
-    for k, root, factor in ((1, 0, 0.3), (2, 7, 1.5)):
-        tree = shortest_part_tree(W, k, root, factor, avoid)
-        assert tree.fallback.any() == (factor < 1.0)
-        lengths = gp.tree_lengths(tree, k)
-        assert tree.path(4) is None and lengths[4] == np.inf
-        for shape in set(range(len(X))) - {4}:
-            path = tree.path(shape)
-            expected = gp.path_lengths(path, k).sum() if len(path) > 1 else 0.0
-            assert lengths[shape] == pytest.approx(expected, rel=1e-12)

@@ -1,11 +1,12 @@
 import numpy as np
 import pytest
 import trimesh
-from conftest import real_database
+from conftest import bent_tubes, real_database
 
 from partmorph.align import rigid_alignment
 from partmorph.augment import random_pairs
 from partmorph.errors import PartmorphError
+from partmorph.gradient import GradientParts
 from partmorph.graphs import (
     PartGraphs,
     edge_weights,
@@ -148,6 +149,28 @@ def test_a_part_tree_holds_the_path_to_every_shape(factor, cut):
                 assert tree.fallback[shape] == alone.fallback
                 fallbacks += alone.fallback
     assert (fallbacks > 0) == cut
+
+
+def test_a_part_trees_lengths_sum_its_paths_vertex_steps():
+    X, F, labels = bent_tubes(m=12, seed=5)
+    gp = GradientParts.prepare(X, F, labels, 0)
+    W = edge_weights(X, labels)
+    S = knn_graphs(X, labels, None, neighbours=3)
+    avoid = np.zeros(len(X), dtype=bool)
+    avoid[4] = True  # no path ends there: its length is inf
+    # A small factor: some shapes take the fallback, in graphs of their own.
+    for graphs, k, root, factor in ((W, 1, 0, 0.3), (W, 2, 7, 1.5), (S, 1, 3, 1.5)):
+        tree = shortest_part_tree(graphs, k, root, factor, avoid)
+        lengths = tree.lengths()
+        assert tree.path(4) is None and lengths[4] == np.inf
+        for shape in set(range(len(X))) - {4}:
+            path = tree.path(shape)
+            if path is None:  # a k-nearest-neighbour graph may not reach it
+                assert graphs is S and lengths[shape] == np.inf
+                continue
+            expected = gp.path_lengths(path, k).sum() if len(path) > 1 else 0.0
+            assert lengths[shape] == pytest.approx(expected, rel=1e-9)
+    assert shortest_part_tree(W, 1, 0, 0.3, avoid).fallback.any()
 
 
 def test_a_part_tree_of_a_knn_graph_follows_its_paths():

@@ -54,7 +54,6 @@ from .align import kabsch
 from .bezier import bezier_frames, length_times
 from .errors import PartmorphError
 from .geometry import face_areas, face_frame_entries
-from .graphs import PartTree
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
 from .query import PROGRESSES
 from .rotations import (
@@ -87,11 +86,6 @@ PLANAR_SPREAD = 1e-6
 """A part whose source vertices' second singular value (about their centroid)
 is at most this times their first lies on a line (or a point): it has no
 best-fit rotation (`GradientParts._posed_rotations`)."""
-
-
-TREE_BLOCK = 1024
-"""`GradientParts.tree_lengths` measures this many shapes' steps at a time,
-so that a database of many shapes is never copied whole."""
 
 
 FLAT_DETERMINANT = 1e-9
@@ -501,45 +495,6 @@ class GradientParts:
         P = self.X[np.ix_(list(path), np.flatnonzero(self.labels == k))]
         steps = P[1:] - P[:-1]
         return np.sqrt(np.einsum("cvx,cvx->c", steps, steps))
-
-    def tree_lengths(self, tree: PartTree, k: int) -> np.ndarray:
-        """(m,) the length of part k's path in `tree` (`graphs.PartTree`)
-        from its root to every shape: the sum of its steps' `path_lengths`;
-        inf where no path reaches a shape. Each step of each of the tree's
-        graphs is measured once, in blocks of `TREE_BLOCK` shapes."""
-        vertices = np.flatnonzero(self.labels == k)
-        m = len(tree.graph)
-        total = np.full(m, np.inf)
-        total[tree.root] = 0.0
-        for g, pred in enumerate(tree.predecessors):
-            shapes = np.flatnonzero(tree.graph == g)
-            shapes = shapes[shapes != tree.root]
-            if not len(shapes):
-                continue
-            parent = np.where(pred >= 0, pred, np.arange(m))
-            # The steps on these shapes' paths: theirs and their ancestors'.
-            needed = np.zeros(m, dtype=bool)
-            while len(shapes):
-                needed[shapes] = True
-                shapes = np.unique(parent[shapes])
-                shapes = shapes[~needed[shapes]]
-            needed[tree.root] = False
-            length = np.zeros(m)
-            steps_of = np.flatnonzero(needed)
-            for start in range(0, len(steps_of), TREE_BLOCK):
-                block = steps_of[start : start + TREE_BLOCK]
-                steps = self.X[np.ix_(block, vertices)]
-                steps -= self.X[np.ix_(parent[block], vertices)]
-                length[block] = np.sqrt(np.einsum("cvx,cvx->c", steps, steps))
-            # Pointer doubling: after each round a shape's length spans twice
-            # as many steps towards the root (its own parent, of length 0).
-            while np.any(parent != parent[parent]):
-                length = length + length[parent]
-                parent = parent[parent]
-            members = tree.graph == g
-            members[tree.root] = False
-            total[members] = length[members]
-        return total
 
     def part_times(
         self, paths: Sequence[Sequence[int]], alphas: np.ndarray, progress: str

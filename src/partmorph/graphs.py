@@ -465,6 +465,8 @@ class PartTree:
     predecessors : (g, m) int, Dijkstra's predecessors from the root in each
         graph the paths took: the pruned graph first, then one per factor a
         fallback needed.
+    steps : (g, m) float, the length of each shape's last step there (the
+        square root of its edge's Eq. 2 weight; 0 where it has none).
     graph : (m,) int, the row of `predecessors` that holds each shape's
         path; -1 where no path reaches it.
     prune_factor : (m,) float, the pruning factor of each shape's path.
@@ -474,6 +476,7 @@ class PartTree:
 
     root: int
     predecessors: np.ndarray
+    steps: np.ndarray
     graph: np.ndarray
     prune_factor: np.ndarray
     fallback: np.ndarray
@@ -482,6 +485,28 @@ class PartTree:
         """The path from the root to `shape`, None when none reaches it."""
         g = self.graph[shape]
         return None if g < 0 else traced_path(self.predecessors[g], self.root, shape)
+
+    def lengths(self) -> np.ndarray:
+        """(m,) every shape's path length: the sum of its steps' L2 distances
+        of the part's vertices (the square roots of their Eq. 2 weights, as
+        `gradient.GradientParts.path_lengths` measures them from the
+        vertices); inf where no path reaches a shape."""
+        m = len(self.graph)
+        total = np.full(m, np.inf)
+        total[self.root] = 0.0
+        pairs = zip(self.predecessors, self.steps, strict=True)
+        for g, (pred, steps) in enumerate(pairs):
+            parent = np.where(pred >= 0, pred, np.arange(m))
+            length = steps.copy()
+            # Pointer doubling: after each round a shape's length spans twice
+            # as many steps towards the root (its own parent, of length 0).
+            while np.any(parent != parent[parent]):
+                length += length[parent]
+                parent = parent[parent]
+            members = self.graph == g
+            members[self.root] = False
+            total[members] = length[members]
+        return total
 
 
 def shortest_part_tree(
@@ -534,6 +559,7 @@ def shortest_part_tree(
     light = w <= factor * mean
     pruned = _csr(i[light], j[light], w[light], m)
     predecessors = [_predecessors(pruned, root)]
+    steps = [_tree_steps(pruned, predecessors[0])]
     reached = predecessors[0] >= 0
     reached[root] = True
     graph = np.where(reached, 0, -1)
@@ -547,13 +573,29 @@ def shortest_part_tree(
         if not np.isfinite(bottleneck):
             continue
         within = w <= bottleneck
-        predecessors.append(
-            _predecessors(_csr(i[within], j[within], w[within], m), root)
-        )
+        widened = _csr(i[within], j[within], w[within], m)
+        predecessors.append(_predecessors(widened, root))
+        steps.append(_tree_steps(widened, predecessors[-1]))
         graph[members] = len(predecessors) - 1
         used[members] = bottleneck / mean
         fallback[members] = True
-    return PartTree(root, np.array(predecessors), graph, used, fallback)
+    return PartTree(
+        root, np.array(predecessors), np.array(steps), graph, used, fallback
+    )
+
+
+def _tree_steps(graph: sp.csr_matrix, pred: np.ndarray) -> np.ndarray:
+    """(m,) the length of every shape's last step in Dijkstra's predecessors
+    `pred` of an undirected `graph` of Eq. 2 weights: the square root of its
+    edge's weight (0 where a shape has no predecessor). The edge may be
+    stored one way only (a k-nearest-neighbour list); an absent entry reads
+    0, and weights are never negative."""
+    shapes = np.flatnonzero(pred >= 0)
+    steps = np.zeros(len(pred))
+    forth = np.asarray(graph[pred[shapes], shapes]).ravel()
+    back = np.asarray(graph[shapes, pred[shapes]]).ravel()
+    steps[shapes] = np.sqrt(np.maximum(forth, back))
+    return steps
 
 
 def _predecessors(graph: sp.csr_matrix, source: int) -> np.ndarray:

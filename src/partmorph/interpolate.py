@@ -424,7 +424,8 @@ class Interpolator:
         that graph.
 
         Routes are ranked by the length of the part's vertex steps
-        (`GradientParts.path_lengths`); `own`, repeats, and routes that pass
+        (`graphs.PartTree.lengths`, as `GradientParts.path_lengths` measures
+        them); `own`, repeats, and routes that pass
         through a shape twice (a leg through the other end, or two legs that
         meet before j) are left out, so fewer than `count` may remain.
         """
@@ -435,7 +436,7 @@ class Interpolator:
             )
             for root in (source, target)
         ]
-        length = sum(self.gradient.tree_lengths(tree, k) for tree in trees)
+        length = trees[0].lengths() + trees[1].lengths()
         length[[source, target]] = np.inf
         length[blocked[k]] = np.inf
         candidates = np.flatnonzero(np.isfinite(length))
