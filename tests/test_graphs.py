@@ -173,6 +173,15 @@ def test_a_part_trees_lengths_sum_its_paths_vertex_steps():
     assert shortest_part_tree(W, 1, 0, 0.3, avoid).fallback.any()
 
 
+def test_a_part_tree_that_avoids_every_other_shape_reaches_none():
+    W, _, _ = _paper_example()
+    tree = shortest_part_tree(W, 0, 3, avoid=np.ones(11, dtype=bool))
+    assert tree.path(3) == (3,) and all(
+        tree.path(j) is None for j in range(11) if j != 3
+    )
+    assert tree.lengths()[3] == 0 and np.isinf(np.delete(tree.lengths(), 3)).all()
+
+
 def test_a_part_tree_of_a_knn_graph_follows_its_paths():
     X, labels = _two_clusters()
     S = knn_graphs(X, labels, 2, neighbours=3)

@@ -445,3 +445,10 @@ def test_contact_routes_try_at_most_n_routes_and_keep_off_avoided_shapes(
         2, 9, np.array([0.0, 1.0]), Query("parts", contact_routes=3, **free)
     )
     assert not calls and np.array_equal(ends.frames[1], interpolator.X[9])
+    # No shape to route through: no part has a route, and nothing is solved
+    # or tested for them.
+    everything = np.ones(len(interpolator.X), dtype=bool)
+    interpolator.interpolate(
+        2, 9, alphas, Query("parts", contact_routes=3, **free), avoid=everything
+    )
+    assert not calls

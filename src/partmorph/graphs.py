@@ -592,6 +592,8 @@ def _tree_steps(graph: sp.csr_matrix, pred: np.ndarray) -> np.ndarray:
     0, and weights are never negative."""
     shapes = np.flatnonzero(pred >= 0)
     steps = np.zeros(len(pred))
+    if not len(shapes):  # (scipy indexes no entries as a sparse matrix)
+        return steps
     forth = np.asarray(graph[pred[shapes], shapes]).ravel()
     back = np.asarray(graph[shapes, pred[shapes]]).ravel()
     steps[shapes] = np.sqrt(np.maximum(forth, back))

@@ -378,16 +378,22 @@ class Interpolator:
             return sum(len(self_intersecting_faces(V, self.F)) for V in frames)
 
         paths = list(paths)
+        # A part's routes depend on its own path only, which no other part's
+        # turn changes: all are known before the first solve.
+        routes = {
+            k: self.part_routes(
+                k, paths[k], blocked, query.contact_routes, query.prune_factor
+            )
+            for k in range(self.segmentation.part_count)
+            if k != self.segmentation.dominant
+        }
+        if not any(routes.values()):
+            return paths
         # One factorisation for every try: a try makes one part's controls.
         pair = gradient.pair([p.shapes for p in paths], stretch)
         fewest = contacts(pair)
-        for k in range(self.segmentation.part_count):
-            if k == self.segmentation.dominant:
-                continue
-            routes = self.part_routes(
-                k, paths[k], blocked, query.contact_routes, query.prune_factor
-            )
-            for route in routes:
+        for k, tries in routes.items():
+            for route in tries:
                 trial = gradient.rerouted(pair, k, route.shapes)
                 count = contacts(trial)
                 if count < fewest:
