@@ -135,7 +135,8 @@ def routes_via(interp, s, t, k, frames, query, figures) -> list[dict]:
     gradient = interp.gradient
     own = gradient.path_lengths(paths[k].shapes, k).sum()
     routes = []
-    for route in interp.part_routes(k, paths[k], blocked, len(interp.X)):
+    every = len(interp.X)
+    for route in interp.part_routes(k, paths[k], blocked, every, query.prune_factor):
         trial = [p.shapes for p in paths]
         trial[k] = route.shapes
         frames = gradient.frames(

@@ -457,3 +457,19 @@ def test_a_synthesized_mask_must_be_one_bool_per_shape():
     for mask in (np.zeros(5, dtype=bool), np.array([2, 3]), np.zeros(6, dtype=int)):
         with pytest.raises(PartmorphError, match="synthesized shapes must be"):
             _with_synthesized(parts, mask)
+
+
+@pytest.mark.parametrize("stretch", ["ends", "path"])
+def test_a_rerouted_pair_solves_as_the_frames_of_its_paths(stretch):
+    X, F, labels = bent_tubes(m=12, seed=3)
+    parts, _ = _prepared(X, F, labels)
+    paths = _paths(X, labels, 1, 10)
+    j = next(j for j in range(12) if j not in paths[2])
+    via = _paths(X, labels, 1, j)[2] + _paths(X, labels, j, 10)[2][1:]
+    rerouted = [*paths[:2], via, *paths[3:]]
+    assert via != paths[2]
+    alphas = np.linspace(0, 1, 5)
+    pair = parts.rerouted(parts.pair(paths, stretch), 2, via)
+    frames = parts.frames(rerouted, alphas, stretch, progress="length")
+    assert pair.paths == tuple(map(tuple, rerouted))
+    assert np.array_equal(parts.solve(pair, alphas[1:-1], "length"), frames[1:-1])

@@ -200,6 +200,8 @@ def test_a_part_tree_of_a_knn_graph_follows_its_paths():
         shortest_part_tree(S, 2, 0)
     with pytest.raises(PartmorphError, match="prune factor"):
         shortest_part_tree(S, 0, 0, factor=0.0)
+    with pytest.raises(PartmorphError, match=r"avoid mask of shape \(3,\)"):
+        shortest_part_tree(S, 0, 0, avoid=np.zeros(3, dtype=bool))
 
 
 def test_graphs_artifact_round_trips(tmp_path):

@@ -369,33 +369,80 @@ def test_contact_routes_keep_the_route_with_the_fewest_contacts(
     assert "contact_routes" not in own.summary(names, parts)
 
 
-@pytest.mark.parametrize("factor", [0.2, 1.5])
-def test_part_routes_are_the_shortest_through_one_other_shape(interpolator, factor):
-    s, t, m = 1, 10, len(interpolator.X)
-    K = interpolator.segmentation.part_count
+def _brute_routes(interp, k, s, t, factor, blocked, own):
+    """Part k's routes by their definition: every shape's two legs searched
+    alone, as `graphs.shortest_part_paths` finds them (the fallback where the
+    pruning cuts a shape off), ranked by their vertex lengths, ties in shape
+    order: (shapes, prune factor, fallback)."""
+    routes = []
+    for shape in range(len(interp.X)):
+        if shape in (s, t) or blocked[k, shape]:
+            continue
+        there = shortest_part_paths(interp.W, s, shape, factor, blocked)[k]
+        on = shortest_part_paths(interp.W, shape, t, factor, blocked)[k]
+        shapes = there.shapes + on.shapes[1:]
+        if len(set(shapes)) == len(shapes) and shapes != own.shapes:
+            length = interp.gradient.path_lengths(shapes, k).sum()
+            factor_used = max(there.prune_factor, on.prune_factor)
+            routes.append(
+                (length, shape, shapes, factor_used, there.fallback or on.fallback)
+            )
+    routes.sort(key=lambda r: r[:2])
+    unique = {}  # the same route through several shapes counts once
+    for route in routes:
+        unique.setdefault(route[2], route[2:])
+    return list(unique.values())
+
+
+def _tubes_with_copies():
+    """Bent tubes and exact copies of two of them: routes of exactly equal
+    length, which only the shape order ranks."""
+    X, F, labels = bent_tubes(m=10, seed=0)
+    X = np.concatenate([X, X[[2, 5]]])
+    seg = segmentation_from_labels(labels, X[0], F)
+    return X, F, labels, seg
+
+
+@pytest.mark.parametrize(
+    "graphs, factor, s, t, cut",
+    [("complete", 0.2, 1, 10, True), ("complete", 1.5, 1, 10, False),
+     ("knn", 1.5, 1, 10, False), ("knn", 0.3, 4, 0, True),
+     ("copies", 0.3, 2, 7, False), ("copies", 1.5, 2, 7, False)],
+)  # fmt: skip
+def test_part_routes_are_the_shortest_through_one_other_shape(
+    graphs, factor, s, t, cut
+):
+    if graphs == "copies":
+        X, F, labels, seg = _tubes_with_copies()
+        W = edge_weights(X, labels)
+    else:
+        X, F, labels = bent_tubes(m=12, seed=3)
+        seg = segmentation_from_labels(labels, X[0], F)
+        W = edge_weights(X, labels)
+    whole = None
+    if graphs == "knn":  # eight neighbours of eleven: no pair needs widening
+        knn = part_graphs(X, labels, neighbours=8, dense_max_shapes=0)
+        W, whole = knn.W, knn.whole
+    interp = Interpolator.prepare(X, F, seg, W, whole_W=whole)
+    K, m = seg.part_count, len(X)
     blocked = np.zeros((K, m), dtype=bool)
-    blocked[1, [0, 5]] = blocked[2, 7] = True
-    own = shortest_part_paths(interpolator.W, s, t, factor, blocked)
+    blocked[1, [0, 5]] = blocked[2, [7, s]] = True  # part 2 avoids the source
+    own = shortest_part_paths(W, s, t, factor, blocked)
     fallbacks = False
     for k in range(K):
-        # Every shape's two legs searched alone, as `graphs.shortest_part_paths`
-        # finds them (the fallback where the pruning cuts a shape off).
-        expected = []
-        for shape in sorted(set(range(m)) - {s, t} - set(np.flatnonzero(blocked[k]))):
-            there = shortest_part_paths(interpolator.W, s, shape, factor, blocked)[k]
-            on = shortest_part_paths(interpolator.W, shape, t, factor, blocked)[k]
-            shapes = there.shapes + on.shapes[1:]
-            if len(set(shapes)) == len(shapes) and shapes != own[k].shapes:
-                length = interpolator.gradient.path_lengths(shapes, k).sum()
-                fallback = there.fallback or on.fallback
-                expected.append((length, shapes, fallback))
-        expected = sorted(set(expected))
-        routes = interpolator.part_routes(k, own[k], blocked, m, factor)
-        assert interpolator.part_routes(k, own[k], blocked, 2, factor) == routes[:2]
-        assert [r.shapes for r in routes] == [e[1] for e in expected]
-        assert [r.fallback for r in routes] == [e[2] for e in expected]
+        expected = _brute_routes(interp, k, s, t, factor, blocked, own[k])
+        routes = interp.part_routes(k, own[k], blocked, m, factor)
+        assert [(r.shapes, r.fallback) for r in routes] == [
+            (e[0], e[2]) for e in expected
+        ]
+        for route, (_, factor_used, _) in zip(routes, expected, strict=True):
+            assert route.prune_factor == pytest.approx(factor_used, rel=1e-12)
+        for count in (1, 3):
+            assert (
+                interp.part_routes(k, own[k], blocked, count, factor) == routes[:count]
+            )
         fallbacks |= any(r.fallback for r in routes)
-    assert fallbacks == (factor < 1)
+    assert fallbacks == cut  # some routes needed the fallback, or none
 
 
 def test_contact_routes_lower_the_scape_pairs_self_intersections(scape_dir):

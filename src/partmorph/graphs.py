@@ -338,8 +338,7 @@ def _csr(rows: np.ndarray, columns: np.ndarray, w: np.ndarray, size: int):
 
 def traced_path(pred: np.ndarray, source: int, target: int) -> tuple[int, ...] | None:
     """The path from `source` to `target` in Dijkstra's predecessors (m,)
-    from `source` (for example a row of `path_trees`), None when
-    unreachable."""
+    from `source`, None when unreachable."""
     if pred[target] < 0 and target != source:
         return None
     path = [target]
@@ -484,7 +483,9 @@ class PartTree:
     def path(self, shape: int) -> tuple[int, ...] | None:
         """The path from the root to `shape`, None when none reaches it."""
         g = self.graph[shape]
-        return None if g < 0 else traced_path(self.predecessors[g], self.root, shape)
+        if g < 0:
+            return None
+        return traced_path(self.predecessors[g], self.root, int(shape))
 
     def lengths(self) -> np.ndarray:
         """(m,) every shape's path length: the sum of its steps' L2 distances
@@ -520,7 +521,8 @@ def shortest_part_tree(
 ) -> PartTree:
     """Dijkstra from one shape to every other in one part's pruned graph,
     each path the one `shortest_part_paths` finds from `root` to that shape:
-    a few searches, where a search per shape would take m.
+    one search, and one more for each component the pruning cuts off, where
+    a search per shape would take m.
 
     Parameters
     ----------
@@ -549,7 +551,12 @@ def shortest_part_tree(
     check_prune_factor(factor)
     blocked = np.zeros(m, dtype=bool)
     if avoid is not None:
-        blocked |= np.asarray(avoid, dtype=bool)
+        avoid = np.asarray(avoid, dtype=bool)
+        if avoid.shape != (m,):
+            raise PartmorphError(
+                f"avoid mask of shape {avoid.shape} does not match {m} shapes"
+            )
+        blocked |= avoid
     blocked[root] = False
     if neighbours is None:
         i, j, w = _part_edges(W, part, blocked)

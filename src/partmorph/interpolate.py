@@ -38,6 +38,13 @@ MAX_FRAMES = 10_000
 most samples per augmentation pair (`augment.samples`)."""
 
 
+ROUTE_TIE = 1e-6
+"""`Interpolator.part_routes` measures every route whose length in the path
+trees is within this fraction (of the count-th's plus the shortest's) of the
+count-th's: the trees' sums of Eq. 2 steps round unlike the vertex lengths
+the routes are ranked by."""
+
+
 @dataclass(frozen=True, eq=False)
 class InterpolatedSequence:
     """An interpolated sequence.
@@ -427,13 +434,15 @@ class Interpolator:
         give the legs of every j, so a database of thousands of shapes costs
         a few searches, not two per shape. Where part k's own path `own`
         needed a widened k-nearest-neighbour graph, the legs are found in
-        that graph.
+        that graph (and the routes say so, `PartPath.neighbours`); where it
+        did not, a shape whose leg would need one has no route.
 
         Routes are ranked by the length of the part's vertex steps
-        (`graphs.PartTree.lengths`, as `GradientParts.path_lengths` measures
-        them); `own`, repeats, and routes that pass
-        through a shape twice (a leg through the other end, or two legs that
-        meet before j) are left out, so fewer than `count` may remain.
+        (`GradientParts.path_lengths`; exact ties in shape order), found
+        from the trees' lengths (`graphs.PartTree.lengths`, `ROUTE_TIE`);
+        `own`, repeats, and routes that pass through a shape twice (a leg
+        through the other end, or two legs that meet before j) are left out,
+        so fewer than `count` may remain.
         """
         source, target = own.shapes[0], own.shapes[-1]
         trees = [
@@ -444,17 +453,28 @@ class Interpolator:
         ]
         length = trees[0].lengths() + trees[1].lengths()
         length[[source, target]] = np.inf
-        length[blocked[k]] = np.inf
-        candidates = np.flatnonzero(np.isfinite(length))
-        routes, seen = [], {own.shapes}
-        for shape in candidates[np.argsort(length[candidates], kind="stable")].tolist():
-            if len(routes) == count:
+        candidates = np.flatnonzero(np.isfinite(length))  # blocked ones are inf
+        order = candidates[np.argsort(length[candidates], kind="stable")]
+        # The trees' sums of Eq. 2 steps round unlike the vertices' lengths,
+        # and exact ties (copies of a shape) fall either way: every route
+        # within a hair of the count-th is measured, and ranked as measured,
+        # ties in shape order.
+        found, seen, last = [], {own.shapes}, np.inf
+        for shape in order.tolist():
+            if len(found) >= count and length[shape] > last:
                 break
             there, back = (tree.path(shape) for tree in trees)
             shapes = there + back[-2::-1]
             if shapes in seen or len(set(shapes)) < len(shapes):
                 continue
             seen.add(shapes)
+            found.append((shape, shapes))
+            if len(found) == count:
+                last = length[shape] + ROUTE_TIE * (length[shape] + length[order[0]])
+        measured = [self.gradient.path_lengths(shapes, k).sum() for _, shapes in found]
+        ranked = np.lexsort(([shape for shape, _ in found], measured))[:count]
+        routes = []
+        for shape, shapes in (found[i] for i in ranked):
             factor = max(tree.prune_factor[shape] for tree in trees)
             fallback = any(tree.fallback[shape] for tree in trees)
             routes.append(
