@@ -445,6 +445,34 @@ def test_part_routes_are_the_shortest_through_one_other_shape(
     assert fallbacks == cut  # some routes needed the fallback, or none
 
 
+def test_routes_of_a_widened_part_take_its_widened_graph_once(monkeypatch):
+    import partmorph.interpolate as module
+
+    # Two clusters far apart: 2 neighbours keep each shape's edges in its
+    # cluster, so a path across widens.
+    X, F, labels = bent_tubes(m=12, seed=3)
+    X = X + 0.01 * np.random.default_rng(5).normal(size=X.shape)
+    X[6:] += (0.0, 50.0, 0.0)
+    seg = segmentation_from_labels(labels, X[0], F)
+    graphs = part_graphs(X, labels, neighbours=2, dense_max_shapes=0)
+    interp = Interpolator.prepare(X, F, seg, graphs.W, whole_W=graphs.whole)
+    blocked = np.zeros((seg.part_count, 12), dtype=bool)
+    own = interp._paths(1, 10, 1.5, None, False)
+    assert all(p.neighbours is not None for p in own)
+    widened = []
+    real = module.part_neighbours
+    monkeypatch.setattr(
+        module, "part_neighbours", lambda *a: widened.append(a[2:]) or real(*a)
+    )
+    routes = interp.part_routes(0, own[0], blocked, 12, 1.5)
+    assert widened == [(0, own[0].neighbours)]
+    assert routes and all(r.neighbours == own[0].neighbours for r in routes)
+    assert all(
+        r.shapes[0] == 1 and r.shapes[-1] == 10 and len(set(r.shapes)) == len(r.shapes)
+        for r in routes
+    )
+
+
 def test_contact_routes_lower_the_scape_pairs_self_intersections(scape_dir):
     from partmorph.geometry import self_intersecting_faces
     from partmorph.io.database import ingest

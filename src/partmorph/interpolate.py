@@ -445,9 +445,13 @@ class Interpolator:
         so fewer than `count` may remain.
         """
         source, target = own.shapes[0], own.shapes[-1]
+        widen = self._widen
+        if own.neighbours is not None:  # one widened graph for both trees
+            widened = self._widen(k, own.neighbours)
+            widen = lambda part, neighbours: widened  # noqa: E731
         trees = [
             shortest_part_tree(
-                self.W, k, root, prune_factor, blocked[k], own.neighbours, self._widen
+                self.W, k, root, prune_factor, blocked[k], own.neighbours, widen
             )
             for root in (source, target)
         ]
