@@ -473,3 +473,7 @@ def test_a_rerouted_pair_solves_as_the_frames_of_its_paths(stretch):
     frames = parts.frames(rerouted, alphas, stretch, progress="length")
     assert pair.paths == tuple(map(tuple, rerouted))
     assert np.array_equal(parts.solve(pair, alphas[1:-1], "length"), frames[1:-1])
+    given = parts.frames(rerouted, alphas, stretch, progress="length", pair=pair)
+    assert np.array_equal(given, frames)
+    with pytest.raises(PartmorphError, match="prepared pair is of other paths"):
+        parts.frames(paths, alphas, stretch, pair=pair)

@@ -543,6 +543,7 @@ class GradientParts:
         stretch: str = "ends",
         timings_ms: dict[str, float] | None = None,
         progress: str = "index",
+        pair: Pair | None = None,
     ) -> np.ndarray:
         """The in-betweens of one query.
 
@@ -567,11 +568,17 @@ class GradientParts:
             at an alpha (`part_times`). The default here is the paper's
             Bezier time, "index"; a `query.Query` (the command line, the
             workflow) defaults to "length".
+        pair : `pair(paths, stretch)`, if already made (the contact routes'
+            choice): its set-up is not done again (nor timed).
 
         Returns
         -------
         (T, n, 3) frames in the aligned database's coordinates; alpha = 0
         and 1 give the source and target exactly.
+
+        Raises
+        ------
+        PartmorphError : a `pair` of other paths or another stretch.
         """
         alphas = np.asarray(alphas, dtype=np.float64)
         source, target = paths[0][0], paths[0][-1]
@@ -584,7 +591,10 @@ class GradientParts:
         if not inner.any():  # the ends need no solve
             return frames
         start = time.perf_counter()
-        pair = self.pair(paths, stretch)
+        if pair is None:
+            pair = self.pair(paths, stretch)
+        elif pair.paths != tuple(map(tuple, paths)) or pair.stretch != stretch:
+            raise PartmorphError("the prepared pair is of other paths or stretch")
         timings["setup"] = 1e3 * (time.perf_counter() - start)
         start = time.perf_counter()
         frames[inner] = self.solve(pair, alphas[inner], progress)

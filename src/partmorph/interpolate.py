@@ -345,7 +345,7 @@ class Interpolator:
         paths: list[PartPath],
         avoid: np.ndarray | None,
         avoid_intersecting: bool,
-    ) -> list[PartPath]:
+    ) -> tuple[list[PartPath], Pair | None]:
         """The method "parts"'s paths with `Query.contact_routes`: every part
         but the dominant one, in turn, tries at most that many other routes
         and keeps the one whose in-betweens have the fewest self-intersecting
@@ -370,10 +370,15 @@ class Interpolator:
         paths : the K shortest paths (`_paths`), with the query's avoidance:
             `avoid` ((m,) or (K, m) bool, or None) and, if
             `avoid_intersecting`, the shapes each part self-intersects in.
+
+        Returns
+        -------
+        The K paths, and their `gradient.Pair` when any route was tried
+        (else None), which the frames take as it is.
         """
         inner = alphas[(alphas > 0.0) & (alphas < 1.0)]
         if not len(inner):
-            return paths
+            return paths, None
         blocked = self._blocked(avoid)
         if avoid_intersecting:  # every shape tested, once for the database
             blocked |= self.intersecting_parts
@@ -395,7 +400,7 @@ class Interpolator:
             if k != self.segmentation.dominant
         }
         if not any(routes.values()):
-            return paths
+            return paths, None
         # One factorisation for every try: a try makes one part's controls.
         pair = gradient.pair([p.shapes for p in paths], stretch)
         fewest = contacts(pair)
@@ -405,7 +410,7 @@ class Interpolator:
                 count = contacts(trial)
                 if count < fewest:
                     paths[k], pair, fewest = route, trial, count
-        return paths
+        return paths, pair
 
     def _blocked(self, avoid: np.ndarray | None) -> np.ndarray:
         """(K, m) bool, the shapes each part must not pass through: `avoid`
@@ -589,17 +594,18 @@ class Interpolator:
             paths = self._paths(source, target, prune_factor, avoid, avoid_intersecting)
         timings["paths"] = 1e3 * (time.perf_counter() - start)
         if method == "parts":
-            stretch = self._stretch(query)
+            stretch, pair = self._stretch(query), None
             if query.contact_routes:
                 start = time.perf_counter()
-                paths = self._fewest_contacts(
+                paths, pair = self._fewest_contacts(
                     source, target, alphas, query, stretch, paths, avoid,
                     avoid_intersecting,
                 )  # fmt: skip
                 timings["contacts"] = 1e3 * (time.perf_counter() - start)
             frames = self.gradient.frames(
-                [p.shapes for p in paths], alphas, stretch, timings, query.progress
-            )
+                [p.shapes for p in paths], alphas, stretch, timings, query.progress,
+                pair,
+            )  # fmt: skip
             return InterpolatedSequence(frames, alphas, paths, method, timings)
 
         start = time.perf_counter()
