@@ -1,12 +1,14 @@
 """Time of finding the contact routes (`query.Query.contact_routes`) of a query.
 
 Usage: [PYTHONPATH=<tree>/src] python benchmarks/bench_routes.py DB_DIR
-       [--parts K] [--queries Q] [--routes N]
+       [--parts K] [--queries Q] [--routes N] [--prune-factor F]
 
 For Q seeded random pairs of the database (segmented into K parts on shape
 0, aligned, its graphs complete up to 2000 shapes and k-nearest-neighbour
 ones beyond), the time of finding the routes every part but the dominant
-one would try (its N shortest through one other shape), without the tries
+one would try (its N shortest through one other shape) at the prune factor
+F (default the paper's 1.5; a small one cuts the graphs into many
+components, whose shapes take the fallback), without the tries
 themselves and without avoiding self-intersecting shapes (which would test
 the whole database first). Prints one JSON object: the database's size and
 graphs, the routes found per query, and the median and largest milliseconds
@@ -27,6 +29,7 @@ from pathlib import Path
 
 from partmorph.augment import random_pairs
 from partmorph.io.database import ingest
+from partmorph.query import PRUNE_FACTOR
 from partmorph.workflow.pipeline import build_pipeline
 
 
@@ -36,12 +39,13 @@ def main() -> None:
     parser.add_argument("--parts", type=int, default=10)
     parser.add_argument("--queries", type=int, default=5)
     parser.add_argument("--routes", type=int, default=3)
+    parser.add_argument("--prune-factor", type=float, default=PRUNE_FACTOR)
     args = parser.parse_args()
 
     db = ingest(args.db_dir)
     interp = build_pipeline(db, 0, args.parts).interpolator
     K = interp.segmentation.part_count
-    factor = 1.5
+    factor = args.prune_factor
     blocked = interp._blocked(None)
     times, counts = [], []
     for s, t in random_pairs(len(db.X), args.queries, 0):
@@ -70,6 +74,7 @@ def main() -> None:
                 "shapes": len(db.X),
                 "parts": K,
                 "graphs": graphs,
+                "prune_factor": factor,
                 "queries": len(times),
                 "routes_found": counts,
                 "routes_ms": {"median": statistics.median(times), "max": max(times)},

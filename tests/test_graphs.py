@@ -1,7 +1,11 @@
+from itertools import pairwise
+
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import trimesh
 from conftest import bent_tubes, real_database
+from scipy.sparse.csgraph import connected_components
 
 from partmorph.align import rigid_alignment
 from partmorph.augment import random_pairs
@@ -66,6 +70,52 @@ def test_disconnecting_prune_falls_back_to_the_smallest_connecting_factor():
     assert path.fallback
     assert path.prune_factor == pytest.approx(7 / mean)
     assert path.shapes == tuple(chain_a)
+
+
+def _brute_bottleneck(W: np.ndarray, source: int, target: int) -> float:
+    """The smallest threshold whose edges (finite weights) connect the two:
+    every distinct weight tried in turn."""
+    edge = np.isfinite(W) & ~np.eye(len(W), dtype=bool)
+    for t in np.unique(W[edge]):
+        graph = sp.csr_matrix(edge & (W <= t))
+        _, comp = connected_components(graph, directed=False)
+        if comp[source] == comp[target]:
+            return float(t)
+    return np.inf
+
+
+def test_the_fallback_factor_is_the_brute_force_bottleneck():
+    rng = np.random.default_rng(5)
+    m = 14
+    # Few distinct weights (ties), zero weights (identical shapes) and
+    # missing edges (inf), one shape reached by no edge at all.
+    W = np.triu(rng.integers(1, 7, size=(m, m)).astype(float), 1)
+    W[np.triu(rng.random((m, m)) < 0.4, 1)] = np.inf
+    W[[0, 4, 7], [2, 9, 11]] = 0.0
+    W = W + W.T
+    W[13, :] = W[:, 13] = np.inf
+    np.fill_diagonal(W, 0.0)
+    mean = W[np.isfinite(W) & ~np.eye(m, dtype=bool)].mean()
+    factor = 0.05  # below every nonzero weight: all but zero-weight pairs fall back
+    fallbacks = 0
+    for source in range(m - 1):
+        for target in set(range(m - 1)) - {source}:
+            best = _brute_bottleneck(W, source, target)
+            if not np.isfinite(best):
+                with pytest.raises(PartmorphError, match="even without pruning"):
+                    shortest_part_paths(W[None], source, target, factor)
+                continue
+            (path,) = shortest_part_paths(W[None], source, target, factor)
+            if best <= factor * mean:
+                assert not path.fallback and path.prune_factor == factor
+            else:
+                assert path.fallback
+                assert path.prune_factor == pytest.approx(best / mean, rel=1e-12)
+                fallbacks += 1
+            assert max(W[a, b] for a, b in pairwise(path.shapes)) <= max(
+                best, factor * mean
+            )
+    assert fallbacks > 0
 
 
 def test_an_avoided_shape_is_never_passed_through():

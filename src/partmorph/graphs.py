@@ -9,7 +9,12 @@ from typing import ClassVar
 import faiss
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components, dijkstra
+from scipy.sparse.csgraph import (
+    breadth_first_order,
+    connected_components,
+    dijkstra,
+    minimum_spanning_tree,
+)
 
 from .errors import PartmorphError, check_index
 from .geometry import self_intersecting_faces
@@ -420,15 +425,16 @@ def shortest_part_paths(
         if path is not None:
             paths.append(PartPath(path, float(factor), False))
             continue
+        limit = factor * means[k]
         pi, pj, pw = _part_edges(W, k, blocked[k])
-        bottleneck = _bottleneck(pi, pj, pw, m, source, target)
+        bottleneck = _fallback_thresholds(pi, pj, pw, m, source, limit)[target]
         neighbours = None
         if isinstance(W, KnnGraphs):
             width = W.neighbours.shape[2]
             while not np.isfinite(bottleneck) and widen is not None and width < m - 1:
                 width = neighbours = min(2 * width, m - 1)
                 pi, pj, pw = _widened_edges(widen, k, width, blocked[k])
-                bottleneck = _bottleneck(pi, pj, pw, m, source, target)
+                bottleneck = _fallback_thresholds(pi, pj, pw, m, source, limit)[target]
         if not np.isfinite(bottleneck):
             if not isinstance(W, KnnGraphs):
                 graph = "complete graph"
@@ -443,7 +449,6 @@ def shortest_part_paths(
         # The configured factor disconnected the part's graph (the union
         # above); a widened graph may connect the pair within it, else the
         # smallest connecting factor is the fallback, as for any graph.
-        limit = factor * means[k]
         fallback = bottleneck > limit
         light = pw <= (bottleneck if fallback else limit)
         path = _dijkstra(pi[light], pj[light], pw[light], m, source, target)
@@ -521,8 +526,8 @@ def shortest_part_tree(
 ) -> PartTree:
     """Dijkstra from one shape to every other in one part's pruned graph,
     each path the one `shortest_part_paths` finds from `root` to that shape:
-    one search, and one more for each component the pruning cuts off, where
-    a search per shape would take m.
+    one search, and one more for each factor the shapes the pruning cuts off
+    need, where a search per shape would take m.
 
     Parameters
     ----------
@@ -538,10 +543,11 @@ def shortest_part_tree(
     Returns
     -------
     The `PartTree`. A shape the pruning cuts off from the root takes the
-    fallback: the smallest factor that connects them, which is the same for
-    every shape of its pruned component (the edges within it are lighter
-    than any edge into it), so one search per component serves all of its
-    shapes. A shape no edge of the (widened) graph reaches, even unpruned,
+    fallback: the smallest factor that connects them. One minimum spanning
+    tree gives every shape's at once, and one search serves all the shapes
+    that need the same factor (every shape of a pruned component does: the
+    edges within it are lighter than any edge into it). A shape no edge of
+    the (widened) graph reaches, even unpruned,
     has no path (`shortest_part_paths` would widen a k-nearest-neighbour
     graph further).
     """
@@ -572,13 +578,13 @@ def shortest_part_tree(
     graph = np.where(reached, 0, -1)
     used = np.full(m, float(factor))
     fallback = np.zeros(m, dtype=bool)
-    _, component = connected_components(pruned, directed=False)
     # Avoided shapes have no edges: they are no path's end.
-    for c in np.unique(component[~reached & ~blocked]):
-        members = np.flatnonzero((component == c) & ~blocked)
-        bottleneck = _bottleneck(i, j, w, m, root, members[0])
-        if not np.isfinite(bottleneck):
-            continue
+    cut_off = ~reached & ~blocked
+    thresholds = np.full(m, np.inf)  # inf: no edge reaches it, even unpruned
+    if cut_off.any():
+        thresholds = _fallback_thresholds(i, j, w, m, root, factor * mean)
+    for bottleneck in np.unique(thresholds[cut_off & np.isfinite(thresholds)]):
+        members = np.flatnonzero(cut_off & (thresholds == bottleneck))
         within = w <= bottleneck
         widened = _csr(i[within], j[within], w[within], m)
         predecessors.append(_predecessors(widened, root))
@@ -732,27 +738,48 @@ def self_intersecting_parts(
     return hit
 
 
-def _bottleneck(
-    i: np.ndarray, j: np.ndarray, w: np.ndarray, m: int, source: int, target: int
-) -> float:
-    """Smallest threshold t such that the edges (i, j) of weight w <= t
-    connect source and target (the edges sorted by i)."""
-    candidates = np.unique(w)
+def _fallback_thresholds(
+    i: np.ndarray, j: np.ndarray, w: np.ndarray, m: int, root: int, limit: float
+) -> np.ndarray:
+    """(m,) for every shape, the smallest threshold t >= `limit` such that
+    the edges (i, j) of weight w <= t connect it to `root` (sorted by i):
+    `limit` where the pruned edges (w <= limit) already do, inf where no
+    edges do.
 
-    def connects(t: float) -> bool:
-        light = w <= t
-        _, comp = connected_components(
-            _csr(i[light], j[light], w[light], m), directed=False
-        )
-        return comp[source] == comp[target]
-
-    if len(candidates) == 0 or not connects(candidates[-1]):
-        return np.inf
-    lo, hi = 0, len(candidates) - 1  # binary search on the sorted weights
-    while lo < hi:
-        mid = (lo + hi) // 2
-        lo, hi = (lo, mid) if connects(candidates[mid]) else (mid + 1, hi)
-    return float(candidates[lo])
+    The heaviest edge on the way in a minimum spanning tree is the lightest
+    such maximum over all paths. The tree spans the pruned components, each
+    pair of them joined by its lightest edge (heavier than `limit`, or the
+    pruning would have joined them). One tree gives every shape's threshold
+    at once.
+    """
+    light = w <= limit
+    _, component = connected_components(
+        _csr(i[light], j[light], w[light], m), directed=False
+    )
+    count = component.max() + 1
+    ci, cj = component[i], component[j]
+    between = ci != cj
+    ci, cj, cw = ci[between], cj[between], w[between]
+    pairs, pair = np.unique(
+        np.minimum(ci, cj) * count + np.maximum(ci, cj), return_inverse=True
+    )
+    lightest = np.full(len(pairs), np.inf)
+    np.minimum.at(lightest, pair, cw)
+    # The weights are > limit >= 0: scipy's zero-as-no-edge reads none away.
+    joins = sp.csr_matrix(
+        (lightest, (pairs // count, pairs % count)), shape=(count, count)
+    )
+    tree = minimum_spanning_tree(joins)
+    tree = (tree + tree.T).tocsr()
+    order, pred = breadth_first_order(tree, component[root], directed=False)
+    heaviest = np.full(count, np.inf)
+    heaviest[order[0]] = limit
+    parents = pred[order[1:]]
+    steps = np.asarray(tree[parents, order[1:]]).ravel() if len(parents) else ()
+    # Breadth-first order reaches every parent before its children.
+    for c, parent, step in zip(order[1:], parents, steps, strict=True):
+        heaviest[c] = max(heaviest[parent], step)
+    return heaviest[component]
 
 
 def avoided_shapes(K: int, m: int, shapes: Sequence[int] = ()) -> np.ndarray:
