@@ -13,6 +13,7 @@ from partmorph.errors import PartmorphError
 from partmorph.gradient import GradientParts
 from partmorph.graphs import (
     PartGraphs,
+    _fallback_thresholds,
     edge_weights,
     knn_graphs,
     part_graphs,
@@ -84,11 +85,49 @@ def _brute_bottleneck(W: np.ndarray, source: int, target: int) -> float:
     return np.inf
 
 
-def test_the_fallback_factor_is_the_brute_force_bottleneck():
+def _check_fallback_factors(graphs, part, dense, mean, factor, avoid):
+    """Every pair's fallback factor (`shortest_part_paths`) and every tree's
+    (`shortest_part_tree`) against `_brute_bottleneck` of the `dense` (m, m)
+    weights of the part with the avoided shapes' edges removed (but those of
+    the ends, which are never avoided). Returns the number of fallbacks."""
+    m = len(dense)
+    fallbacks = 0
+    for root in range(m):
+        tree = shortest_part_tree(graphs, part, root, factor, avoid)
+        for shape in set(range(m)) - {root}:
+            allowed = dense.copy()
+            off = avoid.copy()
+            off[[root, shape]] = False
+            allowed[off, :] = allowed[:, off] = np.inf
+            best = _brute_bottleneck(allowed, root, shape)
+            if not np.isfinite(best):
+                with pytest.raises(PartmorphError, match="even without pruning"):
+                    shortest_part_paths(graphs, root, shape, factor, avoid)
+                assert tree.path(shape) is None
+                continue
+            path = shortest_part_paths(graphs, root, shape, factor, avoid)[part]
+            fallback = best > factor * mean
+            used = best / mean if fallback else factor
+            assert path.fallback == fallback
+            assert path.prune_factor == pytest.approx(used, rel=1e-12)
+            heaviest = max(dense[a, b] for a, b in pairwise(path.shapes))
+            assert heaviest <= max(best, factor * mean)
+            if avoid[shape]:  # a tree's path never ends at an avoided shape
+                assert tree.path(shape) is None
+                continue
+            assert tree.path(shape) == path.shapes
+            assert tree.fallback[shape] == fallback
+            assert tree.prune_factor[shape] == pytest.approx(used, rel=1e-12)
+            fallbacks += fallback
+    return fallbacks
+
+
+@pytest.mark.parametrize("avoided", [(), (3, 8)])
+def test_fallback_factors_are_the_brute_force_bottlenecks(avoided):
     rng = np.random.default_rng(5)
     m = 14
     # Few distinct weights (ties), zero weights (identical shapes) and
-    # missing edges (inf), one shape reached by no edge at all.
+    # missing edges (inf), one shape (13) reached by no edge at all.
     W = np.triu(rng.integers(1, 7, size=(m, m)).astype(float), 1)
     W[np.triu(rng.random((m, m)) < 0.4, 1)] = np.inf
     W[[0, 4, 7], [2, 9, 11]] = 0.0
@@ -96,26 +135,40 @@ def test_the_fallback_factor_is_the_brute_force_bottleneck():
     W[13, :] = W[:, 13] = np.inf
     np.fill_diagonal(W, 0.0)
     mean = W[np.isfinite(W) & ~np.eye(m, dtype=bool)].mean()
-    factor = 0.05  # below every nonzero weight: all but zero-weight pairs fall back
-    fallbacks = 0
-    for source in range(m - 1):
-        for target in set(range(m - 1)) - {source}:
-            best = _brute_bottleneck(W, source, target)
-            if not np.isfinite(best):
-                with pytest.raises(PartmorphError, match="even without pruning"):
-                    shortest_part_paths(W[None], source, target, factor)
-                continue
-            (path,) = shortest_part_paths(W[None], source, target, factor)
-            if best <= factor * mean:
-                assert not path.fallback and path.prune_factor == factor
-            else:
-                assert path.fallback
-                assert path.prune_factor == pytest.approx(best / mean, rel=1e-12)
-                fallbacks += 1
-            assert max(W[a, b] for a, b in pairwise(path.shapes)) <= max(
-                best, factor * mean
-            )
-    assert fallbacks > 0
+    avoid = np.isin(np.arange(m), avoided)
+    # 0.05 is below every nonzero weight: all but zero-weight pairs fall back.
+    assert _check_fallback_factors(W[None], 0, W, mean, 0.05, avoid) > 0
+
+
+def test_fallback_factors_of_knn_graphs_are_the_brute_force_bottlenecks():
+    # Two clusters that 3 neighbours never join; k-NN lists hold an edge one
+    # way or both ways.
+    X, labels = _two_clusters()
+    S = knn_graphs(X, labels, 2, neighbours=3)
+    m = len(X)
+    for part in (0, 1):
+        dense = np.full((m, m), np.inf)
+        rows = np.repeat(np.arange(m), 3)
+        dense[rows, S.neighbours[part].ravel()] = S.weights[part].ravel()
+        dense = np.minimum(dense, dense.T)
+        np.fill_diagonal(dense, 0.0)
+        avoid = np.isin(np.arange(m), [2])
+        # The mean is the complete graph's: prune half of the k-NN edges.
+        factor = np.median(S.weights[part]) / S.means[part]
+        fallbacks = _check_fallback_factors(
+            S, part, dense, S.means[part], factor, avoid
+        )
+        assert fallbacks > 0
+
+
+def test_fallback_factors_of_more_components_than_int32_pair_keys_hold():
+    # A chain of 60,000 shapes whose every edge is pruned: 60,000 components,
+    # whose pair keys (count^2 = 3.6e9) overflow 32-bit labels.
+    m = 60_000
+    i = np.arange(m - 1)
+    w = 1.0 + np.arange(m - 1) / m
+    thresholds = _fallback_thresholds(i, i + 1, w, m, 0, 0.5)
+    assert np.array_equal(thresholds, np.concatenate([[0.5], w]))
 
 
 def test_an_avoided_shape_is_never_passed_through():

@@ -756,6 +756,7 @@ def _fallback_thresholds(
     _, component = connected_components(
         _csr(i[light], j[light], w[light], m), directed=False
     )
+    component = component.astype(np.int64)  # pair keys reach count^2
     count = component.max() + 1
     ci, cj = component[i], component[j]
     between = ci != cj
