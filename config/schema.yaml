@@ -311,8 +311,8 @@ properties:
     description: >
       Database augmentation (the paper's Section 5.3.2), run by the target
       `augmentation`: the part-based sequences of `pairs` random pairs are
-      sampled, scored, and their lowest-V samples join the database as a new
-      database `name`, evaluated like the original.
+      sampled, scored, and the samples of least volume change (`rank`) join
+      the database as a new database `name`, evaluated like the original.
     properties:
       pairs:
         type: integer
@@ -345,7 +345,7 @@ properties:
         minimum: 1
         maximum: 100000000
         default: null
-        description: Number of samples admitted (lowest V first).
+        description: Number of samples admitted (lowest `rank` first).
       admit_fraction:
         type: [number, "null"]
         exclusiveMinimum: 0
@@ -354,11 +354,23 @@ properties:
         description: >
           Fraction of the scored samples admitted. With neither this nor
           admit_count, the database grows by the paper's ratio (71 -> 200).
+      rank:
+        type: string
+        enum: [auto, V_lerp, V]
+        default: auto
+        description: >
+          What the samples are ranked by, lowest admitted first: V, the
+          volume change from the mean of the pair's two volumes (the
+          paper's), or V_lerp, from the straight line between them; auto:
+          V for a database of one subject, V_lerp for one of several (the
+          test the stretch auto makes: the measured shapes' surface areas
+          spread by less than 5 %), where V would count a pair's difference
+          in volume times |alpha - 1/2| against every sample.
       backend:
         type: string
         enum: [fast, tetwild]
         default: fast
-        description: Volume backend of the samples' V.
+        description: Volume backend of the samples' V and V_lerp.
       name:
         type: [string, "null"]
         pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"

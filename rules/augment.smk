@@ -1,6 +1,6 @@
 # Database augmentation (the paper's Section 5.3.2): seeded pairs, one
-# sampling job and one scoring job per pair (scatter), the lowest-V samples
-# admitted (gather), the augmented database written as meshes; then the
+# sampling job and one scoring job per pair (scatter), the samples of least
+# volume change admitted (gather), the augmented database written as meshes; then the
 # usual ingest -> ... -> tables chain runs on it under its own name.
 # Target: `augmentation` (the comparison table and the augmented tables).
 
@@ -78,6 +78,7 @@ rule augment_score:
 
 rule augment_filter:
     input:
+        aligned=artifact("align", MAIN, "aligned.npz"),
         scores=settled(
             expand(
                 rules.augment_score.output.scores,
@@ -93,6 +94,7 @@ rule augment_filter:
         shapes=len(NAMES),
         admit_count=AUGMENT["admit_count"],
         admit_fraction=AUGMENT["admit_fraction"],
+        rank=AUGMENT["rank"],
         version=V_AUGMENT,
     log:
         f"{RESULTS}/logs/augment/{V_AUGMENT}/admitted.log",

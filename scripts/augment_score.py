@@ -1,4 +1,4 @@
-"""Rule augment_score: V and P of one pair's samples, in one unit for all pairs."""
+"""Rule augment_score: V, V_lerp and P of one pair's samples, in one unit."""
 
 import sys
 
@@ -23,9 +23,9 @@ with stage(smk) as log:
         smk.params.backend, DiskCache(Path(smk.params.cache)), unit_mesh=db.X[0],
     )  # fmt: skip
     volumes = [f["volume"] for f in scores["frames"]]
-    V = volume_changes(
-        volumes, scores["source_volume"], scores["target_volume"], scores["unit"]
-    )
+    ends = scores["source_volume"], scores["target_volume"], scores["unit"]
+    V = volume_changes(volumes, *ends)
+    V_lerp = volume_changes(volumes, *ends, samples["alphas"])
     write_json(
         smk.output.scores,
         {
@@ -33,11 +33,21 @@ with stage(smk) as log:
             "target": smk.wildcards.target,
             "unit": scores["unit"],
             "unit_shape": db.names[0],
+            "source_volume": scores["source_volume"],
+            "target_volume": scores["target_volume"],
             "V": scores["V"],
             "P": scores["P"],
             "samples": [
-                {"alpha": float(a), "V": float(v), "P": f["P"], "volume": f["volume"]}
-                for a, v, f in zip(samples["alphas"], V, scores["frames"], strict=True)
+                {
+                    "alpha": float(a),
+                    "V": float(v),
+                    "V_lerp": float(v_lerp),
+                    "P": f["P"],
+                    "volume": f["volume"],
+                }
+                for a, v, v_lerp, f in zip(
+                    samples["alphas"], V, V_lerp, scores["frames"], strict=True
+                )
             ],
         },
     )

@@ -4,6 +4,7 @@ import yaml
 from conftest import ROOT, bent_tubes
 
 from partmorph.augment import (
+    MEASURES,
     Sample,
     admission_count,
     augmentation_pairs,
@@ -12,7 +13,9 @@ from partmorph.augment import (
     lowest_volume_change,
     random_pairs,
     sample_alphas,
+    sample_measure,
     sample_name,
+    scored_samples,
 )
 from partmorph.errors import PartmorphError
 from partmorph.io.database import Database, ingest, write_database
@@ -51,17 +54,58 @@ def test_lowest_volume_change_ranks_by_the_change_then_pair_then_alpha():
     # V in different units (as from two tetrahedralizations): the absolute
     # change decides, not V.
     samples = [
-        Sample("b", "c", 0.5, V=3.0, P=0.0, change=3.0),
-        Sample("a", "c", 0.75, V=1.0, P=0.0, change=1.0),
-        Sample("a", "c", 0.25, V=1.0, P=0.0, change=1.0),
-        Sample("a", "b", 0.5, V=0.5, P=0.0, change=2.0),
+        Sample("b", "c", 0.5, V=3.0, V_lerp=3.0, P=0.0, change=3.0),
+        Sample("a", "c", 0.75, V=1.0, V_lerp=1.0, P=0.0, change=1.0),
+        Sample("a", "c", 0.25, V=1.0, V_lerp=1.0, P=0.0, change=1.0),
+        Sample("a", "b", 0.5, V=0.5, V_lerp=0.5, P=0.0, change=2.0),
     ]
     best = lowest_volume_change(samples, 3)
     assert [(s.source, s.target, s.alpha) for s in best] == [
         ("a", "c", 0.25), ("a", "c", 0.75), ("a", "b", 0.5),
     ]  # fmt: skip
     with pytest.raises(PartmorphError, match="non-finite"):
-        lowest_volume_change([Sample("a", "b", 0.5, 1.0, 0.0, float("nan"))], 1)
+        lowest_volume_change([Sample("a", "b", 0.5, 1.0, 1.0, 0.0, float("nan"))], 1)
+
+
+def test_samples_are_ranked_by_the_chosen_volume_change_in_its_unit():
+    # A pair of unlike volumes (9 and 11): at alpha 1/4 the sample's volume
+    # 9.5 is on the straight line, 0.5 from it at alpha 3/4 (10); against
+    # the mean (10) it is the other way round.
+    source, target, unit = 9.0, 11.0, 0.5
+    volumes = np.array([9.5, 10.0])
+    alphas = np.array([0.25, 0.75])
+    V = volume_changes(volumes, source, target, unit)
+    V_lerp = volume_changes(volumes, source, target, unit, alphas)
+    pair = {
+        "source": "a",
+        "target": "b",
+        "unit": unit,
+        "samples": [
+            {"alpha": a, "V": v, "V_lerp": vl, "P": 0.1 * i}
+            for i, (a, v, vl) in enumerate(zip(alphas, V, V_lerp, strict=True))
+        ],
+    }
+    by_lerp = scored_samples(pair, "V_lerp")
+    assert [s.change for s in by_lerp] == [0.0, 0.5]
+    assert [s.V for s in by_lerp] == [1.0, 0.0] and by_lerp[1].P == 0.1
+    assert lowest_volume_change(by_lerp, 1)[0].alpha == 0.25
+    by_mean = scored_samples(pair, "V")
+    assert [s.change for s in by_mean] == [0.5, 0.0]
+    assert lowest_volume_change(by_mean, 1)[0].alpha == 0.75
+    with pytest.raises(
+        PartmorphError, match="unknown measure 'P'; choose one of V_lerp, V"
+    ):
+        scored_samples(pair, "P")
+
+
+def test_auto_ranks_one_subject_by_v_and_several_by_v_lerp():
+    assert sample_measure("auto", one_subject=True) == "V"
+    assert sample_measure("auto", one_subject=False) == "V_lerp"
+    for measure in MEASURES:
+        for one in (True, False):
+            assert sample_measure(measure, one) == measure
+    with pytest.raises(PartmorphError, match="unknown rank 'P'; choose one of auto"):
+        sample_measure("P", True)
 
 
 def test_augmented_shapes_append_the_admitted_samples(tmp_path):
@@ -69,7 +113,7 @@ def test_augmented_shapes_append_the_admitted_samples(tmp_path):
     db = Database(X, F, ("s0", "s1", "s2", "s3"))
     alphas = sample_alphas(3)
     frames = {("s0", "s2"): (alphas, 0.5 * (X[0] + X[2]) + alphas[:, None, None])}
-    admitted = [Sample("s0", "s2", alphas[2], 1.0, 0.0, 1.0)]
+    admitted = [Sample("s0", "s2", alphas[2], 1.0, 1.0, 0.0, 1.0)]
     # s3 is itself a sample of an earlier augmentation: it stays synthesized.
     X_out, names, synthesized = augmented_shapes(X, db.names, admitted, frames, ["s3"])
     out = Database(X_out, F, names, synthesized)
@@ -84,7 +128,9 @@ def test_augmented_shapes_append_the_admitted_samples(tmp_path):
     for name in out.names:
         assert np.array_equal(back.X[back.index(name)], out.X[out.index(name)])
     with pytest.raises(PartmorphError, match="no sample at alpha 0.3"):
-        augmented_shapes(X, db.names, [Sample("s0", "s2", 0.3, 1.0, 0.0, 1.0)], frames)
+        augmented_shapes(
+            X, db.names, [Sample("s0", "s2", 0.3, 1.0, 1.0, 0.0, 1.0)], frames
+        )
     broken = {("s0", "s2"): (alphas, np.full_like(frames[("s0", "s2")][1], np.nan))}
     X_broken, names, _ = augmented_shapes(X, db.names, admitted, broken)
     with pytest.raises(PartmorphError, match="non-finite"):

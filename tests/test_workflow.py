@@ -21,7 +21,8 @@ import yaml
 from conftest import ROOT, real_database
 from PIL import Image
 
-from partmorph.augment import MAX_PAIRS
+from partmorph.augment import MAX_PAIRS, sample_measure
+from partmorph.gradient import one_subject
 from partmorph.graphs import (
     DEFAULT_NEIGHBOURS,
     DENSE_MAX_SHAPES,
@@ -787,6 +788,11 @@ def test_augmentation_admits_samples_that_trace_back_to_their_pair(augmented_run
     aligned = Database.load(results / "humanoid" / "align" / "latest" / "aligned.npz")
     for name in shapes["original_shapes"]:
         assert np.array_equal(db.X[db.index(name)], aligned.X[aligned.index(name)])
+    # augment.rank's default, auto: V for one subject, else V_lerp.
+    admitted = json.loads((augment / "admitted" / "admitted.json").read_text())
+    measure = admitted["measure"]
+    assert admitted["rank"] == "auto"
+    assert measure == sample_measure("auto", one_subject(aligned.X, aligned.F))
     changes = []
     for added in shapes["added"]:
         pair = augment / "samples" / added["source"] / added["target"]
@@ -799,12 +805,21 @@ def test_augmentation_admits_samples_that_trace_back_to_their_pair(augmented_run
                 augment / "scores" / added["source"] / added["target"] / "scores.json"
             ).read_text()
         )
-        assert scores["samples"][i]["V"] == added["V"]
-        assert added["change"] == added["V"] * scores["unit"]
+        sample = scores["samples"][i]
+        assert (sample["V"], sample["V_lerp"]) == (added["V"], added["V_lerp"])
+        ends = scores["source_volume"], scores["target_volume"]
+        mean, line = (
+            np.mean(ends),
+            (1 - added["alpha"]) * ends[0] + added["alpha"] * ends[1],
+        )
+        unit = scores["unit"]
+        assert added["V"] == pytest.approx(abs(mean - sample["volume"]) / unit)
+        assert added["V_lerp"] == pytest.approx(abs(line - sample["volume"]) / unit)
+        assert added["change"] == added[measure] * unit
         changes.append(added["change"])
     # The admitted are the smallest volume changes of all 6 x 3 samples.
     every = [
-        s["V"] * scores["unit"]
+        s[measure] * scores["unit"]
         for path in (augment / "scores").glob("*/*/scores.json")
         for scores in [json.loads(path.read_text())]
         for s in scores["samples"]

@@ -1,13 +1,16 @@
 """Database augmentation (the paper's Section 5.3.2): admit the database's own
-lowest-V interpolations as new shapes.
+interpolations of smallest volume change as new shapes.
 
 Pairs are drawn, each pair's part-based sequence is sampled strictly inside
-(0, 1), every sample is scored (V, P), and the samples of smallest V join the
-original shapes. V's unit `a` comes from an fTetWild tetrahedralization,
-which varies from run to run (and from job to job when several tetrahedralize
-the same mesh at once), so samples are ranked by V times its unit: the
-absolute volume change |vol* - vol_i|, which with the fast (exact) volume
-backend is the same on every run. A common unit would not change that order.
+(0, 1), every sample is scored (V, V_lerp, P), and the samples of smallest
+volume change join the original shapes: against the mean of the pair's two
+volumes (V, the paper's) in a database of one subject, against the straight
+line between them (V_lerp) in one of several (`sample_measure`). V's unit
+`a` comes from an fTetWild tetrahedralization, which varies from run to run
+(and from job to job when several tetrahedralize the same mesh at once), so
+samples are ranked by the measure times its unit: the absolute volume
+change |vol*_i - vol_i|, which with the fast (exact) volume backend is the
+same on every run. A common unit would not change that order.
 """
 
 from __future__ import annotations
@@ -26,6 +29,31 @@ MAX_PAIRS = 10_000
 its own."""
 PAPER_GROWTH = 200 / 71
 """SCAPE grew from 71 to 200 shapes (SCAPE-A)."""
+MEASURES = ("V_lerp", "V")
+"""The volume changes a sample can be ranked by: V_lerp, from the straight
+line between its pair's two volumes, and V, from their mean (the paper's)."""
+RANKS = ("auto", *MEASURES)
+"""`augment.rank`: a measure of `MEASURES`, or auto (the default): V for a
+database of one subject, V_lerp for one of several (`sample_measure`)."""
+
+
+def sample_measure(rank: str, one_subject: bool) -> str:
+    """The measure of `MEASURES` that the rank `rank` (one of `RANKS`) ranks
+    the samples of a database by; `one_subject`: whether the database holds
+    one subject (`gradient.one_subject`), which "auto" follows.
+
+    The two ends of a pair of one subject are one body, whose volume barely
+    changes with its pose, so their mean is the volume to keep. Those of a
+    pair of two people are two bodies: against their mean, a sample scores
+    its pair's difference in volume times |alpha - 1/2|, which is no fault
+    of its own (on Hand, V admits mostly samples near alpha = 1/2 of pairs
+    of like volume), and the straight line between them is the reference.
+    """
+    if rank not in RANKS:
+        raise PartmorphError(f"unknown rank {rank!r}; choose one of {', '.join(RANKS)}")
+    if rank == "auto":
+        return "V" if one_subject else "V_lerp"
+    return rank
 
 
 def random_pairs(
@@ -153,14 +181,32 @@ class Sample:
     target: str
     alpha: float
     V: float
+    V_lerp: float
     P: float
     change: float
-    """|vol* - vol_i|: V times its unit, what the samples are ranked by."""
+    """|vol*_i - vol_i|, what the samples are ranked by: V or V_lerp (the
+    measure, `sample_measure`) times its unit."""
 
     @property
     def name(self) -> str:
         """Its shape name in the augmented database: pair and alpha."""
         return sample_name(self.source, self.target, self.alpha)
+
+
+def scored_samples(pair: Mapping, measure: str) -> list[Sample]:
+    """One augmentation pair's scored samples (its `scores.json`), each to be
+    ranked by `measure`, one of `MEASURES`, times the pair's unit."""
+    if measure not in MEASURES:
+        raise PartmorphError(
+            f"unknown measure {measure!r}; choose one of {', '.join(MEASURES)}"
+        )
+    return [
+        Sample(
+            pair["source"], pair["target"], s["alpha"], s["V"], s["V_lerp"], s["P"],
+            change=s[measure] * pair["unit"],
+        )
+        for s in pair["samples"]
+    ]  # fmt: skip
 
 
 def sample_name(source: str, target: str, alpha: float) -> str:

@@ -124,7 +124,7 @@ def _ends_stretch(
 
 
 ONE_SUBJECT_AREA_SPREAD = 0.05
-"""`database_stretch`'s bound on the spread of the shapes' surface areas
+"""`one_subject`'s bound on the spread of the shapes' surface areas
 (standard deviation over mean) below which a database holds one subject.
 Measured on the shared databases: 0.6 to 2.9 % for the one-subject ones
 (Dancer, Horse, SCAPE, Cat), 6.0 % and 8.7 % for the multi-person ones
@@ -157,10 +157,20 @@ def database_stretch(
     the form follows the path; where the area varies, a path walks through
     other bodies, and the form comes from the two ends.
     """
+    return "path" if one_subject(X, F, synthesized) else "ends"
+
+
+def one_subject(
+    X: np.ndarray, F: np.ndarray, synthesized: np.ndarray | None = None
+) -> bool:
+    """Whether the database X (m, n, 3) over F (f, 3) holds one subject: the
+    surface areas of its measured shapes (all but the `synthesized`, (m,)
+    bool; all of them if every shape is) spread by less than
+    `ONE_SUBJECT_AREA_SPREAD`."""
     synthesized = synthesized_mask(synthesized, len(X))
     if synthesized.any() and not synthesized.all():
         X = X[~synthesized]
-    return "path" if area_spread(X, F) < ONE_SUBJECT_AREA_SPREAD else "ends"
+    return area_spread(X, F) < ONE_SUBJECT_AREA_SPREAD
 
 
 def synthesized_mask(synthesized: np.ndarray | None, m: int) -> np.ndarray:
