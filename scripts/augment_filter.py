@@ -24,7 +24,7 @@ smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     measure = sample_measure(
-        smk.params.rank, one_subject(db.X, db.F, db.synthesized_mask())
+        smk.params.rank, one_subject(db.X, db.F, db.synthesized_mask)
     )
     samples = []
     for path in smk.input.scores:
