@@ -1,7 +1,8 @@
 # Database augmentation (the paper's Section 5.3.2): seeded pairs, one
 # sampling job and one scoring job per pair (scatter), the samples of least
-# volume change admitted (gather), the augmented database written as meshes; then the
-# usual ingest -> ... -> tables chain runs on it under its own name.
+# volume change admitted (gather, `augment.rank`), the augmented database
+# written as meshes; then the usual ingest -> ... -> tables chain runs on it
+# under its own name.
 # Target: `augmentation` (the comparison table and the augmented tables).
 
 

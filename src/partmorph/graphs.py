@@ -547,9 +547,8 @@ def shortest_part_tree(
     tree gives every shape's at once, and one search serves all the shapes
     that need the same factor (every shape of a pruned component does: the
     edges within it are lighter than any edge into it). A shape no edge of
-    the (widened) graph reaches, even unpruned,
-    has no path (`shortest_part_paths` would widen a k-nearest-neighbour
-    graph further).
+    the (widened) graph reaches, even unpruned, has no path
+    (`shortest_part_paths` would widen a k-nearest-neighbour graph further).
     """
     K, m, _ = W.shape
     check_index("part", part, K)
