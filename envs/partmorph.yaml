@@ -10,6 +10,7 @@ dependencies:
   - pip:
       - numpy==2.4.6
       - scipy==1.17.1
+      - qdldl==0.1.9.post1
       - faiss-cpu==1.16.1
       - trimesh==5.2.5
       - pymeshlab==2025.7.post1

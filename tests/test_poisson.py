@@ -62,12 +62,52 @@ def test_a_mesh_of_only_degenerate_faces_is_left_at_its_goal():
 
 
 def test_a_numerically_singular_rest_mesh_is_refused():
-    # One vertex 1e20 away turns its faces into needles whose Laplacian rows
-    # SuperLU finds exactly singular.
+    # One vertex 1e20 away turns its faces into needles whose Laplacian has
+    # a zero pivot.
     V, F = tube()
     V[0] = 1e20
     with pytest.raises(PartmorphError, match="the source shape's Laplacian is"):
         PoissonSolver.prepare(V, F)
+
+
+def _direct_solution(V, F, targets):
+    """Oracle: scipy's direct solve of V's full system (one component, its
+    first vertex pinned), for (3, f, T, 3) targets."""
+    ordering = mesh_ordering(F, len(V))
+    L, divergence = _system(V, F, ordering)
+    rhs = divergence @ targets.reshape(3 * len(F), -1)
+    X = np.zeros((len(V), rhs.shape[1]))
+    X[ordering.unknowns] = sp.linalg.spsolve(L.tocsc(), rhs)
+    return X.reshape(len(V), -1, 3).transpose(1, 0, 2)
+
+
+def test_rest_shapes_of_one_ordering_take_its_factorisation_in_turn():
+    V, F = tube()
+    rng = np.random.default_rng(7)
+    rests = [V + 0.02 * rng.normal(size=V.shape) for _ in range(2)]
+    ordering = mesh_ordering(F, len(V))
+    solvers = [PoissonSolver.prepare(R, F, ordering) for R in rests]
+    assert solvers[0].factor is solvers[1].factor is ordering.factor
+    # Maps no shape fits exactly: the least-squares solution depends on
+    # which rest shape's Laplacian solves it.
+    targets = rng.normal(size=(3, len(F), 2, 3))
+    expected = [_direct_solution(R, F, targets) for R in rests]
+    for i in (0, 1, 0):  # the first solves again after the second took over
+        np.testing.assert_allclose(
+            solvers[i].solve(targets), expected[i], rtol=0, atol=1e-9
+        )
+    # The same triangles in another order share the factorisation too.
+    assert ordering.for_faces(F[::-1]).factor is ordering.factor
+    # A rest shape of needles, none degenerate by area, is numerically
+    # indefinite (a negative pivot): it is refused on the shared structure,
+    # and the others still solve right.
+    needle = V.copy()
+    needle[0] = [0.0, 0.0, -1e8]
+    with pytest.raises(PartmorphError, match="the source shape's Laplacian is"):
+        PoissonSolver.prepare(needle, F, ordering)
+    np.testing.assert_allclose(
+        solvers[1].solve(targets), expected[1], rtol=0, atol=1e-9
+    )
 
 
 def _system(V, F, ordering):
@@ -81,7 +121,7 @@ def test_the_system_is_libigls_cotangent_laplacian_and_area_weighted_divergence(
     V = V * [1.5, 1.0, 0.6] + 0.05 * np.random.default_rng(4).normal(size=V.shape)
     ordering = mesh_ordering(F, len(V))
     L, divergence = _system(V, F, ordering)
-    rows = ordering.unknowns[ordering.order]  # the factor's order
+    rows = ordering.unknowns
     np.testing.assert_allclose(
         L.toarray(), -igl.cotmatrix(V, F)[rows][:, rows].toarray(), atol=1e-12
     )

@@ -5,15 +5,23 @@ Given a target 3 x 3 map per face of a rest mesh (how the face should be
 rotated and stretched), the vertices that fit those maps best in the
 area-weighted least-squares sense solve one sparse Laplace system, whose
 factorisation is made once per rest mesh and reused for every frame.
+
+The rest meshes of one connectivity (a database's shapes) share the
+factorisation's structure: qdldl's LDL^T orders the unknowns (AMD) and builds
+the elimination tree at the first rest mesh, and every later one is a
+numeric factorisation on that structure, a third of a fresh one's time
+(`LaplacianFactor`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import itertools
+import threading
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+import qdldl
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from .errors import PartmorphError
 from .geometry import face_frame_entries, vertex_components
@@ -33,17 +41,19 @@ class MeshOrdering:
     components : (n,) connected component of each vertex, -1 for a vertex on
         no face.
     unknowns : (u,) the vertices solved for: all but the first of each
-        component.
-    order : (u,) a fill-reducing order of the unknowns (minimum degree).
+        component, in the order of the Laplacian's rows.
     assembly : where every face's terms go in the Laplacian and the
-        divergence of the unknowns in that order (`SystemAssembly`); it
-        depends on the order of the faces, the rest on their set only.
+        divergence of the unknowns (`SystemAssembly`); it depends on the
+        order of the faces, the rest on their set only.
+    factor : the factorisation every rest shape of this connectivity takes
+        in turn (`LaplacianFactor`); an ordering for the faces in another
+        order (`for_faces`) shares it, since the Laplacian is the same.
     """
 
     components: np.ndarray
     unknowns: np.ndarray
-    order: np.ndarray
     assembly: SystemAssembly
+    factor: LaplacianFactor = field(default_factory=lambda: LaplacianFactor())
 
     def has_triangles(self, F: np.ndarray) -> bool:
         """Whether F (f, 3) holds the triangles this ordering was made for,
@@ -74,9 +84,8 @@ class MeshOrdering:
 
     def _reassembled(self, F: np.ndarray) -> MeshOrdering:
         """This ordering with the assembly of F, unchecked (`for_faces`)."""
-        factor_order = self.unknowns[self.order]
         return replace(
-            self, assembly=SystemAssembly.of(F, len(self.components), factor_order)
+            self, assembly=SystemAssembly.of(F, len(self.components), self.unknowns)
         )
 
 
@@ -85,9 +94,9 @@ class SystemAssembly:
     """The sparsity of a connectivity's Poisson system, and where each
     face's terms go in it, so that a rest shape's system is two gathers.
 
-    With the unknowns in the factor's order, a face's three vertices a, b
-    contribute ``area <grad phi_a, grad phi_b>`` to the Laplacian's entry
-    (a, b) and ``area grad phi_a[j]`` to the divergence's entry (a, (j, face)).
+    A face's three vertices a, b contribute ``area <grad phi_a, grad phi_b>``
+    to the Laplacian's entry (a, b) and ``area grad phi_a[j]`` to the
+    divergence's entry (a, (j, face)).
 
     Attributes
     ----------
@@ -97,6 +106,9 @@ class SystemAssembly:
     laplacian_slots : (9, f) the entry of local pair (a, b) (row 3 a + b) of
         every face in that pattern's data, or its length (no entry) where a
         or b is no unknown.
+    upper_indptr, upper_entries : the CSC pattern of the Laplacian's upper
+        triangle (diagonal included): its column pointers, and the entries
+        of the whole pattern's data it keeps, in order.
     divergence_indptr, divergence_indices : the (u, 3f) divergence's CSR
         pattern, its columns the gradient's rows (axis j, face).
     divergence_slots : the flat index, in a (3, 3, f) array of the faces'
@@ -108,17 +120,19 @@ class SystemAssembly:
     laplacian_indptr: np.ndarray
     laplacian_indices: np.ndarray
     laplacian_slots: np.ndarray
+    upper_indptr: np.ndarray
+    upper_entries: np.ndarray
     divergence_indptr: np.ndarray
     divergence_indices: np.ndarray
     divergence_slots: np.ndarray
 
     @classmethod
-    def of(cls, F: np.ndarray, n: int, factor_order: np.ndarray) -> SystemAssembly:
+    def of(cls, F: np.ndarray, n: int, unknowns: np.ndarray) -> SystemAssembly:
         """The assembly of triangles F (f, 3) over n vertices, whose unknowns
-        are `factor_order` (u,), in the factor's order."""
-        u, f = len(factor_order), len(F)
+        are `unknowns` (u,), in the order of the system's rows."""
+        u, f = len(unknowns), len(F)
         position = np.full(n, -1, dtype=np.int64)
-        position[factor_order] = np.arange(u)
+        position[unknowns] = np.arange(u)
         P = position[F].T  # (3, f) every corner's unknown, -1 if pinned
         # Laplacian: the nine (a, b) pairs of every face, column-major keys.
         rows = np.repeat(P, 3, axis=0)
@@ -127,6 +141,7 @@ class SystemAssembly:
         keys, slot = np.unique(cols[known] * u + rows[known], return_inverse=True)
         slots = np.full((9, f), len(keys), dtype=np.int64)
         slots[known] = slot
+        upper = np.flatnonzero(keys % u <= keys // u)
         # Divergence: entry (a, (j, face)) of every corner a and axis j.
         corner = np.broadcast_to(P[:, None, :], (3, 3, f)).reshape(-1)
         column = np.broadcast_to(
@@ -139,9 +154,22 @@ class SystemAssembly:
             np.searchsorted(keys, np.arange(u + 1) * u),
             keys % u,
             slots,
+            np.searchsorted(keys[upper], np.arange(u + 1) * u),
+            upper,
             np.searchsorted(corner[flat], np.arange(u + 1)),
             column[flat],
             flat,
+        )
+
+    def upper_triangle(self, L: sp.csc_matrix) -> sp.csc_matrix:
+        """The upper triangle of a Laplacian L (u, u) of this assembly."""
+        return sp.csc_matrix(
+            (
+                L.data[self.upper_entries],
+                L.indices[self.upper_entries],
+                self.upper_indptr,
+            ),
+            shape=L.shape,
         )
 
 
@@ -153,8 +181,7 @@ def _sorted_triangles(F: np.ndarray) -> np.ndarray:
 
 
 def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
-    """The components, unknowns, elimination order and system assembly of a
-    triangle mesh.
+    """The components, unknowns and system assembly of a triangle mesh.
 
     Parameters
     ----------
@@ -174,31 +201,84 @@ def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
     free[components < 0] = False
     free[used[first]] = False
     unknowns = np.flatnonzero(free)
-    if len(unknowns) == 0:
-        return MeshOrdering(
-            components, unknowns, unknowns, SystemAssembly.of(F, n, unknowns)
+    return MeshOrdering(components, unknowns, SystemAssembly.of(F, n, unknowns))
+
+
+_owners = itertools.count()
+"""Every `PoissonSolver` draws its own number from here: the owner of its
+connectivity's `LaplacianFactor` (never reused, as an id() could be)."""
+
+
+class LaplacianFactor:
+    """The LDL^T factorisation of one connectivity's Laplacians, each rest
+    shape's in turn.
+
+    The first rest shape pays for the fill-reducing order (AMD) and the
+    elimination tree; every later one only for the numbers on that
+    structure. One rest shape's numbers are held at a time: a solve for a
+    rest shape whose numbers another has since replaced factorises its own
+    again (a pair kept beside another still solves right, at the cost of a
+    factorisation). A lock makes each factorisation and its solve one step.
+    """
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._solver: qdldl.Solver | None = None
+        self._pattern: tuple[np.ndarray, np.ndarray] | None = None
+        self._owner: int | None = None
+
+    def factorise(self, owner: int, U: sp.csc_matrix) -> None:
+        """Factorise the upper triangle U of a rest shape's Laplacian for
+        `owner`.
+
+        Raises
+        ------
+        PartmorphError : a pivot is not positive: the Laplacian, positive
+            definite in exact arithmetic, is numerically singular.
+        """
+        with self._lock:
+            self._factorise(owner, U)
+
+    def solve(self, owner: int, U: sp.csc_matrix, rhs: np.ndarray) -> np.ndarray:
+        """(u, k) the solutions of the k right-hand sides `rhs` (u, k) with
+        `owner`'s Laplacian, whose upper triangle is U."""
+        with self._lock:
+            if self._owner != owner:
+                self._factorise(owner, U)
+            columns = np.ascontiguousarray(rhs.T)
+            return np.stack([self._solver.solve(b) for b in columns], axis=1)
+
+    def _factorise(self, owner: int, U: sp.csc_matrix) -> None:
+        self._owner = None
+        pattern = (U.indptr, U.indices)
+        same = self._pattern is not None and all(
+            a is b or np.array_equal(a, b)
+            for a, b in zip(pattern, self._pattern, strict=True)
         )
-    # The pattern of the Laplacian is the vertex adjacency: SuperLU's minimum
-    # degree ordering of it, once per connectivity.
-    index = np.full(n, -1)
-    index[unknowns] = np.arange(len(unknowns))
-    rows, cols = index[ring[:, 0]], index[ring[:, 1]]
-    keep = (rows >= 0) & (cols >= 0)
-    u = len(unknowns)
-    pattern = sp.coo_matrix(
-        (np.ones(2 * keep.sum()), (np.r_[rows[keep], cols[keep]],
-                                   np.r_[cols[keep], rows[keep]])),
-        shape=(u, u),
-    ).tocsc() + sp.identity(u, format="csc") * (2 * len(ring))  # fmt: skip
-    symbolic = splu(
-        pattern,
-        permc_spec="MMD_AT_PLUS_A",
-        diag_pivot_thresh=0.0,
-        options={"SymmetricMode": True},
-    )
-    order = np.argsort(symbolic.perm_c)
-    assembly = SystemAssembly.of(F, n, unknowns[order])
-    return MeshOrdering(components, unknowns, order, assembly)
+        try:
+            if same:
+                # The numbers only (qdldl does not report its pivots here).
+                self._solver.update(U, upper=True)
+            else:
+                self._solver = qdldl.Solver(U, upper=True)
+                self._pattern = pattern
+        except RuntimeError:  # a zero pivot
+            self._solver, self._pattern = None, None
+            _singular()
+        _, D, _ = self._solver.factors()
+        if not (D > 0).all():
+            _singular()
+        self._owner = owner
+
+
+def _singular() -> None:
+    # Positive definite in exact arithmetic, not in floats when faces are
+    # needles (a vertex very far from its neighbours).
+    raise PartmorphError(
+        "the source shape's Laplacian is numerically singular: its triangles "
+        "are too degenerate (a vertex far away from its neighbours?) for the "
+        "gradient-domain solve"
+    ) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,20 +292,25 @@ class PoissonSolver:
     components : (n,) connected component of each vertex over those faces,
         -1 for a vertex that lies on none of them (unreferenced, or only on
         degenerate faces): the solve cannot place it.
-    unknowns : (u,) vertices solved for, in the factor's order; every
-        component's first vertex is held at the origin (the gradients leave a
-        translation per component free), and the vertices of no component are
-        left at 0.
+    unknowns : (u,) vertices solved for, in the order of the system's rows;
+        every component's first vertex is held at the origin (the gradients
+        leave a translation per component free), and the vertices of no
+        component are left at 0.
     divergence : (u, 3g) ``G.T @ diag(area)`` on the unknowns' rows, G the
         (3g, n) gradient operator of the faces.
-    factor : SuperLU factorisation of the unknowns' Laplacian ``D @ G``.
+    laplacian : (u, u) CSC upper triangle of the unknowns' Laplacian
+        ``D @ G``, which `factor` factorises.
+    factor : the connectivity's `LaplacianFactor`, None without unknowns.
+    owner : this solver's number with `factor`.
     """
 
     faces: np.ndarray
     components: np.ndarray
     unknowns: np.ndarray
     divergence: sp.csr_matrix
-    factor: object
+    laplacian: sp.csc_matrix
+    factor: LaplacianFactor | None
+    owner: int
 
     @classmethod
     def prepare(
@@ -238,9 +323,14 @@ class PoissonSolver:
         V : (n, 3) rest vertices.
         F : (f, 3) triangles.
         ordering : `mesh_ordering(F)`, the connectivity's components,
-            fill-reducing order and assembly, to reuse across rest shapes of
-            one connectivity (it is used when no face of V is degenerate; made
+            assembly and factorisation, to reuse across rest shapes of one
+            connectivity (it is used when no face of V is degenerate; made
             for the faces in another order, it costs a new assembly).
+
+        Raises
+        ------
+        PartmorphError : the Laplacian is numerically singular (needle
+            triangles).
         """
         V = np.asarray(V, dtype=np.float64)
         F = np.asarray(F, dtype=np.int64)
@@ -258,33 +348,22 @@ class PoissonSolver:
                 ordering = ordering._reassembled(F)
             else:
                 ordering = mesh_ordering(F, len(V))
-        factor_order = ordering.unknowns[ordering.order]
         L, divergence = assembled_system(
             frames[:, faces] if len(faces) < len(F) else frames,
             area[faces],
             ordering.assembly,
         )
-        factor = None
-        if len(factor_order):
-            # In the fill-reducing order, which keeps the factor small; the
-            # Laplacian is symmetric positive definite once the pins are out,
-            # so no pivoting either.
-            try:
-                factor = splu(
-                    L,
-                    permc_spec="NATURAL",
-                    diag_pivot_thresh=0.0,
-                    options={"SymmetricMode": True},
-                )
-            except RuntimeError:  # "Factor is exactly singular"
-                # Positive definite in exact arithmetic, not in floats when
-                # faces are needles (a vertex very far from its neighbours).
-                raise PartmorphError(
-                    "the source shape's Laplacian is numerically singular: its "
-                    "triangles are too degenerate (a vertex far away from its "
-                    "neighbours?) for the gradient-domain solve"
-                ) from None
-        return cls(faces, ordering.components, factor_order, divergence, factor)
+        # The Laplacian is symmetric positive definite once the pins are
+        # out: an LDL^T of its upper half, without pivoting.
+        upper = ordering.assembly.upper_triangle(L)
+        factor = ordering.factor if len(ordering.unknowns) else None
+        owner = next(_owners)
+        if factor is not None:
+            factor.factorise(owner, upper)
+        return cls(
+            faces, ordering.components, ordering.unknowns, divergence, upper,
+            factor, owner,
+        )  # fmt: skip
 
     @property
     def vertex_count(self) -> int:
@@ -310,8 +389,8 @@ class PoissonSolver:
         _, g, T, _ = targets.shape
         rhs = self.divergence @ targets.reshape(3 * g, 3 * T)
         X = np.zeros((self.vertex_count, 3 * T))
-        if len(self.unknowns):
-            X[self.unknowns] = self.factor.solve(np.ascontiguousarray(rhs))
+        if self.factor is not None:
+            X[self.unknowns] = self.factor.solve(self.owner, self.laplacian, rhs)
         return X.reshape(-1, T, 3).transpose(1, 0, 2)
 
 
@@ -329,10 +408,9 @@ def assembled_system(
 
     Returns
     -------
-    L : (u, u) CSC ``G.T @ diag(area) @ G`` on the unknowns, in the factor's
-        order (the cotangent Laplacian, positive semi-definite), G the
-        (3g, n) gradient operator of the faces (its rows all x-derivatives,
-        then y, then z).
+    L : (u, u) CSC ``G.T @ diag(area) @ G`` on the unknowns (the cotangent
+        Laplacian, positive semi-definite), G the (3g, n) gradient operator
+        of the faces (its rows all x-derivatives, then y, then z).
     divergence : (u, 3g) CSR ``G.T @ diag(area)`` on the same rows.
     """
     g = len(area)
