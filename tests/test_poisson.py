@@ -14,6 +14,7 @@ from partmorph.poisson import (
     place_components,
     target_gradients,
 )
+from partmorph.rotations import inverse_entries
 
 
 def _sphere(subdivisions=2):
@@ -111,9 +112,8 @@ def test_rest_shapes_of_one_ordering_take_its_factorisation_in_turn():
 
 
 def _system(V, F, ordering):
-    return assembled_system(
-        face_frame_entries(V, F), face_areas(V, F), ordering.assembly
-    )
+    inverse, _ = inverse_entries(face_frame_entries(V, F))
+    return assembled_system(inverse, face_areas(V, F), ordering.assembly)
 
 
 def test_the_system_is_libigls_cotangent_laplacian_and_area_weighted_divergence():

@@ -359,15 +359,30 @@ class GradientParts:
             curves.append(C)
         return curves, flat
 
-    def _end_maps(self, source: int, target: int, faces: np.ndarray | None) -> EndMaps:
+    def _end_maps(
+        self,
+        source: int,
+        target: int,
+        faces: np.ndarray | None,
+        inverse: np.ndarray | None = None,
+    ) -> EndMaps:
         """The maps of a pair's two ends that every part's controls use
-        (`controls`)."""
-        degenerate = np.zeros(len(self.F), dtype=bool)
-        if faces is not None:
-            degenerate[:] = True
-            degenerate[faces] = False
-        inverse, _ = inverse_entries(face_frame_entries(self.X[source], self.F))
-        inverse[:, degenerate] = IDENTITY[:, None]
+        (`controls`); `inverse`, (9, len(faces)), the inverses of the
+        source's frames of `faces` if at hand (`PoissonSolver.inverse_frames`).
+        """
+        f = len(self.F)
+        faces = np.arange(f) if faces is None else np.asarray(faces)
+        if inverse is None:
+            inverse, _ = inverse_entries(
+                face_frame_entries(self.X[source], self.F[faces])
+            )
+        degenerate = np.ones(f, dtype=bool)
+        degenerate[faces] = False
+        if degenerate.any():
+            every = np.empty((9, f))
+            every[:, degenerate] = IDENTITY[:, None]
+            every[:, faces] = inverse
+            inverse = every
         J = multiply_entries(face_frame_entries(self.X[target], self.F), inverse)
         R = polar_rotation_entries(J)
         target_stretch = multiply_entries(transpose_entries(R), J)
@@ -618,7 +633,9 @@ class GradientParts:
         # The source is the rest shape: its Laplacian, factorised once for
         # all the frames, weighs the fit by the source's own face areas.
         solver = PoissonSolver.prepare(self.X[paths[0][0]], self.F, self.ordering)
-        ends = self._end_maps(paths[0][0], paths[0][-1], solver.faces)
+        ends = self._end_maps(
+            paths[0][0], paths[0][-1], solver.faces, solver.inverse_frames
+        )
         curves, flat = self._controls(paths, stretch, ends)
         paths = tuple(tuple(path) for path in paths)
         return Pair(paths, stretch, solver, ends, tuple(curves), flat)

@@ -289,6 +289,9 @@ class PoissonSolver:
     ----------
     faces : (g,) the rest mesh's non-degenerate faces: the ones a target
         gradient is given for, in this order.
+    inverse_frames : (9, g) entry-major inverses of their frames
+        (`geometry.face_frame_entries`): a map from the rest mesh is a
+        frame of the other times these.
     components : (n,) connected component of each vertex over those faces,
         -1 for a vertex that lies on none of them (unreferenced, or only on
         degenerate faces): the solve cannot place it.
@@ -305,6 +308,7 @@ class PoissonSolver:
     """
 
     faces: np.ndarray
+    inverse_frames: np.ndarray
     components: np.ndarray
     unknowns: np.ndarray
     divergence: sp.csr_matrix
@@ -348,11 +352,10 @@ class PoissonSolver:
                 ordering = ordering._reassembled(F)
             else:
                 ordering = mesh_ordering(F, len(V))
-        L, divergence = assembled_system(
-            frames[:, faces] if len(faces) < len(F) else frames,
-            area[faces],
-            ordering.assembly,
+        inverse, _ = inverse_entries(
+            frames[:, faces] if len(faces) < len(F) else frames
         )
+        L, divergence = assembled_system(inverse, area[faces], ordering.assembly)
         # The Laplacian is symmetric positive definite once the pins are
         # out: an LDL^T of its upper half, without pivoting.
         upper = ordering.assembly.upper_triangle(L)
@@ -361,8 +364,8 @@ class PoissonSolver:
         if factor is not None:
             factor.factorise(owner, upper)
         return cls(
-            faces, ordering.components, ordering.unknowns, divergence, upper,
-            factor, owner,
+            faces, inverse, ordering.components, ordering.unknowns, divergence,
+            upper, factor, owner,
         )  # fmt: skip
 
     @property
@@ -395,14 +398,15 @@ class PoissonSolver:
 
 
 def assembled_system(
-    frames: np.ndarray, area: np.ndarray, assembly: SystemAssembly
+    inverse: np.ndarray, area: np.ndarray, assembly: SystemAssembly
 ) -> tuple[sp.csc_matrix, sp.csr_matrix]:
     """The Laplacian and divergence of one rest shape.
 
     Parameters
     ----------
-    frames : (9, g) entry-major face frames (`geometry.face_frame_entries`)
-        of the rest shape's faces `assembly.faces`, none degenerate.
+    inverse : (9, g) entry-major inverses of the face frames
+        (`geometry.face_frame_entries`) of the rest shape's faces
+        `assembly.faces`, none degenerate.
     area : (g,) their areas.
     assembly : `SystemAssembly` of those faces.
 
@@ -414,7 +418,6 @@ def assembled_system(
     divergence : (u, 3g) CSR ``G.T @ diag(area)`` on the same rows.
     """
     g = len(area)
-    inverse, _ = inverse_entries(frames)
     # The hat functions' gradients (corner a, axis j, face): the first two
     # rows of a frame's inverse are those of corners 1 and 2 (the dual basis
     # of e1, e2 in the face's plane), and the three sum to 0.
