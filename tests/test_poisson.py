@@ -1,3 +1,5 @@
+import pickle
+
 import igl
 import numpy as np
 import pytest
@@ -106,9 +108,14 @@ def test_rest_shapes_of_one_ordering_take_its_factorisation_in_turn():
     needle[0] = [0.0, 0.0, -1e8]
     with pytest.raises(PartmorphError, match="the source shape's Laplacian is"):
         PoissonSolver.prepare(needle, F, ordering)
-    np.testing.assert_allclose(
-        solvers[1].solve(targets), expected[1], rtol=0, atol=1e-9
-    )
+    for i in (0, 1):  # the owner before the failure first
+        np.testing.assert_allclose(
+            solvers[i].solve(targets), expected[i], rtol=0, atol=1e-9
+        )
+    # A pickled copy has a factorisation of its own, made at its first solve.
+    copy = pickle.loads(pickle.dumps(solvers[0]))
+    assert copy.factor is not solvers[0].factor
+    np.testing.assert_allclose(copy.solve(targets), expected[0], rtol=0, atol=1e-9)
 
 
 def _system(V, F, ordering):

@@ -243,9 +243,9 @@ class GradientParts:
     labels : (n,) part of every vertex.
     face_part : (f,) part of every face of F (`segmentation.face_parts`).
     dominant : the dominant part, whose centroid places every frame.
-    ordering : the connectivity's elimination order and the assembly of its
-        system for F (`poisson.mesh_ordering`), shared by every source's
-        factorisation.
+    ordering : the connectivity's unknowns, the assembly of its system for F
+        and the factorisation every source's system takes in turn
+        (`poisson.mesh_ordering`).
     synthesized : (m,) bool, the shapes that are interpolations of the
         others (an augmented database's samples): they route the paths, and
         lend no deformation (`controls`).

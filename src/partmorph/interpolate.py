@@ -240,7 +240,8 @@ class Interpolator:
 
     @cached_property
     def ordering(self) -> MeshOrdering:
-        """The connectivity's elimination order, for every Poisson solve."""
+        """The connectivity's unknowns, assembly and shared factorisation, for
+        every Poisson solve (`poisson.mesh_ordering`)."""
         return mesh_ordering(self.F, self.X.shape[1])
 
     @cached_property

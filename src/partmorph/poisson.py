@@ -4,7 +4,8 @@ Both gradient-domain methods end here: ARAP (M5) and the part-based `parts`.
 Given a target 3 x 3 map per face of a rest mesh (how the face should be
 rotated and stretched), the vertices that fit those maps best in the
 area-weighted least-squares sense solve one sparse Laplace system, whose
-factorisation is made once per rest mesh and reused for every frame.
+factorisation is made once per rest mesh and reused for every frame (made
+again only if another rest mesh's has replaced it meanwhile).
 
 The rest meshes of one connectivity (a database's shapes) share the
 factorisation's structure: qdldl's LDL^T orders the unknowns (AMD) and builds
@@ -227,6 +228,14 @@ class LaplacianFactor:
         self._pattern: tuple[np.ndarray, np.ndarray] | None = None
         self._owner: int | None = None
 
+    def __getstate__(self) -> dict:
+        # Neither the lock nor qdldl's factor pickles: a copy starts empty,
+        # and its solvers factorise again at their first solve.
+        return {}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__()
+
     def factorise(self, owner: int, U: sp.csc_matrix) -> None:
         """Factorise the upper triangle U of a rest shape's Laplacian for
         `owner`.
@@ -252,8 +261,7 @@ class LaplacianFactor:
         self._owner = None
         pattern = (U.indptr, U.indices)
         same = self._pattern is not None and all(
-            a is b or np.array_equal(a, b)
-            for a, b in zip(pattern, self._pattern, strict=True)
+            np.array_equal(a, b) for a, b in zip(pattern, self._pattern, strict=True)
         )
         try:
             if same:
@@ -261,7 +269,8 @@ class LaplacianFactor:
                 self._solver.update(U, upper=True)
             else:
                 self._solver = qdldl.Solver(U, upper=True)
-                self._pattern = pattern
+                # Copies: `update` trusts the pattern to be this one.
+                self._pattern = (U.indptr.copy(), U.indices.copy())
         except RuntimeError:  # a zero pivot
             self._solver, self._pattern = None, None
             _singular()

@@ -29,6 +29,7 @@ PACKAGES = (
     "partmorph",
     "numpy",
     "scipy",
+    "qdldl",
     "trimesh",
     "pymeshlab",
     "libigl",
