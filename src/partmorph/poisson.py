@@ -33,178 +33,6 @@ DEGENERATE_AREA = 1e-12
 degenerate: it has no gradient, and it gets no weight in the solve."""
 
 
-@dataclass(frozen=True, eq=False)
-class MeshOrdering:
-    """What a Poisson system of one connectivity needs besides its geometry.
-
-    Attributes
-    ----------
-    components : (n,) connected component of each vertex, -1 for a vertex on
-        no face.
-    unknowns : (u,) the vertices solved for: all but the first of each
-        component, in the order of the Laplacian's rows.
-    assembly : where every face's terms go in the Laplacian and the
-        divergence of the unknowns (`SystemAssembly`); it depends on the
-        order of the faces, the rest on their set only.
-    factor : the factorisation every rest shape of this connectivity takes
-        in turn (`LaplacianFactor`); an ordering for the faces in another
-        order (`for_faces`) shares it, since the Laplacian is the same.
-    """
-
-    components: np.ndarray
-    unknowns: np.ndarray
-    assembly: SystemAssembly
-    factor: LaplacianFactor = field(default_factory=lambda: LaplacianFactor())
-
-    def has_triangles(self, F: np.ndarray) -> bool:
-        """Whether F (f, 3) holds the triangles this ordering was made for,
-        in any order (and with their corners in any order)."""
-        F = np.asarray(F, dtype=np.int64)
-        faces = self.assembly.faces
-        return F.shape == faces.shape and np.array_equal(
-            _sorted_triangles(F), _sorted_triangles(faces)
-        )
-
-    def for_faces(self, F: np.ndarray) -> MeshOrdering:
-        """The same ordering for F (f, 3), the same triangles in another
-        order (`has_triangles`): only the assembly changes.
-
-        Raises
-        ------
-        PartmorphError : F holds other triangles (its components and pins
-            could differ: make a new `mesh_ordering`).
-        """
-        F = np.asarray(F, dtype=np.int64)
-        if np.array_equal(self.assembly.faces, F):
-            return self
-        if not self.has_triangles(F):
-            raise PartmorphError(
-                "the faces are not those of the mesh ordering in another order"
-            )
-        return self._reassembled(F)
-
-    def _reassembled(self, F: np.ndarray) -> MeshOrdering:
-        """This ordering with the assembly of F, unchecked (`for_faces`)."""
-        return replace(
-            self, assembly=SystemAssembly.of(F, len(self.components), self.unknowns)
-        )
-
-
-@dataclass(frozen=True, eq=False)
-class SystemAssembly:
-    """The sparsity of a connectivity's Poisson system, and where each
-    face's terms go in it, so that a rest shape's system is two gathers.
-
-    A face's three vertices a, b contribute ``area <grad phi_a, grad phi_b>``
-    to the Laplacian's entry (a, b) and ``area grad phi_a[j]`` to the
-    divergence's entry (a, (j, face)).
-
-    Attributes
-    ----------
-    faces : (f, 3) the triangles this is for.
-    laplacian_indptr, laplacian_indices : the (u, u) Laplacian's CSC
-        pattern.
-    laplacian_slots : (9, f) the entry of local pair (a, b) (row 3 a + b) of
-        every face in that pattern's data, or its length (no entry) where a
-        or b is no unknown.
-    upper_indptr, upper_entries : the CSC pattern of the Laplacian's upper
-        triangle (diagonal included): its column pointers, and the entries
-        of the whole pattern's data it keeps, in order.
-    divergence_indptr, divergence_indices : the (u, 3f) divergence's CSR
-        pattern, its columns the gradient's rows (axis j, face).
-    divergence_slots : the flat index, in a (3, 3, f) array of the faces'
-        area-weighted gradients (local vertex a, axis j, face), of every
-        entry of that pattern's data.
-    """
-
-    faces: np.ndarray
-    laplacian_indptr: np.ndarray
-    laplacian_indices: np.ndarray
-    laplacian_slots: np.ndarray
-    upper_indptr: np.ndarray
-    upper_entries: np.ndarray
-    divergence_indptr: np.ndarray
-    divergence_indices: np.ndarray
-    divergence_slots: np.ndarray
-
-    @classmethod
-    def of(cls, F: np.ndarray, n: int, unknowns: np.ndarray) -> SystemAssembly:
-        """The assembly of triangles F (f, 3) over n vertices, whose unknowns
-        are `unknowns` (u,), in the order of the system's rows."""
-        u, f = len(unknowns), len(F)
-        position = np.full(n, -1, dtype=np.int64)
-        position[unknowns] = np.arange(u)
-        P = position[F].T  # (3, f) every corner's unknown, -1 if pinned
-        # Laplacian: the nine (a, b) pairs of every face, column-major keys.
-        rows = np.repeat(P, 3, axis=0)
-        cols = np.tile(P, (3, 1))
-        known = (rows >= 0) & (cols >= 0)
-        keys, slot = np.unique(cols[known] * u + rows[known], return_inverse=True)
-        slots = np.full((9, f), len(keys), dtype=np.int64)
-        slots[known] = slot
-        upper = np.flatnonzero(keys % u <= keys // u)
-        # Divergence: entry (a, (j, face)) of every corner a and axis j.
-        corner = np.broadcast_to(P[:, None, :], (3, 3, f)).reshape(-1)
-        column = np.broadcast_to(
-            np.arange(3)[:, None] * f + np.arange(f), (3, 3, f)
-        ).reshape(-1)
-        flat = np.flatnonzero(corner >= 0)
-        flat = flat[np.lexsort((column[flat], corner[flat]))]
-        return cls(
-            F,
-            np.searchsorted(keys, np.arange(u + 1) * u),
-            keys % u,
-            slots,
-            np.searchsorted(keys[upper], np.arange(u + 1) * u),
-            upper,
-            np.searchsorted(corner[flat], np.arange(u + 1)),
-            column[flat],
-            flat,
-        )
-
-    def upper_triangle(self, L: sp.csc_matrix) -> sp.csc_matrix:
-        """The upper triangle of a Laplacian L (u, u) of this assembly."""
-        return sp.csc_matrix(
-            (
-                L.data[self.upper_entries],
-                L.indices[self.upper_entries],
-                self.upper_indptr,
-            ),
-            shape=L.shape,
-        )
-
-
-def _sorted_triangles(F: np.ndarray) -> np.ndarray:
-    """The triangles F (f, 3), each with its corners sorted, in lexicographic
-    order: equal for two arrays of the same triangles in any order."""
-    corners = np.sort(F, axis=1)
-    return corners[np.lexsort(corners.T[::-1])]
-
-
-def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
-    """The components, unknowns and system assembly of a triangle mesh.
-
-    Parameters
-    ----------
-    F : (f, 3) the triangles that carry a gradient.
-    n : number of vertices.
-    """
-    F = np.asarray(F, dtype=np.int64)
-    used = np.unique(F)
-    # Edges with repeats are fine for the components: no need to dedupe.
-    ring = F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    _, labels = vertex_components(ring, n)
-    components = np.full(n, -1, dtype=np.int64)
-    components[used] = labels[used]
-    # The first (smallest) vertex of each component is held fixed.
-    _, first = np.unique(components[used], return_index=True)
-    free = np.ones(n, dtype=bool)
-    free[components < 0] = False
-    free[used[first]] = False
-    unknowns = np.flatnonzero(free)
-    return MeshOrdering(components, unknowns, SystemAssembly.of(F, n, unknowns))
-
-
 _owners = itertools.count()
 """Every `PoissonSolver` draws its own number from here: the owner of its
 connectivity's `LaplacianFactor` (never reused, as an id() could be)."""
@@ -288,6 +116,177 @@ def _singular() -> None:
         "are too degenerate (a vertex far away from its neighbours?) for the "
         "gradient-domain solve"
     ) from None
+
+
+@dataclass(frozen=True, eq=False)
+class MeshOrdering:
+    """What a Poisson system of one connectivity needs besides its geometry.
+
+    Attributes
+    ----------
+    components : (n,) connected component of each vertex, -1 for a vertex on
+        no face.
+    unknowns : (u,) the vertices solved for: all but the first of each
+        component, in the order of the Laplacian's rows.
+    assembly : where every face's terms go in the Laplacian and the
+        divergence of the unknowns (`SystemAssembly`); it depends on the
+        order of the faces, the rest on their set only.
+    factor : the factorisation every rest shape of this connectivity takes
+        in turn (`LaplacianFactor`); an ordering for the faces in another
+        order (`for_faces`) shares it, since the Laplacian is the same.
+    """
+
+    components: np.ndarray
+    unknowns: np.ndarray
+    assembly: SystemAssembly
+    factor: LaplacianFactor = field(default_factory=LaplacianFactor)
+
+    def has_triangles(self, F: np.ndarray) -> bool:
+        """Whether F (f, 3) holds the triangles this ordering was made for,
+        in any order (and with their corners in any order)."""
+        F = np.asarray(F, dtype=np.int64)
+        faces = self.assembly.faces
+        return F.shape == faces.shape and np.array_equal(
+            _sorted_triangles(F), _sorted_triangles(faces)
+        )
+
+    def for_faces(self, F: np.ndarray) -> MeshOrdering:
+        """The same ordering for F (f, 3), the same triangles in another
+        order (`has_triangles`): only the assembly changes.
+
+        Raises
+        ------
+        PartmorphError : F holds other triangles (its components and pins
+            could differ: make a new `mesh_ordering`).
+        """
+        F = np.asarray(F, dtype=np.int64)
+        if np.array_equal(self.assembly.faces, F):
+            return self
+        if not self.has_triangles(F):
+            raise PartmorphError(
+                "the faces are not those of the mesh ordering in another order"
+            )
+        return self._reassembled(F)
+
+    def _reassembled(self, F: np.ndarray) -> MeshOrdering:
+        """This ordering with the assembly of F, unchecked (`for_faces`)."""
+        return replace(
+            self, assembly=SystemAssembly.of(F, len(self.components), self.unknowns)
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class SystemAssembly:
+    """The sparsity of a connectivity's Poisson system, and where each
+    face's terms go in it, so that a rest shape's system is two gathers.
+
+    A face's three vertices a, b contribute ``area <grad phi_a, grad phi_b>``
+    to the Laplacian's entry (a, b) and ``area grad phi_a[j]`` to the
+    divergence's entry (a, (j, face)).
+
+    Attributes
+    ----------
+    faces : (f, 3) the triangles this is for.
+    laplacian_indptr, laplacian_indices : the (u, u) Laplacian's CSC
+        pattern.
+    laplacian_slots : (9, f) the entry of local pair (a, b) (row 3 a + b) of
+        every face in that pattern's data, or its length (no entry) where a
+        or b is no unknown.
+    upper_indptr, upper_indices : the CSC pattern of the Laplacian's upper
+        triangle (diagonal included), the half its factorisation reads.
+    upper_entries : the entries of the whole pattern's data that the upper
+        triangle keeps, in order.
+    divergence_indptr, divergence_indices : the (u, 3f) divergence's CSR
+        pattern, its columns the gradient's rows (axis j, face).
+    divergence_slots : the flat index, in a (3, 3, f) array of the faces'
+        area-weighted gradients (local vertex a, axis j, face), of every
+        entry of that pattern's data.
+    """
+
+    faces: np.ndarray
+    laplacian_indptr: np.ndarray
+    laplacian_indices: np.ndarray
+    laplacian_slots: np.ndarray
+    upper_indptr: np.ndarray
+    upper_indices: np.ndarray
+    upper_entries: np.ndarray
+    divergence_indptr: np.ndarray
+    divergence_indices: np.ndarray
+    divergence_slots: np.ndarray
+
+    @classmethod
+    def of(cls, F: np.ndarray, n: int, unknowns: np.ndarray) -> SystemAssembly:
+        """The assembly of triangles F (f, 3) over n vertices, whose unknowns
+        are `unknowns` (u,), in the order of the system's rows."""
+        u, f = len(unknowns), len(F)
+        position = np.full(n, -1, dtype=np.int64)
+        position[unknowns] = np.arange(u)
+        P = position[F].T  # (3, f) every corner's unknown, -1 if pinned
+        # Laplacian: the nine (a, b) pairs of every face, column-major keys.
+        rows = np.repeat(P, 3, axis=0)
+        cols = np.tile(P, (3, 1))
+        known = (rows >= 0) & (cols >= 0)
+        keys, slot = np.unique(cols[known] * u + rows[known], return_inverse=True)
+        slots = np.full((9, f), len(keys), dtype=np.int64)
+        slots[known] = slot
+        upper = np.flatnonzero(keys % u <= keys // u)
+        # Divergence: entry (a, (j, face)) of every corner a and axis j.
+        corner = np.broadcast_to(P[:, None, :], (3, 3, f)).reshape(-1)
+        column = np.broadcast_to(
+            np.arange(3)[:, None] * f + np.arange(f), (3, 3, f)
+        ).reshape(-1)
+        flat = np.flatnonzero(corner >= 0)
+        flat = flat[np.lexsort((column[flat], corner[flat]))]
+        return cls(
+            F,
+            np.searchsorted(keys, np.arange(u + 1) * u),
+            keys % u,
+            slots,
+            np.searchsorted(keys[upper], np.arange(u + 1) * u),
+            keys[upper] % u,
+            upper,
+            np.searchsorted(corner[flat], np.arange(u + 1)),
+            column[flat],
+            flat,
+        )
+
+    def upper_triangle(self, L: sp.csc_matrix) -> sp.csc_matrix:
+        """The upper triangle of a Laplacian L (u, u) of this assembly."""
+        return sp.csc_matrix(
+            (L.data[self.upper_entries], self.upper_indices, self.upper_indptr),
+            shape=L.shape,
+        )
+
+
+def _sorted_triangles(F: np.ndarray) -> np.ndarray:
+    """The triangles F (f, 3), each with its corners sorted, in lexicographic
+    order: equal for two arrays of the same triangles in any order."""
+    corners = np.sort(F, axis=1)
+    return corners[np.lexsort(corners.T[::-1])]
+
+
+def mesh_ordering(F: np.ndarray, n: int) -> MeshOrdering:
+    """The components, unknowns and system assembly of a triangle mesh.
+
+    Parameters
+    ----------
+    F : (f, 3) the triangles that carry a gradient.
+    n : number of vertices.
+    """
+    F = np.asarray(F, dtype=np.int64)
+    used = np.unique(F)
+    # Edges with repeats are fine for the components: no need to dedupe.
+    ring = F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    _, labels = vertex_components(ring, n)
+    components = np.full(n, -1, dtype=np.int64)
+    components[used] = labels[used]
+    # The first (smallest) vertex of each component is held fixed.
+    _, first = np.unique(components[used], return_index=True)
+    free = np.ones(n, dtype=bool)
+    free[components < 0] = False
+    free[used[first]] = False
+    unknowns = np.flatnonzero(free)
+    return MeshOrdering(components, unknowns, SystemAssembly.of(F, n, unknowns))
 
 
 @dataclass(frozen=True, eq=False)
