@@ -34,6 +34,12 @@ def test_a_mesh_comes_back_from_its_own_gradients():
     np.testing.assert_allclose(solved - solved.mean(0), W - W.mean(0), atol=1e-9)
 
 
+def test_no_frames_solve_to_an_empty_sequence():
+    V, F = _sphere()
+    solver = PoissonSolver.prepare(V, F)
+    assert solver.solve(np.empty((3, len(solver.faces), 0, 3))).shape == (0, len(V), 3)
+
+
 def test_every_component_is_placed_and_unused_vertices_follow_the_goal():
     V, F = _sphere(1)
     n = len(V)

@@ -82,8 +82,8 @@ class LaplacianFactor:
         with self._lock:
             if self._owner != owner:
                 self._factorise(owner, U)
-            columns = np.ascontiguousarray(rhs.T)
-            return np.stack([self._solver.solve(b) for b in columns], axis=1)
+            solved = [self._solver.solve(b) for b in np.ascontiguousarray(rhs.T)]
+            return np.stack(solved, axis=1) if solved else np.empty(rhs.shape)
 
     def _factorise(self, owner: int, U: sp.csc_matrix) -> None:
         self._owner = None
@@ -402,7 +402,7 @@ class PoissonSolver:
         X = np.zeros((self.vertex_count, 3 * T))
         if self.factor is not None:
             X[self.unknowns] = self.factor.solve(self.owner, self.laplacian, rhs)
-        return X.reshape(-1, T, 3).transpose(1, 0, 2)
+        return X.reshape(self.vertex_count, T, 3).transpose(1, 0, 2)
 
 
 def assembled_system(
