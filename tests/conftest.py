@@ -31,6 +31,16 @@ def required(present: bool, message: str) -> None:
         pytest.skip(message)
 
 
+LONGEST_FILES = ("test_workflow.py", "test_slurm.py")
+"""The files of the workflow's end-to-end runs, minutes each: collected first,
+so that the other cores run the rest beside them (`--dist=loadfile
+--no-loadscope-reorder` hands out files in collection order)."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    items.sort(key=lambda item: item.path.name not in LONGEST_FILES)  # stable
+
+
 @pytest.fixture
 def hand_dir() -> Path:
     return real_database("hand")
