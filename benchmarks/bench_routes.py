@@ -5,10 +5,11 @@ Usage: [PYTHONPATH=<tree>/src] python benchmarks/bench_routes.py DB_DIR
 
 For Q seeded random pairs of the database (segmented into K parts on shape
 0, aligned, its graphs complete up to 2000 shapes and k-nearest-neighbour
-ones beyond), the time of finding the routes every part but the dominant
-one would try (its N shortest through one other shape) at the prune factor
-F (default the paper's 1.5; a small one cuts the graphs into many
-components, whose shapes take the fallback), without the tries
+ones beyond), the time of finding every part's routes (its N shortest
+through one other shape; the dominant part's too, which the method has
+tried since it lets that part reroute) at the prune factor F (default the
+paper's 1.5; a small one cuts the graphs into many components, whose
+shapes take the fallback), without the tries
 themselves and without avoiding self-intersecting shapes (which would test
 the whole database first). Prints one JSON object: the database's size and
 graphs, the routes found per query, and the median and largest milliseconds
@@ -56,13 +57,11 @@ def main() -> None:
             routes = [
                 interp.part_routes(k, paths[k], legs, blocked, args.routes)
                 for k in range(K)
-                if k != interp.segmentation.dominant
             ]
         else:
             routes = [
                 interp.part_routes(k, paths[k], blocked, args.routes, factor)
                 for k in range(K)
-                if k != interp.segmentation.dominant
             ]
         times.append(1e3 * (time.perf_counter() - start))
         counts.append(sum(len(r) for r in routes))

@@ -242,7 +242,7 @@ properties:
         maximum: 100
         default: 0
         description: >
-          Method parts: every part but the dominant one tries its this many
+          Method parts: every part, the dominant one too, tries its this many
           shortest routes through one other shape and keeps the one whose
           in-betweens have the fewest self-intersecting triangles (0 = the
           shortest paths), in the interpolate jobs and the augmentation's

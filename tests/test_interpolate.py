@@ -345,8 +345,9 @@ def test_contact_routes_keep_the_route_with_the_fewest_contacts(
         return sum(len(_right_faces(V, F)) for V in frames)
 
     default = [p.shapes for p in own.paths]
-    # Every route of the first part that tries: through each other shape.
-    k = next(k for k in range(len(default)) if k != interpolator.segmentation.dominant)
+    # Every route of the first part that tries (part 0, dominant or not):
+    # through each other shape.
+    k = 0
     best = contacts(default)
     for m in set(range(len(interpolator.X))) - {s, t}:
         route = (
@@ -357,8 +358,6 @@ def test_contact_routes_keep_the_route_with_the_fewest_contacts(
             best = min(best, contacts([*default[:k], route, *default[k + 1 :]]))
     chosen = [p.shapes for p in routed.paths]
     assert contacts(chosen) <= best < contacts(default)
-    dominant = interpolator.segmentation.dominant
-    assert chosen[dominant] == default[dominant]  # it places the frame
     assert all(p[0] == s and p[-1] == t for p in chosen)
     assert np.array_equal(routed.frames[0], interpolator.X[s])
     assert np.array_equal(routed.frames[-1], interpolator.X[t])
@@ -482,14 +481,17 @@ def test_contact_routes_lower_the_scape_pairs_self_intersections(scape_dir):
     interp = build_pipeline(db, 0, 9).interpolator
     s, t = db.index("mesh016"), db.index("mesh007")
     alphas = np.linspace(0, 1, 7)
-    counts = []
+    counts, torso = [], []
     for routes in (0, 1):
         seq = interp.interpolate(s, t, alphas, Query("parts", contact_routes=routes))
         assert np.array_equal(seq.frames[-1], interp.X[t])
         counts.append(
             sum(len(self_intersecting_faces(V, db.F)) for V in seq.frames[1:-1])
         )
+        torso.append(seq.paths[interp.segmentation.dominant].shapes)
     assert counts[1] < counts[0]
+    # The dominant part tries routes too, and on this pair takes one.
+    assert len(torso[0]) == 2 and len(torso[1]) == 3
 
 
 def test_contact_routes_try_at_most_n_routes_and_keep_off_avoided_shapes(
@@ -508,7 +510,10 @@ def test_contact_routes_try_at_most_n_routes_and_keep_off_avoided_shapes(
     free = {"avoid_self_intersecting": False}
     interpolator.interpolate(2, 9, alphas, Query("parts", contact_routes=1, **free))
     K = interpolator.segmentation.part_count
-    assert len(calls) == 3 * (1 + (K - 1))  # the shortest paths, one route each
+    # The shortest paths, and one route for each part but the dominant one,
+    # which has none here: its path walks through most shapes, and a route
+    # through any other one would pass through a shape twice.
+    assert len(calls) == 3 * (1 + (K - 1))
     avoid = np.zeros(len(interpolator.X), dtype=bool)
     avoid[[0, 1, 4, 6]] = True
     routed = interpolator.interpolate(

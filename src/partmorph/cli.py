@@ -193,7 +193,7 @@ def _add_query_options(p: argparse.ArgumentParser) -> None:
         type=int,
         default=QUERY.contact_routes,
         metavar="N",
-        help=f"method parts: every part but the dominant one tries its N "
+        help=f"method parts: every part, the dominant one too, tries its N "
         f"shortest routes through one other shape and keeps the one whose "
         f"in-betweens have the fewest self-intersecting triangles, 0..."
         f"{MAX_CONTACT_ROUTES} (default {QUERY.contact_routes}: the shortest "

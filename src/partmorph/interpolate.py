@@ -347,8 +347,8 @@ class Interpolator:
         avoid: np.ndarray | None,
         avoid_intersecting: bool,
     ) -> tuple[list[PartPath], Pair | None]:
-        """The method "parts"'s paths with `Query.contact_routes`: every part
-        but the dominant one, in turn, tries at most that many other routes
+        """The method "parts"'s paths with `Query.contact_routes`: every part,
+        the dominant one too, in turn, tries at most that many other routes
         and keeps the one whose in-betweens have the fewest self-intersecting
         triangles (`geometry.self_intersecting_faces`, counted over all the
         frames at `alphas` strictly between 0 and 1, the other parts on their
@@ -398,7 +398,6 @@ class Interpolator:
                 k, paths[k], blocked, query.contact_routes, query.prune_factor
             )
             for k in range(self.segmentation.part_count)
-            if k != self.segmentation.dominant
         }
         if not any(routes.values()):
             return paths, None

@@ -132,7 +132,7 @@ class Query:
     progress : "index" or "length", how far along its path each part of the
         method "parts" is at an alpha (`gradient.GradientParts.part_times`).
     contact_routes : the method "parts": how many other routes (through one
-        other shape) each part but the dominant one tries, keeping the one
+        other shape) each part tries, the dominant one too, keeping the one
         whose in-betweens have the fewest self-intersecting triangles
         (`interpolate.Interpolator`); 0 (the default) keeps the shortest
         paths. 0..`MAX_CONTACT_ROUTES`; each try solves and tests the frames.
