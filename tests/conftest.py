@@ -32,9 +32,10 @@ def required(present: bool, message: str) -> None:
 
 
 LONGEST_FILES = ("test_workflow.py", "test_slurm.py")
-"""The files of the workflow's end-to-end runs, minutes each: collected first,
-so that the other cores run the rest beside them (`--dist=loadfile
---no-loadscope-reorder` hands out files in collection order)."""
+"""The files of the workflow's end-to-end runs, minutes each: collected first
+(`--dist=loadfile --no-loadscope-reorder` hands out files in collection
+order), so that they start at once, one to each of two workers, and the
+shorter files fill in around them instead of waiting for them at the end."""
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

@@ -324,10 +324,16 @@ def _right_faces(V, F) -> np.ndarray:
     return np.flatnonzero(V[F].mean(axis=1)[:, 0] > 0.35)
 
 
+@pytest.mark.parametrize("dominant", [None, "part0"])
 def test_contact_routes_keep_the_route_with_the_fewest_contacts(
-    interpolator, monkeypatch
+    interpolator, monkeypatch, dominant
 ):
     import partmorph.interpolate as module
+
+    if dominant is not None:  # the part whose routes are checked is dominant
+        X, F, labels = bent_tubes(m=12, seed=3)
+        seg = segmentation_from_labels(labels, X[0], F, dominant=dominant)
+        interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, labels))
 
     monkeypatch.setattr(module, "self_intersecting_faces", _right_faces)
     alphas = np.linspace(0, 1, 5)
@@ -358,6 +364,7 @@ def test_contact_routes_keep_the_route_with_the_fewest_contacts(
             best = min(best, contacts([*default[:k], route, *default[k + 1 :]]))
     chosen = [p.shapes for p in routed.paths]
     assert contacts(chosen) <= best < contacts(default)
+    assert chosen[k] != default[k]  # the first part to try takes a route
     assert all(p[0] == s and p[-1] == t for p in chosen)
     assert np.array_equal(routed.frames[0], interpolator.X[s])
     assert np.array_equal(routed.frames[-1], interpolator.X[t])
