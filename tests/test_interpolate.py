@@ -12,11 +12,17 @@ from partmorph.query import METHODS, Query
 from partmorph.segmentation import segmentation_from_labels
 
 
+def _tubes_interpolator(dominant: str | None = None) -> Interpolator:
+    """The bent tubes' interpolator; `dominant` names its dominant part
+    (default the largest)."""
+    X, F, labels = bent_tubes(m=12, seed=3)
+    seg = segmentation_from_labels(labels, X[0], F, dominant=dominant)
+    return Interpolator.prepare(X, F, seg, edge_weights(X, labels))
+
+
 @pytest.fixture
 def interpolator():
-    X, F, labels = bent_tubes(m=12, seed=3)
-    seg = segmentation_from_labels(labels, X[0], F)
-    return Interpolator.prepare(X, F, seg, edge_weights(X, labels))
+    return _tubes_interpolator()
 
 
 STEPS = {
@@ -331,9 +337,7 @@ def test_contact_routes_keep_the_route_with_the_fewest_contacts(
     import partmorph.interpolate as module
 
     if dominant is not None:  # the part whose routes are checked is dominant
-        X, F, labels = bent_tubes(m=12, seed=3)
-        seg = segmentation_from_labels(labels, X[0], F, dominant=dominant)
-        interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, labels))
+        interpolator = _tubes_interpolator(dominant)
 
     monkeypatch.setattr(module, "self_intersecting_faces", _right_faces)
     alphas = np.linspace(0, 1, 5)
