@@ -7,6 +7,7 @@ from pathlib import Path
 
 import yaml
 from jsonschema import Draft202012Validator, validators
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 # The library of this checkout, also when partmorph is not installed (rule
@@ -32,17 +33,42 @@ from partmorph.workflow.provenance import files_digest, source_digest, stage_ver
 
 
 SCHEMA = Path(workflow.basedir) / "config/schema.yaml"
-validate(config, SCHEMA)
+
+
+def _fail(message):
+    raise PartmorphError(f"config: {message}")
+
+
+def _strict_schema_errors():
+    """The config's errors against the schema, each as "key.path: message",
+    with floats refused where the schema wants integers: JSON Schema's
+    "integer" admits 7.0 and 1e308, which range() and numpy's counts do not."""
+    ints = Draft202012Validator.TYPE_CHECKER.redefine(
+        "integer", lambda checker, value: type(value) is int
+    )
+    strict = validators.extend(Draft202012Validator, type_checker=ints)
+    for error in strict(yaml.safe_load(SCHEMA.read_text())).iter_errors(config):
+        path = (f"[{k}]" if isinstance(k, int) else f".{k}" for k in error.absolute_path)
+        key = "".join(path).lstrip(".")
+        yield f"{key}: {error.message}" if key else error.message
+
+
+try:
+    validate(config, SCHEMA)  # also fills in the schema's defaults
+except WorkflowError:
+    # Snakemake's message holds the whole schema and config after the
+    # error: name the key, and only that.
+    for _error in _strict_schema_errors():
+        _fail(_error)
+    raise
+for _error in _strict_schema_errors():
+    _fail(_error)
 
 ENV = "../envs/partmorph.yaml"
 ROOT = config["results"]
 DB = config["database"]["name"]
 RESULTS = f"{ROOT}/{DB}"
 GENERATE = None if config["database"].get("path") else config["database"]["generate"]
-
-
-def _fail(message):
-    raise PartmorphError(f"config: {message}")
 
 
 # Each stage's scripts (their code, with the library modules they
@@ -76,20 +102,6 @@ def _version(stage, params, upstream=(), inputs=None):
         _CODE[stage] = source_digest(scripts)
     return stage_version(stage, params, upstream, inputs, _CODE[stage])
 
-
-def _whole_integers():
-    """Refuse floats where the schema wants integers: JSON Schema's "integer"
-    admits 7.0 and 1e308, which range() and numpy's counts do not."""
-    ints = Draft202012Validator.TYPE_CHECKER.redefine(
-        "integer", lambda checker, value: type(value) is int
-    )
-    strict = validators.extend(Draft202012Validator, type_checker=ints)
-    for error in strict(yaml.safe_load(SCHEMA.read_text())).iter_errors(config):
-        path = (f"[{k}]" if isinstance(k, int) else f".{k}" for k in error.absolute_path)
-        _fail(f"{''.join(path).lstrip('.')}: {error.message}")
-
-
-_whole_integers()
 
 if GENERATE is not None:
     V_SYNTHESIZE = _version("synthesize", GENERATE)

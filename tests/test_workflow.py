@@ -684,6 +684,24 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
 
 
 @pytest.mark.parametrize(
+    "values, message",
+    [({"interpolat": {"frames": 5}},
+      "config: Additional properties are not allowed ('interpolat' was unexpected)"),
+     ({"interpolate": {"methods": ["parts", "prats"]}},
+      "config: interpolate.methods[1]: 'prats' is not one of")],
+)  # fmt: skip
+def test_a_config_typo_is_named_without_the_schema(tmp_path, values, message):
+    # Snakemake's own message follows the error with the whole schema and
+    # config (1,300 lines for a top-level typo).
+    bad = override(tmp_path, "typo", values)
+    result = snakemake(tmp_path, "--configfile", bad, "-n", check=False)
+    output = result.stdout + result.stderr
+    assert result.returncode != 0
+    assert message in output
+    assert "description" not in output and len(output.splitlines()) < 20
+
+
+@pytest.mark.parametrize(
     "values, key",
     [({"interpolate": {"frames": 7.0}}, "interpolate.frames: 7.0"),
      ({"evaluate": {"parts": [6, 8.0]}}, "evaluate.parts[1]: 8.0")],
