@@ -16,12 +16,14 @@ from partmorph.io.meshes import read_mesh, write_mesh
 from partmorph.segmentation import rigid_segmentation
 
 
-def run_cli(*args, python=()):
-    """The CLI in a fresh interpreter started with the options `python`."""
+def run_cli(*args, python=(), cwd=None):
+    """The CLI in a fresh interpreter started with the options `python`, in
+    the folder `cwd` (default this one)."""
     return subprocess.run(
         [sys.executable, *python, "-m", "partmorph.cli", *map(str, args)],
         capture_output=True,
         text=True,
+        cwd=cwd,
     )
 
 
@@ -74,7 +76,9 @@ def test_contact_routes_reach_the_summary(hand_dir, tmp_path):
 def test_options_the_method_does_not_use_are_named_not_dropped(hand_dir, tmp_path):
     result = interpolate(
         hand_dir, tmp_path / "o", "--method", "arap", "--parts", 2,
-        "--contact-routes", 2, "--seam-width", 5, "--avoid", "3", frames=3,
+        "--contact-routes", 2, "--seam-width", 5, "--avoid", "3",
+        "--neighbours", 5, "--dense-max-shapes", 10, "--up", "y",
+        "--export", "glb", frames=3,
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     warnings = [line for line in result.stderr.splitlines() if "warning" in line]
@@ -85,7 +89,20 @@ def test_options_the_method_does_not_use_are_named_not_dropped(hand_dir, tmp_pat
         "ignored for arap",
         "partmorph: warning: --avoid applies only to --method parts, paper or "
         "whole; ignored for arap",
+        "partmorph: warning: --neighbours applies only to --method parts, paper "
+        "or whole; ignored for arap",
+        "partmorph: warning: --dense-max-shapes applies only to --method parts, "
+        "paper or whole; ignored for arap",
+        "partmorph: warning: --up applies only to --export png, gif or viewer; "
+        "ignored (no picture is made)",
     ]
+    # Each is named only where it is unused.
+    result = interpolate(
+        hand_dir, tmp_path / "p", "--parts", 2, "--neighbours", 5,
+        "--view", "z", "--export", "png", frames=3,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "warning" not in result.stderr
 
 
 @pytest.mark.parametrize("method", ["whole", "linear"])
@@ -346,6 +363,20 @@ def test_an_existing_output_is_never_overwritten(hand_dir, tmp_path):
     result = interpolate(hand_dir, out)
     assert result.returncode != 0 and "already exists and is not empty" in result.stderr
     assert [p.name for p in out.iterdir()] == ["mine.txt"]
+
+
+@pytest.mark.parametrize("command", ["interpolate", "generate"])
+def test_an_empty_output_path_is_named(hand_dir, tmp_path, command):
+    # Path("") is the current directory: the error would name ".".
+    args = (
+        [hand_dir, "--source", "0", "--target", "1", "--frames", 3]
+        if command == "interpolate"
+        else ["hand", "--shapes", 2]
+    )
+    result = run_cli(command, *args, "--out", "", cwd=tmp_path)
+    assert result.returncode == 2
+    assert "argument --out: an empty path" in result.stderr
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):

@@ -195,7 +195,7 @@ def _add_query_options(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help=f"method parts: every part, the dominant one too, tries its N "
         f"shortest routes through one other shape and keeps the one whose "
-        f"in-betweens have the fewest self-intersecting triangles, 0..."
+        f"in-betweens have the fewest self-intersecting triangles, 0.."
         f"{MAX_CONTACT_ROUTES} (default {QUERY.contact_routes}: the shortest "
         f"paths); seconds per query",
     )
@@ -227,13 +227,16 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
     """Where the frames go, in which format, with which extras."""
     p.add_argument(
         "--out",
-        type=Path,
+        type=output_path,
         required=True,
         help="output directory (must not exist, or be an empty folder other than "
-        "the current directory)",
+        "the current directory and not a symbolic link)",
     )
     p.add_argument(
-        "--format", choices=MESH_FORMATS, default="ply", help="frame mesh format"
+        "--format",
+        choices=MESH_FORMATS,
+        default="ply",
+        help="frame mesh format (default %(default)s)",
     )
     p.add_argument(
         "--export",
@@ -247,6 +250,14 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--view", help="axis towards the camera in pictures (default: auto)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def output_path(text: str) -> Path:
+    """An `--out` path; an empty one is refused here, where Path("") would
+    become the current directory."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path")
+    return Path(text)
 
 
 def _add_generate_parser(sub: argparse._SubParsersAction) -> None:
@@ -270,7 +281,10 @@ def _add_generate_parser(sub: argparse._SubParsersAction) -> None:
         help="mesh density (default: the kind's own, ~3000 vertices)",
     )
     g.add_argument(
-        "--out", type=Path, required=True, help="output directory (new or empty)"
+        "--out",
+        type=output_path,
+        required=True,
+        help="output directory (new or empty)",
     )
     g.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
@@ -281,9 +295,10 @@ def _add_metrics_parser(sub: argparse._SubParsersAction) -> None:
         help="score any mesh sequence: volume change V and self-intersection P",
         description=(
             "Score the in-between FRAME files of a sequence from SOURCE to TARGET "
-            "(all with the same faces) and print one JSON object with V, P, "
-            "source_P, target_P, warnings and per frame its volume and P; the "
-            "warnings (an inside-out mesh, large holes) go to stderr as well."
+            "(all with the same faces) and print one JSON object with V, V_lerp, "
+            "P, source_P, target_P, warnings (and the volumes and unit they "
+            "come from) and per frame its alpha, volume and P; the warnings "
+            "(an inside-out mesh, large holes) go to stderr as well."
         ),
     )
     m.add_argument("--source", required=True, type=Path, help="source mesh file")
@@ -492,18 +507,42 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
     except QueryError as error:
         option = f"--{error.field.replace('_', '-')}"
         raise PartmorphError(error.named(option)) from None
-    # Options the method does not use: said, not silently dropped.
+    # Options the method (or the extras) do not use: said, not silently
+    # dropped.
     ignored = {name: METHOD_FIELDS[name] for name in query.ignored()}
-    if args.avoid.strip() and query.method not in PATH_METHODS:
-        ignored["avoid"] = PATH_METHODS
-    for name, users in ignored.items() if not args.quiet else ():
-        methods = " or ".join(
-            [", ".join(users[:-1]), users[-1]] if users[1:] else users
-        )
-        print(f"partmorph: warning: --{name.replace('_', '-')} applies only to "
-              f"--method {methods}; ignored for {query.method}",
-              file=sys.stderr)  # fmt: skip
+    if query.method not in PATH_METHODS:  # no path, so no graph is searched
+        if args.avoid.strip():
+            ignored["avoid"] = PATH_METHODS
+        for name, default in GRAPH_OPTIONS.items():
+            if getattr(args, name) != default:
+                ignored[name] = PATH_METHODS
+    unused = {
+        name: PICTURE_EXPORTS
+        for name in ("up", "view")
+        if getattr(args, name) is not None and not set(kinds) & set(PICTURE_EXPORTS)
+    }
+    if not args.quiet:
+        for name, users in ignored.items():
+            _warn_ignored(name, f"--method {_either(users)}", f"for {query.method}")
+        for name, users in unused.items():
+            _warn_ignored(name, f"--export {_either(users)}", "(no picture is made)")
     return kinds, query
+
+
+GRAPH_OPTIONS = {"neighbours": DEFAULT_NEIGHBOURS, "dense_max_shapes": DENSE_MAX_SHAPES}
+"""The graphs' options and their defaults: only the path methods search them."""
+PICTURE_EXPORTS = ("png", "gif", "viewer")
+"""The extras that `--up` and `--view` orient."""
+
+
+def _either(names: tuple[str, ...]) -> str:
+    """ "a", "a or b", "a, b or c"."""
+    return " or ".join([", ".join(names[:-1]), names[-1]] if names[1:] else names)
+
+
+def _warn_ignored(name: str, users: str, why: str) -> None:
+    print(f"partmorph: warning: --{name.replace('_', '-')} applies only to "
+          f"{users}; ignored {why}", file=sys.stderr)  # fmt: skip
 
 
 def _avoided_shapes(
