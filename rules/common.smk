@@ -40,9 +40,10 @@ def _fail(message):
 
 
 def _strict_schema_errors():
-    """The config's errors against the schema, each as "key.path: message",
-    with floats refused where the schema wants integers: JSON Schema's
-    "integer" admits 7.0 and 1e308, which range() and numpy's counts do not."""
+    """The config's errors against the schema, each as "key.path: message"
+    (the message alone at the top level), with floats refused where the
+    schema wants integers: JSON Schema's "integer" admits 7.0 and 1e308,
+    which range() and numpy's counts do not."""
     ints = Draft202012Validator.TYPE_CHECKER.redefine(
         "integer", lambda checker, value: type(value) is int
     )
@@ -55,14 +56,15 @@ def _strict_schema_errors():
 
 try:
     validate(config, SCHEMA)  # also fills in the schema's defaults
-except WorkflowError:
-    # Snakemake's message holds the whole schema and config after the
-    # error: name the key, and only that.
-    for _error in _strict_schema_errors():
-        _fail(_error)
-    raise
+    _rejected = None
+except WorkflowError as error:
+    # Its message holds the whole schema and config after the error: the
+    # strict check's names the key, and only that.
+    _rejected = error
 for _error in _strict_schema_errors():
     _fail(_error)
+if _rejected is not None:  # no schema here lets this happen: the long message
+    raise _rejected
 
 ENV = "../envs/partmorph.yaml"
 ROOT = config["results"]

@@ -90,19 +90,23 @@ def test_options_the_method_does_not_use_are_named_not_dropped(hand_dir, tmp_pat
         "partmorph: warning: --avoid applies only to --method parts, paper or "
         "whole; ignored for arap",
         "partmorph: warning: --neighbours applies only to --method parts, paper "
-        "or whole; ignored for arap",
+        "or whole; arap's frames do not use it",
         "partmorph: warning: --dense-max-shapes applies only to --method parts, "
-        "paper or whole; ignored for arap",
+        "paper or whole; arap's frames do not use it",
         "partmorph: warning: --up applies only to --export png, gif or viewer; "
         "ignored (no picture is made)",
     ]
     # Each is named only where it is unused.
-    result = interpolate(
-        hand_dir, tmp_path / "p", "--parts", 2, "--neighbours", 5,
-        "--view", "z", "--export", "png", frames=3,
-    )  # fmt: skip
-    assert result.returncode == 0, result.stderr
-    assert "warning" not in result.stderr
+    for i, used in enumerate(
+        [("--method", "parts", "--neighbours", 5, "--view", "z", "--export", "png"),
+         ("--method", "whole", "--dense-max-shapes", 10, "--up", "y",
+          "--export", "viewer")]
+    ):  # fmt: skip
+        result = interpolate(
+            hand_dir, tmp_path / f"p{i}", "--parts", 2, *used, frames=3
+        )
+        assert result.returncode == 0, result.stderr
+        assert "warning" not in result.stderr
 
 
 @pytest.mark.parametrize("method", ["whole", "linear"])

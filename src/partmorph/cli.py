@@ -255,7 +255,7 @@ def _add_output_options(p: argparse.ArgumentParser) -> None:
 def output_path(text: str) -> Path:
     """An `--out` path; an empty one is refused here, where Path("") would
     become the current directory."""
-    if not text.strip():
+    if not text:
         raise argparse.ArgumentTypeError("an empty path")
     return Path(text)
 
@@ -284,7 +284,8 @@ def _add_generate_parser(sub: argparse._SubParsersAction) -> None:
         "--out",
         type=output_path,
         required=True,
-        help="output directory (new or empty)",
+        help="output directory (new, or an empty folder other than the current "
+        "directory and not a symbolic link)",
     )
     g.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
@@ -410,7 +411,8 @@ def _write_exports(directory: Path, kinds: list[str], frames, F, alphas, args) -
 
     if not kinds:
         return
-    camera = fit_camera(frames, args.up, args.view)
+    if set(kinds) & set(PICTURE_EXPORTS):
+        camera = fit_camera(frames, args.up, args.view)
     if "glb" in kinds or "viewer" in kinds:
         write_glb(directory / "sequence.glb", frames, F)
     if "viewer" in kinds:
@@ -510,22 +512,28 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
     # Options the method (or the extras) do not use: said, not silently
     # dropped.
     ignored = {name: METHOD_FIELDS[name] for name in query.ignored()}
-    if query.method not in PATH_METHODS:  # no path, so no graph is searched
-        if args.avoid.strip():
-            ignored["avoid"] = PATH_METHODS
-        for name, default in GRAPH_OPTIONS.items():
-            if getattr(args, name) != default:
-                ignored[name] = PATH_METHODS
-    unused = {
-        name: PICTURE_EXPORTS
-        for name in ("up", "view")
-        if getattr(args, name) is not None and not set(kinds) & set(PICTURE_EXPORTS)
-    }
+    takes_path = query.method in PATH_METHODS
+    if args.avoid.strip() and not takes_path:
+        ignored["avoid"] = PATH_METHODS
+    # The graphs are built all the same (summary.json records them), but a
+    # method that takes no path searches none.
+    unused_graphs = [
+        name
+        for name, default in GRAPH_OPTIONS.items()
+        if not takes_path and getattr(args, name) != default
+    ]
+    pictures = set(kinds) & set(PICTURE_EXPORTS)
+    unused_axes = [] if pictures else [a for a in ("up", "view") if getattr(args, a)]
     if not args.quiet:
+        method = query.method
         for name, users in ignored.items():
-            _warn_ignored(name, f"--method {_either(users)}", f"for {query.method}")
-        for name, users in unused.items():
-            _warn_ignored(name, f"--export {_either(users)}", "(no picture is made)")
+            _warn_ignored(name, f"--method {_either(users)}", f"ignored for {method}")
+        for name in unused_graphs:
+            paths = f"--method {_either(PATH_METHODS)}"
+            _warn_ignored(name, paths, f"{method}'s frames do not use it")
+        for name in unused_axes:
+            exports = f"--export {_either(PICTURE_EXPORTS)}"
+            _warn_ignored(name, exports, "ignored (no picture is made)")
     return kinds, query
 
 
@@ -536,13 +544,15 @@ PICTURE_EXPORTS = ("png", "gif", "viewer")
 
 
 def _either(names: tuple[str, ...]) -> str:
-    """ "a", "a or b", "a, b or c"."""
+    """The names as a list in prose: a; a or b; a, b or c."""
     return " or ".join([", ".join(names[:-1]), names[-1]] if names[1:] else names)
 
 
-def _warn_ignored(name: str, users: str, why: str) -> None:
+def _warn_ignored(name: str, users: str, outcome: str) -> None:
+    """Warns that the option `name` ("seam_width") applies only to `users`
+    ("--method paper"), and what comes of it here."""
     print(f"partmorph: warning: --{name.replace('_', '-')} applies only to "
-          f"{users}; ignored {why}", file=sys.stderr)  # fmt: skip
+          f"{users}; {outcome}", file=sys.stderr)  # fmt: skip
 
 
 def _avoided_shapes(
