@@ -51,7 +51,27 @@ def _strict_schema_errors():
     for error in strict(yaml.safe_load(SCHEMA.read_text())).iter_errors(config):
         path = (f"[{k}]" if isinstance(k, int) else f".{k}" for k in error.absolute_path)
         key = "".join(path).lstrip(".")
-        yield f"{key}: {error.message}" if key else error.message
+        message = _schema_message(error)
+        yield f"{key}: {message}" if key else message
+
+
+def _schema_message(error):
+    """The error's message; for a value that no branch of a oneOf or anyOf
+    takes ("not valid under any of the given schemas"), the reasons of the
+    branches of its type, or the types it could have had."""
+    if not error.context:
+        return error.message
+    branches = {}
+    for e in error.context:
+        branches.setdefault(e.relative_schema_path[0], []).append(e)
+
+    def of_type(e):  # a branch of another type fails on its own "type"
+        return list(e.relative_schema_path)[1:] == ["type"]
+
+    typed = [e for errors in branches.values() if not any(map(of_type, errors))
+             for e in errors]  # fmt: skip
+    reasons = typed or filter(of_type, error.context)
+    return "; ".join(dict.fromkeys(e.message for e in reasons))
 
 
 try:

@@ -688,7 +688,11 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
     [({"interpolat": {"frames": 5}},
       "config: Additional properties are not allowed ('interpolat' was unexpected)"),
      ({"interpolate": {"methods": ["parts", "prats"]}},
-      "config: interpolate.methods[1]: 'prats' is not one of")],
+      "config: interpolate.methods[1]: 'prats' is not one of"),
+     ({"render": {"up": "w"}},
+      "config: render.up: 'w' is not one of ['x', 'y', 'z', '-x', '-y', '-z']"),
+     ({"render": {"up": 5}},
+      "config: render.up: 5 is not of type 'null'; 5 is not of type 'string'")],
 )  # fmt: skip
 def test_a_config_typo_is_named_without_the_schema(tmp_path, values, message):
     # Snakemake's own message follows the error with the whole schema and
