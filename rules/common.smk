@@ -61,15 +61,12 @@ def _schema_message(error):
     branches of its type, or the types it could have had."""
     if not error.context:
         return error.message
-    branches = {}
-    for e in error.context:
-        branches.setdefault(e.relative_schema_path[0], []).append(e)
 
     def of_type(e):  # a branch of another type fails on its own "type"
         return list(e.relative_schema_path)[1:] == ["type"]
 
-    typed = [e for errors in branches.values() if not any(map(of_type, errors))
-             for e in errors]  # fmt: skip
+    other = {e.relative_schema_path[0] for e in error.context if of_type(e)}
+    typed = [e for e in error.context if e.relative_schema_path[0] not in other]
     reasons = typed or filter(of_type, error.context)
     return "; ".join(dict.fromkeys(e.message for e in reasons))
 
