@@ -90,9 +90,9 @@ def test_options_the_method_does_not_use_are_named_not_dropped(hand_dir, tmp_pat
         "partmorph: warning: --avoid applies only to --method parts, paper or "
         "whole; ignored for arap",
         "partmorph: warning: --neighbours applies only to --method parts, paper "
-        "or whole; arap's frames do not use it",
+        "or whole; ignored (arap walks no graph)",
         "partmorph: warning: --dense-max-shapes applies only to --method parts, "
-        "paper or whole; arap's frames do not use it",
+        "paper or whole; ignored (arap walks no graph)",
         "partmorph: warning: --up applies only to --export png, gif or viewer; "
         "ignored (no picture is made)",
     ]
@@ -126,6 +126,12 @@ def test_hand_baselines(hand_dir, tmp_path, method):
         assert summary["avoided_self_intersecting"]
     if method == "linear":
         assert summary["paths"][0]["shapes"] == ["0", "20"]
+        # No path, so no graphs are built or timed.
+        assert summary["graphs"] is None
+        assert "edge_weights" not in summary["timings_ms"]
+    else:
+        assert summary["graphs"]["kind"] == "complete"
+        assert "edge_weights" in summary["timings_ms"]
     assert (tmp_path / "o" / "frame_004.obj").exists()
 
 

@@ -73,3 +73,18 @@ def test_the_synthesized_shapes_reach_the_method_parts():
     np.testing.assert_array_equal(
         pipeline.interpolator.gradient.synthesized, marked.synthesized_mask
     )
+
+
+def test_without_graphs_only_the_methods_that_take_no_path_run():
+    db, labels = _database()
+    weighed = build_pipeline(db, 0, labels=labels)
+    bare = build_pipeline(db, 0, labels=labels, graphs=False)
+    assert bare.graphs is None and bare.weights_ms is None
+    alphas = np.linspace(0.0, 1.0, 4)
+    for method in ("linear", "arap"):
+        with_graphs = weighed.interpolator.interpolate(1, 8, alphas, Query(method))
+        without = bare.interpolator.interpolate(1, 8, alphas, Query(method))
+        np.testing.assert_array_equal(without.frames, with_graphs.frames)
+    for method in ("parts", "paper", "whole"):
+        with pytest.raises(PartmorphError, match=f"'{method}' walks the graphs"):
+            bare.interpolator.interpolate(1, 8, alphas, Query(method))

@@ -444,7 +444,7 @@ def interpolate_command(args: argparse.Namespace) -> None:
         )
     avoided = _avoided_shapes(args.avoid, db, query, source, target)
     reference = source if args.reference is None else db.index(args.reference)
-    pipeline, parts_from = _pipeline(args, db, reference)
+    pipeline, parts_from = _pipeline(args, db, reference, query)
     segmentation = pipeline.segmentation
     avoid = avoided_shapes(
         segmentation.part_count, db.shape_count, list(avoided.values())
@@ -461,10 +461,11 @@ def interpolate_command(args: argparse.Namespace) -> None:
             "parts": list(segmentation.part_names),
             "dominant": segmentation.part_names[segmentation.dominant],
         },
-        "graphs": pipeline.graphs.summary(),
+        "graphs": None if pipeline.graphs is None else pipeline.graphs.summary(),
         **sequence.summary(db.names, segmentation.part_names),
     }
-    summary["timings_ms"] = {"edge_weights": pipeline.weights_ms, **sequence.timings_ms}
+    weighed = {} if pipeline.graphs is None else {"edge_weights": pipeline.weights_ms}
+    summary["timings_ms"] = {**weighed, **sequence.timings_ms}
     write_sequence(
         args.out,
         sequence.frames,
@@ -515,8 +516,7 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
     takes_path = query.method in PATH_METHODS
     if args.avoid.strip() and not takes_path:
         ignored["avoid"] = PATH_METHODS
-    # The graphs are built all the same (summary.json records them), but a
-    # method that takes no path searches none.
+    # A method that takes no path gets no graphs (`_pipeline`).
     unused_graphs = [
         name
         for name, default in GRAPH_OPTIONS.items()
@@ -530,7 +530,7 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
             _warn_ignored(name, f"--method {_either(users)}", f"ignored for {method}")
         for name in unused_graphs:
             paths = f"--method {_either(PATH_METHODS)}"
-            _warn_ignored(name, paths, f"{method}'s frames do not use it")
+            _warn_ignored(name, paths, f"ignored ({method} walks no graph)")
         for name in unused_axes:
             exports = f"--export {_either(PICTURE_EXPORTS)}"
             _warn_ignored(name, exports, "ignored (no picture is made)")
@@ -570,14 +570,16 @@ def _avoided_shapes(
 
 
 def _pipeline(
-    args: argparse.Namespace, db: Database, reference: int
+    args: argparse.Namespace, db: Database, reference: int, query: Query
 ) -> tuple[Pipeline, str]:
     """The database segmented (`--labels` or `--parts`), aligned on the
-    reference and weighed; and where its parts came from."""
+    reference and, for a method that takes a path, weighed (the graphs of
+    10,000 shapes take a minute); and where its parts came from."""
     K = DEFAULT_PARTS if args.parts is None else args.parts
     pipeline = build_pipeline(
         db, reference, K, args.labels, args.dominant,
         neighbours=args.neighbours, dense_max_shapes=args.dense_max_shapes,
+        graphs=query.method in PATH_METHODS,
     )  # fmt: skip
     if args.labels is not None:
         return pipeline, str(args.labels)

@@ -133,7 +133,8 @@ class Interpolator:
     F : (f, 3) triangles.
     segmentation : the parts.
     W : (K, m, m) part weights (`graphs.edge_weights`) or their
-        `graphs.KnnGraphs`.
+        `graphs.KnnGraphs`; None: no graphs, for the methods that take no
+        path (linear and arap) only.
     self_intersecting : (K, m) bool, the parts of the shapes that
         self-intersect (`graphs.self_intersecting_parts`), if known; else
         found when first needed.
@@ -146,7 +147,7 @@ class Interpolator:
     X: np.ndarray
     F: np.ndarray
     segmentation: Segmentation
-    W: np.ndarray | KnnGraphs
+    W: np.ndarray | KnnGraphs | None
     self_intersecting: np.ndarray | None = None
     whole_W: np.ndarray | KnnGraphs | None = None
     synthesized: np.ndarray | None = None
@@ -157,7 +158,7 @@ class Interpolator:
         X: np.ndarray,
         F: np.ndarray,
         segmentation: Segmentation,
-        W: np.ndarray | KnnGraphs,
+        W: np.ndarray | KnnGraphs | None,
         self_intersecting: np.ndarray | None = None,
         whole_W: np.ndarray | KnnGraphs | None = None,
         synthesized: np.ndarray | None = None,
@@ -169,7 +170,8 @@ class Interpolator:
         X : (m, n, 3) aligned database.
         F : (f, 3) triangles.
         segmentation : the parts.
-        W : (K, m, m) part weights, or their `graphs.KnnGraphs`.
+        W : (K, m, m) part weights, or their `graphs.KnnGraphs`; None: no
+            graphs, and only the methods that take no path can be asked.
         self_intersecting : (K, m) bool `graphs.self_intersecting_parts` of
             the database, when already at hand (the workflow's artifact).
         whole_W : the whole shape's graph (`graphs.PartGraphs.whole_graph`);
@@ -276,8 +278,9 @@ class Interpolator:
             self.X,
             self.F,
             one,
-            self.W.sum(axis=0, keepdims=True) if self.whole_W is None else self.whole_W,
-        )
+            self.whole_W if self.W is None or self.whole_W is not None
+            else self.W.sum(axis=0, keepdims=True),
+        )  # fmt: skip
 
     @cached_property
     def _tested_shapes(self) -> dict[int, np.ndarray]:
@@ -528,6 +531,11 @@ class Interpolator:
             raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
         check_index("source", source, len(self.X))
         check_index("target", target, len(self.X))
+        if self.W is None and query.method in PATH_METHODS:
+            raise PartmorphError(
+                f"the method {query.method!r} walks the graphs, and this "
+                "interpolator was made without them (W=None)"
+            )
         avoid_self_intersecting = query.avoids_self_intersecting
         # Known for every shape (the workflow's artifact, or computed once):
         # avoided like any shape. Else only the shapes a path passes through

@@ -132,7 +132,7 @@ def segmentation_graphs(
 def graphs_interpolator(
     aligned: Database,
     segmentation: Segmentation,
-    graphs: PartGraphs,
+    graphs: PartGraphs | None,
     self_intersecting: np.ndarray | None = None,
 ) -> Interpolator:
     """The `interpolate.Interpolator` of an aligned database and its graphs.
@@ -141,13 +141,15 @@ def graphs_interpolator(
     ----------
     aligned : the aligned database, X (m, n, 3) and F (f, 3).
     segmentation : its K parts.
-    graphs : their `graphs.PartGraphs`.
+    graphs : their `graphs.PartGraphs`; None: none, for the methods that take
+        no path.
     self_intersecting : (K, m) bool, where part k of shape i self-intersects
         (the workflow's artifact), if known.
     """
+    W, whole = (None, None) if graphs is None else (graphs.W, graphs.whole)
     return Interpolator.prepare(
-        aligned.X, aligned.F, segmentation, graphs.W, self_intersecting,
-        graphs.whole, aligned.synthesized_mask,
+        aligned.X, aligned.F, segmentation, W, self_intersecting, whole,
+        aligned.synthesized_mask,
     )  # fmt: skip
 
 
@@ -161,8 +163,9 @@ class Pipeline:
     segmentation : its K parts.
     reference : the shape the others are aligned to.
     R : (m, 3, 3) rotations. t : (m, 3) translations of the alignment.
-    graphs : the `graphs.PartGraphs`.
-    weights_ms : the time the graphs took.
+    graphs : the `graphs.PartGraphs`; None when built without
+        (`build_pipeline`'s `graphs`).
+    weights_ms : the time the graphs took; None without graphs.
     interpolator : the `interpolate.Interpolator`.
     """
 
@@ -171,8 +174,8 @@ class Pipeline:
     reference: int
     R: np.ndarray
     t: np.ndarray
-    graphs: PartGraphs
-    weights_ms: float
+    graphs: PartGraphs | None
+    weights_ms: float | None
     interpolator: Interpolator
 
 
@@ -185,6 +188,7 @@ def build_pipeline(
     max_shapes: int = SEGMENTATION_SHAPES,
     neighbours: int = DEFAULT_NEIGHBOURS,
     dense_max_shapes: int = DENSE_MAX_SHAPES,
+    graphs: bool = True,
 ) -> Pipeline:
     """Segment, align and weigh a database: everything a query needs.
 
@@ -197,6 +201,8 @@ def build_pipeline(
     parts, labels, dominant, max_shapes : the parts
         (`database_segmentation`).
     neighbours, dense_max_shapes : the graphs (`graphs.part_graphs`).
+    graphs : False: no graphs, for queries of the methods that take no path
+        (linear, arap), which on a large database saves most of the set-up.
 
     Returns
     -------
@@ -206,10 +212,12 @@ def build_pipeline(
         db, reference, parts, labels, dominant, max_shapes
     )
     aligned, R, t = aligned_database(db, segmentation, reference)
-    graphs, weights_ms = segmentation_graphs(
-        aligned, segmentation, neighbours, dense_max_shapes
+    weighed, weights_ms = (
+        segmentation_graphs(aligned, segmentation, neighbours, dense_max_shapes)
+        if graphs
+        else (None, None)
     )
-    interpolator = graphs_interpolator(aligned, segmentation, graphs)
+    interpolator = graphs_interpolator(aligned, segmentation, weighed)
     return Pipeline(
-        aligned, segmentation, reference, R, t, graphs, weights_ms, interpolator
+        aligned, segmentation, reference, R, t, weighed, weights_ms, interpolator
     )
