@@ -270,3 +270,16 @@ def test_a_ply_point_cloud_is_named_as_one(tmp_path):
     trimesh.PointCloud(V).export(tmp_path / "points.ply")
     with pytest.raises(PartmorphError, match="has 20 vertices but no faces"):
         read_mesh(tmp_path / "points.ply")
+
+
+def test_an_obj_of_several_materials_is_read_whole_or_refused(tmp_path):
+    # trimesh splits it into one mesh per material, with its own copies of
+    # the vertices: every mesh is concatenated, and the count check names it.
+    path = tmp_path / "two.obj"
+    corners = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\n"
+    path.write_text(corners + "usemtl a\nf 4 5 6\nusemtl b\nf 1 2 3\n")
+    with pytest.raises(PartmorphError, match="6 vertex lines .* but 12 and 2"):
+        read_mesh(path)
+    path.write_text(corners + "o a\nf 4 5 6\no b\nf 1 2 3\n")
+    V, F = read_mesh(path)
+    assert np.array_equal(V[3], [0, 0, 1]) and F.tolist() == [[3, 4, 5], [0, 1, 2]]

@@ -75,9 +75,7 @@ def rigid_alignment(
     turns = _half_turns(target[dominant_vertices])
     Rc = turns[None] @ R[:, None]  # (m, 4, 3, 3)
     tc = np.einsum("kij,mj->mki", turns, t - c) + c  # (m, 4, 3)
-    moved = np.einsum("mkij,mnj->mkni", Rc, X) + tc[:, :, None, :]
-    residual = ((moved - target) ** 2).sum(axis=(2, 3))  # (m, 4)
-    best = np.argmin(residual, axis=1)
+    best = np.argmin(_candidate_residuals(X, target, Rc, tc), axis=1)
     R, t = Rc[np.arange(m), best], tc[np.arange(m), best]
     # Shapes already aligned (the reference; every shape of a database that
     # was aligned before, such as an augmented one) stay bit for bit.
@@ -90,3 +88,29 @@ def rigid_alignment(
     Y = np.einsum("mij,mnj->mni", R, X) + t[:, None, :]
     Y[still] = X[still]
     return Y, R, t
+
+
+def _candidate_residuals(
+    X: np.ndarray, target: np.ndarray, R: np.ndarray, t: np.ndarray
+) -> np.ndarray:
+    """(m, c) the whole-shape residuals ``sum_v |R[i, k] X[i, v] + t[i, k] -
+    target[v]|^2`` of c candidate motions per shape, up to a constant per
+    shape, without moving any shape c times.
+
+    About the centroids x0 of X[i] and y0 of the target, with x' = x - x0
+    and y' = y - y0, the residual is |x'|^2 + |y'|^2 - 2 tr(R M) + n |R x0
+    + t - y0|^2 with M = sum_v x'_v y'_v^T: only the last two terms depend
+    on the candidate, and M is one (3, 3) per shape.
+
+    Parameters
+    ----------
+    X : (m, n, 3) shapes. target : (n, 3) the shape they are fitted to.
+    R : (m, c, 3, 3) rotations. t : (m, c, 3) translations.
+    """
+    x0 = X.mean(axis=1)  # (m, 3)
+    y0 = target.mean(axis=0)
+    # Centring the target alone centres the sum (and copies no shape).
+    M = np.swapaxes(X, 1, 2) @ (target - y0)  # (m, 3, 3)
+    trace = np.einsum("mkij,mji->mk", R, M)
+    offset = np.einsum("mkij,mj->mki", R, x0) + t - y0
+    return len(target) * (offset**2).sum(axis=2) - 2.0 * trace

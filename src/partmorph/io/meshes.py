@@ -95,6 +95,23 @@ def _declared_counts(path: Path, data: bytes) -> tuple[int, int] | None:
     return int(text[0]), int(text[1])
 
 
+def _one_mesh(scene):
+    """A loaded `trimesh.Scene` as one mesh: its only mesh when it holds one,
+    untransformed, as a PLY or OFF file and most OBJ files do; else all of
+    them concatenated (`Scene.to_mesh`, which copies every mesh twice: a
+    third of the time of reading a database).
+    """
+    import trimesh
+
+    nodes = scene.graph.nodes_geometry
+    if len(nodes) == 1:
+        transform, name = scene.graph[nodes[0]]
+        mesh = scene.geometry.get(name)
+        if isinstance(mesh, trimesh.Trimesh) and np.array_equal(transform, np.eye(4)):
+            return mesh
+    return scene.to_mesh()
+
+
 def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle mesh file (OFF, OBJ or PLY) without reordering anything.
 
@@ -141,12 +158,13 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         # Warnings about what is damaged (NaN casts, ...): refused below.
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
-            mesh = trimesh.load(
-                io.BytesIO(data),
-                file_type=path.suffix[1:].lower(),
-                process=False,
-                force="mesh",
-                maintain_order=True,
+            mesh = _one_mesh(
+                trimesh.load_scene(
+                    io.BytesIO(data),
+                    file_type=path.suffix[1:].lower(),
+                    process=False,
+                    maintain_order=True,
+                )
             )
         V = np.asarray(mesh.vertices, dtype=np.float64)
         F = np.asarray(mesh.faces, dtype=np.int64)
