@@ -1,7 +1,7 @@
 import numpy as np
 from conftest import random_rotations
 
-from partmorph.align import kabsch, rigid_alignment
+from partmorph.align import _candidate_residuals, kabsch, rigid_alignment
 
 
 def test_kabsch_recovers_a_known_rigid_motion():
@@ -61,3 +61,18 @@ def test_aligning_an_aligned_database_changes_nothing():
     Z, R, t = rigid_alignment(Y, dominant)
     assert np.array_equal(Z, Y)  # bit for bit: caches keyed by content still hit
     assert np.array_equal(R, np.broadcast_to(np.eye(3), R.shape))
+
+
+def test_candidates_are_ranked_by_their_whole_shape_residuals():
+    # The residuals up to a constant per shape: their differences are exact.
+    rng = np.random.default_rng(7)
+    X = rng.normal(size=(5, 40, 3)) + rng.normal(scale=20.0, size=(5, 1, 3))
+    target = rng.normal(size=(40, 3))
+    R, _ = np.linalg.qr(rng.normal(size=(5, 4, 3, 3)))
+    t = rng.normal(size=(5, 4, 3))
+    moved = np.einsum("mkij,mnj->mkni", R, X) + t[:, :, None]
+    explicit = ((moved - target) ** 2).sum(axis=(2, 3))
+    scored = _candidate_residuals(X, target, R, t)
+    np.testing.assert_allclose(
+        scored - scored[:, :1], explicit - explicit[:, :1], rtol=1e-9, atol=1e-9
+    )
