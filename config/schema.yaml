@@ -301,7 +301,7 @@ properties:
     properties:
       format:
         type: string
-        enum: [ply, obj, off]
+        enum: [ply, obj, "off"]
         default: ply
         description: Mesh format of the exported frames.
   augment:

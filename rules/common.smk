@@ -24,9 +24,9 @@ from partmorph.augment import (
 from partmorph.errors import PartmorphError
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
 from partmorph.io.artifacts import remesh_cache, tetwild_folder
-from partmorph.io.database import SYNTHESIZED_FILE, mesh_files, shape_name
+from partmorph.io.database import SYNTHESIZED_FILE, announced_vertex_count, mesh_files, shape_name
 from partmorph.io.labels import read_label_file
-from partmorph.io.meshes import read_mesh
+from partmorph.io.meshes import mesh_counts
 from partmorph.present.viewer import bundle_path
 from partmorph.query import METHODS, PATH_METHODS, Query, config_query
 from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
@@ -52,6 +52,8 @@ def _strict_schema_errors():
         path = (f"[{k}]" if isinstance(k, int) else f".{k}" for k in error.absolute_path)
         key = "".join(path).lstrip(".")
         message = _schema_message(error)
+        if isinstance(error.instance, bool) and error.validator in ("type", "enum"):
+            message += " (YAML reads an unquoted off, on, no or yes as a boolean: quote it)"
         yield f"{key}: {message}" if key else message
 
 
@@ -71,6 +73,10 @@ def _schema_message(error):
     return "; ".join(dict.fromkeys(e.message for e in reasons))
 
 
+# A null generate is none (a config that sets path may drop an inherited
+# one so): snakemake's filling of its defaults would stop on it.
+if isinstance(config.get("database"), dict) and config["database"].get("generate", {}) is None:
+    del config["database"]["generate"]
 try:
     validate(config, SCHEMA)  # also fills in the schema's defaults
     _rejected = None
@@ -136,6 +142,14 @@ else:
         MESH_INPUTS = [str(p) for p in mesh_files(MESH_DIR)]
     except PartmorphError as error:
         _fail(f"database.path: {error}")
+    # What ingest would refuse that the headers show, before any job: once,
+    # by the main process (cluster jobs parse the workflow too).
+    VERTICES = None
+    if workflow.is_main_process:
+        try:
+            VERTICES = announced_vertex_count(MESH_DIR)
+        except PartmorphError as error:
+            _fail(f"database.path: {error}")
     NAMES = [shape_name(Path(p)) for p in MESH_INPUTS]
     # Shape names become wildcard values in file patterns, where braces are
     # wildcards themselves (the CLI takes any name).
@@ -233,7 +247,7 @@ PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
 
 
 def _vertex_count():
-    """The meshes' vertex count: the first file's, or the generated family's."""
+    """The meshes' vertex count: their headers', or the generated family's."""
     if GENERATE is not None:
         # Builds the family's rest mesh (igl, pymeshlab): imported only here.
         from partmorph.synthetic import vertex_count
@@ -241,10 +255,9 @@ def _vertex_count():
         return vertex_count(
             GENERATE["kind"], GENERATE.get("resolution"), remesh_cache()
         )
-    try:
-        return len(read_mesh(MESH_INPUTS[0])[0])
-    except PartmorphError as error:
-        _fail(f"database.path: {error}")
+    if VERTICES is None:  # a job's parse: the main process checked them all
+        return mesh_counts(MESH_INPUTS[0])[0]
+    return VERTICES
 
 
 # A bad label file and more parts than vertices are found here, not in the

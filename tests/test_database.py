@@ -5,8 +5,14 @@ from conftest import tube
 from partmorph.errors import PartmorphError
 from partmorph.graphs import edge_weights
 from partmorph.io.artifacts import save_npz
-from partmorph.io.database import SYNTHESIZED_FILE, Database, ingest, write_database
-from partmorph.io.meshes import coordinate_limit, read_mesh, write_mesh
+from partmorph.io.database import (
+    SYNTHESIZED_FILE,
+    Database,
+    announced_vertex_count,
+    ingest,
+    write_database,
+)
+from partmorph.io.meshes import coordinate_limit, mesh_counts, read_mesh, write_mesh
 
 
 def _write_db(directory, count=3, suffixes=("ply", "obj", "off")):
@@ -283,3 +289,18 @@ def test_an_obj_of_several_materials_is_read_whole_or_refused(tmp_path):
     path.write_text(corners + "o a\nf 4 5 6\no b\nf 1 2 3\n")
     V, F = read_mesh(path)
     assert np.array_equal(V[3], [0, 0, 1]) and F.tolist() == [[3, 4, 5], [0, 1, 2]]
+
+
+def test_the_headers_give_the_counts_and_name_the_odd_file(tmp_path):
+    V, F = _write_db(tmp_path / "db")  # one file of each format
+    for path in sorted((tmp_path / "db").iterdir()):
+        assert mesh_counts(path) == (len(V), len(F))
+    assert announced_vertex_count(tmp_path / "db") == len(V)
+    W, G = tube(rings=6, sections=6)
+    write_mesh(tmp_path / "db" / "s3.off", W, G)
+    with pytest.raises(PartmorphError, match=f"s3.off: has {len(W)} vertices but"):
+        announced_vertex_count(tmp_path / "db")
+    # No readable header: read whole, and what is wrong is named.
+    (tmp_path / "db" / "s3.off").write_text("not a mesh")
+    with pytest.raises(PartmorphError, match="s3.off: cannot read the mesh"):
+        announced_vertex_count(tmp_path / "db")

@@ -31,6 +31,7 @@ from partmorph.graphs import (
 )
 from partmorph.interpolate import MAX_FRAMES
 from partmorph.io.database import MAX_SEED, Database, ingest
+from partmorph.io.export import MESH_FORMATS
 from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import write_mesh
 from partmorph.metrics import VOLUME_METHODS
@@ -575,6 +576,50 @@ def test_a_list_of_synthesized_shapes_is_part_of_the_ingest_version(tmp_path):
     assert len(measured) == len(marked) == 1 and measured != marked
 
 
+def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
+    db = tmp_path / "db"
+    db.mkdir()
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    for i in range(3):
+        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    config = override(tmp_path, "db", {
+        "database": {"name": "s", "path": str(db)},
+        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
+        "evaluate": {"pairs": 1, "parts": []},
+        "augment": {"pairs": 0},
+    })  # fmt: skip
+    # What the headers show: before any job, naming the file.
+    finer = trimesh.creation.icosphere(subdivisions=2)
+    write_mesh(db / "3.ply", finer.vertices, finer.faces)
+    result = snakemake(tmp_path, "--configfile", config, check=False)
+    assert result.returncode != 0
+    assert (
+        f"config: database.path: {db / '3.ply'}: has 162 vertices but the other "
+        "3 shapes (0.ply, 1.ply, 2.ply) have 42"
+    ) in result.stderr
+    (db / "3.ply").write_bytes(b"ply\nformat ascii 1.0\nnonsense")
+    result = snakemake(tmp_path, "--configfile", config, check=False)
+    assert result.returncode != 0
+    assert f"config: database.path: {db / '3.ply'}: cannot read the mesh" in (
+        result.stderr
+    )
+    assert not (tmp_path / "results").exists()
+    # What only reading the vertices finds: the ingest job fails, and its
+    # log, which names the file and the vertex, is on the terminal.
+    lines = ["OFF", "42 80 0", "nan 0 0", *(" ".join(map(str, v))
+             for v in sphere.vertices[1:]), *(f"3 {a} {b} {c}" for a, b, c
+             in sphere.faces)]  # fmt: skip
+    (db / "3.ply").unlink()
+    (db / "3.off").write_text("\n".join(lines) + "\n")
+    result = snakemake(tmp_path, "--configfile", config, check=False)
+    assert result.returncode != 0
+    assert (
+        f"PartmorphError: {db / '3.off'}: has non-finite coordinates (NaN or inf) "
+        "at vertex 0"
+    ) in result.stdout + result.stderr
+    assert not list((tmp_path / "results" / "s").glob("ingest/*/database.npz"))
+
+
 def test_what_would_fail_late_fails_before_any_job(tmp_path):
     hand = real_database("hand")
     db = tmp_path / "db"
@@ -641,6 +686,25 @@ def _integer_keys(node, path=""):
         yield from _integer_keys(node["items"], f"{path}[]")
 
 
+def _enums(node, path=""):
+    """(dotted key, enum) of every enumerated key of a schema."""
+    if "enum" in node:
+        yield path, node["enum"]
+    for key, child in node.get("properties", {}).items():
+        yield from _enums(child, f"{path}.{key}".lstrip("."))
+    for child in (node.get("items"), *node.get("oneOf", []), *node.get("anyOf", [])):
+        if isinstance(child, dict):
+            yield from _enums(child, path)
+
+
+def test_the_schemas_names_are_the_librarys():
+    schema = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
+    enums = dict(_enums(schema))
+    # An unquoted off is YAML's False: a format that no config could name.
+    assert all(isinstance(v, str) for e in enums.values() for v in e), enums
+    assert enums["export.format"] == list(MESH_FORMATS)
+
+
 def test_every_integer_key_is_capped_as_the_library_caps_it():
     schema = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
     maxima = {key: node.get("maximum") for key, node in _integer_keys(schema)}
@@ -692,7 +756,10 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
      ({"render": {"up": "w"}},
       "config: render.up: 'w' is not one of ['x', 'y', 'z', '-x', '-y', '-z']"),
      ({"render": {"up": 5}},
-      "config: render.up: 5 is not of type 'null'; 5 is not of type 'string'")],
+      "config: render.up: 5 is not of type 'null'; 5 is not of type 'string'"),
+     ({"export": {"format": False}},
+      "config: export.format: False is not of type 'string' (YAML reads an "
+      "unquoted off, on, no or yes as a boolean: quote it)")],
 )  # fmt: skip
 def test_a_config_typo_is_named_without_the_schema(tmp_path, values, message):
     # Snakemake's own message follows the error with the whole schema and

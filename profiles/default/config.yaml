@@ -8,3 +8,6 @@ rerun-incomplete: true
 # ancient(), and a changed one is reported; see rules/common.smk).
 rerun-triggers: [input]
 printshellcmds: true
+# A failed job's log (the error that names the file or value) on the
+# terminal, not only its path.
+show-failed-logs: true

@@ -14,6 +14,9 @@ rerun-incomplete: true
 # ancient(), and a changed one is reported; see rules/common.smk).
 rerun-triggers: [input]
 printshellcmds: true
+# A failed job's log (the error that names the file or value) on the
+# terminal, not only its path.
+show-failed-logs: true
 # Shared file systems can show a finished job's files late.
 latency-wait: 60
 default-resources:

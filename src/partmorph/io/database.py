@@ -14,7 +14,13 @@ import numpy as np
 
 from ..errors import PartmorphError, indices_outside
 from .artifacts import atomic_directory, load_npz, save_npz
-from .meshes import MESH_SUFFIXES, coordinate_problem, read_mesh, write_meshes
+from .meshes import (
+    MESH_SUFFIXES,
+    coordinate_problem,
+    mesh_counts,
+    read_mesh,
+    write_meshes,
+)
 
 SYNTHESIZED_FILE = "synthesized.txt"
 """In a database directory, the names of its synthesized shapes, one per
@@ -216,6 +222,43 @@ def _disagreement(
     )
 
 
+def _named_mesh_files(directory: Path) -> tuple[list[Path], list[str]]:
+    """`mesh_files` and their shape names, refusing two files of one name."""
+    files = mesh_files(directory)
+    names = [shape_name(p) for p in files]
+    seen: dict[str, Path] = {}
+    for name, path in zip(names, files, strict=True):
+        if name in seen:
+            raise PartmorphError(
+                f"{path} and {seen[name]} both give the shape name {name!r}"
+            )
+        seen[name] = path
+    return files, names
+
+
+def announced_vertex_count(directory: str | os.PathLike) -> int:
+    """The vertex count of a directory's meshes, from their headers: what
+    `ingest` refuses that no vertex needs to be read for (two files of one
+    name, a file that is no mesh or whose header is damaged, vertex counts
+    that differ), at the cost of reading the files' bytes, not parsing them.
+
+    Parameters
+    ----------
+    directory : folder of OFF/OBJ/PLY files, as `ingest` takes it.
+
+    Returns
+    -------
+    n, the vertex count every file announces. Only `ingest` finds
+    non-finite coordinates, bad face indices and differing faces.
+    """
+    directory = Path(directory)
+    files, _ = _named_mesh_files(directory)
+    counts = [mesh_counts(path)[0] for path in files]
+    if len(set(counts)) > 1:
+        raise _disagreement(directory, files, counts, vertex_counts=True)
+    return counts[0]
+
+
 def ingest(directory: str | os.PathLike) -> Database:
     """Read and validate a directory of meshes in one-to-one correspondence.
 
@@ -237,15 +280,7 @@ def ingest(directory: str | os.PathLike) -> Database:
     vertices are kept, and a hash of each face array.
     """
     directory = Path(directory)
-    files = mesh_files(directory)
-    names = [shape_name(p) for p in files]
-    seen: dict[str, Path] = {}
-    for name, path in zip(names, files, strict=True):
-        if name in seen:
-            raise PartmorphError(
-                f"{path} and {seen[name]} both give the shape name {name!r}"
-            )
-        seen[name] = path
+    files, names = _named_mesh_files(directory)
     synthesized = _synthesized(directory, names)
     X = F0 = None
     counts, faces = [], []

@@ -112,24 +112,10 @@ def _one_mesh(scene):
     return scene.to_mesh()
 
 
-def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
-    """Read a triangle mesh file (OFF, OBJ or PLY) without reordering anything.
-
-    The file must hold exactly the vertices and triangles that its header
-    announces (OFF, PLY) or that its "v" and "f" lines do (OBJ); polygons
-    with more sides are refused, not split.
-
-    Parameters
-    ----------
-    path : path of the mesh file.
-
-    Returns
-    -------
-    V : (n, 3) float64 vertex positions, all finite and within
-        `coordinate_limit(n)`.
-    F : (f, 3) int64 triangle indices, all within 0..n-1.
-    """
-    path = Path(path)
+def _announced(path: Path) -> tuple[bytes, tuple[int, int] | None]:
+    """A mesh file's bytes and the vertex and face counts it announces (None:
+    no readable header), refusing what no header check lets through: not a
+    mesh file, no such file, more than its bytes can hold, a point cloud."""
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise PartmorphError(
             f"{path}: not a mesh file (expected one of {', '.join(MESH_SUFFIXES)})"
@@ -152,6 +138,28 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         raise PartmorphError(
             f"{path}: has {counts[0]} vertices but no faces (a point cloud, not a mesh)"
         )
+    return data, counts
+
+
+def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+    """Read a triangle mesh file (OFF, OBJ or PLY) without reordering anything.
+
+    The file must hold exactly the vertices and triangles that its header
+    announces (OFF, PLY) or that its "v" and "f" lines do (OBJ); polygons
+    with more sides are refused, not split.
+
+    Parameters
+    ----------
+    path : path of the mesh file.
+
+    Returns
+    -------
+    V : (n, 3) float64 vertex positions, all finite and within
+        `coordinate_limit(n)`.
+    F : (f, 3) int64 triangle indices, all within 0..n-1.
+    """
+    path = Path(path)
+    data, counts = _announced(path)
     import trimesh  # half a second: not at import (the workflow's parse)
 
     try:
@@ -194,6 +202,27 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
             "or damaged file, or faces that are not triangles)"
         )
     return V, F
+
+
+def mesh_counts(path: str | os.PathLike) -> tuple[int, int]:
+    """The vertex and face counts of a mesh file, from its header when it has
+    one (OFF, PLY; an OBJ file's "v" and "f" lines), without reading its
+    vertices: the refusals of `read_mesh` that the header shows; a file with
+    no readable header is read whole (`read_mesh` names what is wrong).
+
+    Parameters
+    ----------
+    path : path of the mesh file.
+
+    Returns
+    -------
+    (n, f) the counts of vertices and triangles.
+    """
+    _, counts = _announced(Path(path))
+    if counts is None or 0 in counts:
+        V, F = read_mesh(path)
+        return len(V), len(F)
+    return counts
 
 
 def _ply_bytes(V: np.ndarray, F: np.ndarray) -> bytes:
