@@ -11,6 +11,7 @@ required: [database]
 properties:
   results:
     type: string
+    minLength: 1
     default: results
     description: Root directory of all outputs.
   database:
@@ -156,10 +157,10 @@ properties:
         description: Seed of the random pairs.
       frames:
         type: integer
-        minimum: 2
+        minimum: 3
         maximum: 10000
         default: 7
-        description: Frames per sequence, alpha = i / (frames - 1).
+        description: Frames per sequence, alpha = i / (frames - 1); at least 3, as the evaluation scores the in-betweens.
       methods:
         type: array
         default: [parts, paper, whole, linear]

@@ -27,6 +27,7 @@ from partmorph.io.artifacts import remesh_cache, tetwild_folder
 from partmorph.io.database import SYNTHESIZED_FILE, announced_vertex_count, mesh_files, shape_name
 from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import mesh_counts
+from partmorph.present.axes import axis_vector, view_direction
 from partmorph.present.viewer import bundle_path
 from partmorph.query import METHODS, PATH_METHODS, Query, config_query
 from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
@@ -208,6 +209,12 @@ if INTERPOLATE["avoid_self_intersecting"] is not None:  # null: each method's ow
     QUERY["avoid_self_intersecting"] = INTERPOLATE["avoid_self_intersecting"]
 EXPORT = config["export"]
 RENDER = config["render"]
+try:  # what the schema cannot say: a zero vector, a view along up
+    _axes = {k: axis_vector(RENDER[k]) for k in ("up", "view") if RENDER.get(k) is not None}
+    if len(_axes) == 2:
+        view_direction(_axes["up"], _axes["view"])
+except PartmorphError as error:
+    _fail(f"render.up / render.view: {error}")
 EVALUATE = config["evaluate"]
 TETWILD_CACHE = EVALUATE.get("cache") or str(tetwild_folder())
 # The methods an interpolate job runs for its pair: those the queries and
@@ -346,10 +353,13 @@ def _pairs():
             _fail(f"interpolate.pairs: source and target are both {source!r}")
         pairs.append((source, target))
     if INTERPOLATE["random_pairs"]:
-        for s, t in random_pairs(
-            len(NAMES), INTERPOLATE["random_pairs"], INTERPOLATE["pairs_seed"]
-        ):
-            pairs.append((NAMES[s], NAMES[t]))
+        try:
+            drawn = random_pairs(
+                len(NAMES), INTERPOLATE["random_pairs"], INTERPOLATE["pairs_seed"]
+            )
+        except PartmorphError as error:
+            _fail(f"interpolate.random_pairs: {error}")
+        pairs += [(NAMES[s], NAMES[t]) for s, t in drawn]
     return list(dict.fromkeys(pairs))
 
 
@@ -410,6 +420,12 @@ if AUGMENTATION_ON:
 
 # Evaluation pairs: never an augmentation pair (either way round).
 _index = {name: i for i, name in enumerate(NAMES)}
+if 2 * len(AUGMENT_PAIRS) >= len(NAMES) * (len(NAMES) - 1):
+    _fail(
+        f"augment.pairs: {len(AUGMENT_PAIRS)} is every pair of the {len(NAMES)} "
+        "shapes, and the evaluation takes none of them (either way round): ask "
+        "for fewer"
+    )
 EVALUATION_PAIRS = [
     (NAMES[s], NAMES[t])
     for s, t in evaluation_pairs(

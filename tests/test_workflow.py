@@ -576,6 +576,50 @@ def test_a_list_of_synthesized_shapes_is_part_of_the_ingest_version(tmp_path):
     assert len(measured) == len(marked) == 1 and measured != marked
 
 
+@pytest.mark.parametrize(
+    "values, message",
+    [({"render": {"up": "y", "view": "-y"}},
+      "config: render.up / render.view: the view direction must not be parallel to up"),
+     ({"render": {"view": [0, 0, 0]}},
+      "config: render.up / render.view: an axis must be a non-zero 3-vector"),
+     ({"interpolate": {"frames": 2}}, "config: interpolate.frames: 2 is less than"),
+     ({"results": ""}, "config: results: '' should be non-empty"),
+     ({"interpolate": {"random_pairs": 1000}},
+      "config: interpolate.random_pairs: cannot draw 1000 distinct ordered pairs "
+      "from 24 shapes (at most 552)"),
+     ({"augment": {"pairs": 276, "samples": 1}},
+      "config: augment.pairs: 276 is every pair of the 24 shapes")],
+)  # fmt: skip
+def test_a_config_that_would_fail_in_a_job_is_named_at_parse(tmp_path, values, message):
+    bad = override(tmp_path, "late", values)
+    result = snakemake(tmp_path, "--configfile", bad, "-n", check=False)
+    assert result.returncode != 0
+    assert message in result.stdout + result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_a_null_generate_is_none(tmp_path):
+    db = tmp_path / "db"
+    db.mkdir()
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    for i in range(3):
+        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    config = {
+        "database": {"name": "s", "path": str(db), "generate": None},
+        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
+        "evaluate": {"pairs": 1, "parts": []},
+        "augment": {"pairs": 0},
+    }
+    snakemake(tmp_path, "--configfile", override(tmp_path, "path", config), "-n")
+    config["database"] = {"name": "s", "generate": None}
+    result = snakemake(
+        tmp_path, "--configfile", override(tmp_path, "none", config), "-n", check=False
+    )
+    assert result.returncode != 0 and "'generate' is a required property" in (
+        result.stdout + result.stderr
+    )
+
+
 def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
     db = tmp_path / "db"
     db.mkdir()

@@ -487,7 +487,7 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
     """Everything of an interpolation that can be checked before any work:
     the output folder, the extras, the axes, the ranges; the extras and the
     query."""
-    from .present.render import axis_vector, view_direction
+    from .present.axes import axis_vector, view_direction
     from .present.viewer import bundle_path
 
     ensure_new_directory(args.out)

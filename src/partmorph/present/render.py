@@ -18,9 +18,8 @@ from PIL import Image, ImageDraw, ImageFont
 from ..errors import PartmorphError
 from ..geometry import vertex_normals
 from ..io.artifacts import atomic_path
+from .axes import axis_vector, view_direction
 
-AXES = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}
-AXES.update({f"-{k}": tuple(-c for c in v) for k, v in list(AXES.items())})
 SURFACE = (0.78, 0.72, 0.66)
 BACKGROUND = (255, 255, 255)
 MAX_HEIGHT = 4096
@@ -48,28 +47,6 @@ class Camera:
     view: tuple[float, float, float]
     half_height: float
     aspect: float
-
-
-def axis_vector(name: str | Sequence[float]) -> np.ndarray:
-    """(3,) unit vector of an axis name ("x", "-y", ...) or of a 3-vector."""
-    if isinstance(name, str):
-        if name not in AXES:
-            raise PartmorphError(
-                f"unknown axis {name!r}; choose one of {', '.join(AXES)}"
-            )
-        return np.array(AXES[name], dtype=np.float64)
-    v = np.asarray(name, dtype=np.float64)
-    if v.shape != (3,) or not np.linalg.norm(v) > 0:
-        raise PartmorphError(f"an axis must be a non-zero 3-vector, got {name!r}")
-    return v / np.linalg.norm(v)
-
-
-def view_direction(up: np.ndarray, view: np.ndarray) -> np.ndarray:
-    """(3,) unit `view` made perpendicular to the unit vector `up`."""
-    w = view - (view @ up) * up
-    if not np.linalg.norm(w) > 1e-9:
-        raise PartmorphError("the view direction must not be parallel to up")
-    return w / np.linalg.norm(w)
 
 
 def fit_camera(
