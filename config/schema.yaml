@@ -258,7 +258,7 @@ properties:
         type: array
         default: []
         items: {type: integer, minimum: 1, maximum: 1000}
-        description: Part counts to evaluate besides segment.parts (the paper's, e.g. [2, 5, 9]).
+        description: Part counts to evaluate besides segment.parts (the paper's, e.g. [2, 5, 9]); empty with a label file (segment.labels).
       pairs:
         type: integer
         minimum: 1

@@ -152,7 +152,7 @@ rule augment_comparison:
         manifest=f"{ROOT}/{AUGMENTED_DB}/comparison/{V_COMPARISON}/manifest.json",
     params:
         databases=[DB, AUGMENTED_DB],
-        parts=SEGMENT["parts"],
+        parts=MAIN["parts"],
         methods=[m for m in PATH_METHODS if m in EVALUATE["methods"]],
         version=V_COMPARISON,
     log:

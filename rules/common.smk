@@ -247,10 +247,9 @@ def _chain(db, ingest, parts, segment, segment_inputs):
 
 
 # One chain per part count: the main one (segment.parts) and those of the
-# evaluation (evaluate.parts); a label file gives a single chain.
-PART_COUNTS = [SEGMENT["parts"]] if LABELS else list(
-    dict.fromkeys([SEGMENT["parts"], *EVALUATE["parts"]])
-)
+# evaluation (evaluate.parts); a label file gives a single chain, of its
+# own part count (below).
+PART_COUNTS = list(dict.fromkeys([SEGMENT["parts"], *EVALUATE["parts"]]))
 
 
 def _vertex_count():
@@ -267,21 +266,38 @@ def _vertex_count():
     return VERTICES
 
 
-# A bad label file and more parts than vertices are found here, not in the
-# segment job. Every generated family has far more vertices than any
-# sensible part count, so its mesh is only built to check a large count.
+# A bad label file, more parts than vertices and an unknown dominant part
+# are found here, not in the segment job. Every generated family has far
+# more vertices than any sensible part count, so its mesh is only built to
+# check a large count.
 if LABELS:
+    if EVALUATE["parts"]:
+        _fail(
+            "evaluate.parts: a label file (segment.labels) is the one segmentation "
+            "there is to evaluate; set evaluate.parts to []"
+        )
     try:
-        read_label_file(LABELS[0], _vertex_count())
+        _, _names = read_label_file(LABELS[0], _vertex_count())
     except PartmorphError as error:
         _fail(f"segment.labels: {error}")
-elif GENERATE is None or max(PART_COUNTS) > GENERATED_VERTICES_AT_LEAST:
-    _vertices = _vertex_count()
-    if max(PART_COUNTS) > _vertices:
-        _fail(
-            f"segment.parts / evaluate.parts: {max(PART_COUNTS)} parts for meshes of "
-            f"{_vertices} vertices"
-        )
+    # Its parts, not segment.parts (which it overrides), name the chain, the
+    # tables' rows and the segmentation's version.
+    PART_COUNTS = [len(_names)]
+else:
+    if GENERATE is None or max(PART_COUNTS) > GENERATED_VERTICES_AT_LEAST:
+        _vertices = _vertex_count()
+        if max(PART_COUNTS) > _vertices:
+            _fail(
+                f"segment.parts / evaluate.parts: {max(PART_COUNTS)} parts for "
+                f"meshes of {_vertices} vertices"
+            )
+    # Automatic parts are part0, part1, ... (fewer where pieces merge).
+    _names = [f"part{k}" for k in range(min(PART_COUNTS))]
+if SEGMENT.get("dominant") is not None and SEGMENT["dominant"] not in _names:
+    _fail(
+        f"segment.dominant: {SEGMENT['dominant']!r} is not a part of every "
+        f"segmentation; their parts are {', '.join(_names)}"
+    )
 
 CHAINS = {
     parts: _chain(
@@ -289,7 +305,7 @@ CHAINS = {
     )
     for parts in PART_COUNTS
 }
-MAIN = CHAINS[SEGMENT["parts"]]
+MAIN = CHAINS[PART_COUNTS[0]]
 INGEST_INPUTS = {V_INGEST: MESH_INPUTS}
 SEGMENT_INPUTS = {
     chain["segment"]: {"labels": LABELS, "truth": TRUTH, "inherit": []}
@@ -407,7 +423,7 @@ if AUGMENTATION_ON:
     AUGMENTED_CHAIN = _chain(
         AUGMENTED_DB,
         V_INGEST_AUGMENTED,
-        SEGMENT["parts"],
+        MAIN["parts"],
         {"inherit": MAIN["segment"]},
         {},
     )

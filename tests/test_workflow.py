@@ -620,6 +620,56 @@ def test_a_null_generate_is_none(tmp_path):
     )
 
 
+def test_a_label_file_is_the_one_segmentation_and_its_parts_count(tmp_path):
+    db = tmp_path / "db"
+    db.mkdir()
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    for i in range(3):
+        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    labels = tmp_path / "labels.json"
+    half = len(sphere.vertices) // 2
+    n = len(sphere.vertices)
+    labels.write_text(json.dumps({"top": list(range(half)),
+                                  "bottom": list(range(half, n))}))  # fmt: skip
+    base = {
+        "database": {"name": "s", "path": str(db)},
+        "segment": {"labels": str(labels), "parts": 4},
+        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
+        "evaluate": {"pairs": 1, "parts": []},
+        "augment": {"pairs": 0},
+    }
+
+    def planned(name, values):
+        config = override(tmp_path, name, values)
+        return snakemake(tmp_path, "--configfile", config, "-n", check=False)
+
+    def segment_versions(result):
+        return set(re.findall(r"segment/([0-9a-f]{10})/", result.stdout))
+
+    four = planned("four", base)
+    assert four.returncode == 0, four.stdout + four.stderr
+    # segment.parts, which the label file overrides, names no version.
+    seven = planned("seven", {**base, "segment": {**base["segment"], "parts": 7}})
+    assert segment_versions(four) == segment_versions(seven) and segment_versions(four)
+    result = planned("eval", {**base, "evaluate": {"pairs": 1, "parts": [3]}})
+    assert result.returncode != 0
+    assert "config: evaluate.parts: a label file (segment.labels) is the one" in (
+        result.stdout + result.stderr
+    )
+    result = planned("dom", {**base, "segment": {**base["segment"], "dominant": "x"}})
+    assert result.returncode != 0
+    message = (
+        "config: segment.dominant: 'x' is not a part of every segmentation; "
+        "their parts are top, bottom"
+    )
+    assert message in result.stdout + result.stderr
+    # The tables count the file's two parts (they said segment.parts' 4).
+    snakemake(tmp_path, "--configfile", override(tmp_path, "four", base))
+    table = (tmp_path / "results/s/tables/latest/table2.md").read_text()
+    rows = [line.split(" | ")[:2] for line in table.splitlines()[2:]]
+    assert rows and all(row == ["| s", "2"] for row in rows), table
+
+
 def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
     db = tmp_path / "db"
     db.mkdir()
