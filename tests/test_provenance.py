@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 from conftest import ROOT
 
@@ -11,9 +12,11 @@ from partmorph.workflow import provenance
 from partmorph.workflow.provenance import (
     PACKAGE,
     _imported_modules,
+    now,
     source_digest,
     stage_version,
     verify_outputs,
+    write_manifest,
 )
 
 
@@ -94,3 +97,25 @@ def test_unchanged_files_are_not_read_again(tmp_path, monkeypatch):
     os.utime(stage / "g.npz", ns=(1, 1))
     assert len(verify_outputs([stage], cache)) == 1
     assert reads == [str(stage / "g.npz")]
+
+
+def test_a_moved_results_folder_still_verifies(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    stage = Path("results/db/align/v1")
+    stage.mkdir(parents=True)
+    (stage / "a.npz").write_bytes(b"aaaa")
+    (stage / "pairs").mkdir()
+    manifest = stage / "pairs" / "manifest.json"
+    write_manifest(manifest, "align", "v1", [], [stage / "a.npz"], {}, now(), tmp_path)
+    # Named from the manifest's folder, not from the working directory.
+    assert json.loads(manifest.read_text())["outputs"] == {
+        "../a.npz": provenance.sha256_file(stage / "a.npz")
+    }
+    Path("results").rename("moved")
+    moved = Path("moved/db/align/v1")
+    assert verify_outputs([moved]) == []
+    (moved / "a.npz").write_bytes(b"aaab")
+    assert verify_outputs([moved]) == [
+        f"{moved / 'a.npz'}: corrupt (its sha256 is not the one "
+        f"{moved / 'pairs' / 'manifest.json'} records)"
+    ]

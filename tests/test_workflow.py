@@ -295,12 +295,25 @@ def test_manifests_hash_their_inputs_and_outputs(default_run):
         manifest = json.loads(path.read_text())
         # Only generated data and the run's provenance (the config) read no file.
         assert manifest["inputs"] or manifest["stage"] in ("synthesize", "provenance")
+        # Named from the manifest's folder (or absolute): the results can move.
+        assert manifest["relative_to"] == "manifest"
         for name, digest in {**manifest["inputs"], **manifest["outputs"]}.items():
-            file = Path(name) if Path(name).is_absolute() else default_run / name
-            assert sha256_file(file) == digest, (path, name)
+            assert sha256_file(path.parent / name) == digest, (path, name)
         assert {"packages", "git_commit", "started", "finished", "params"} <= set(
             manifest
         )
+
+
+def test_a_moved_results_folder_is_kept_whole(default_run, tmp_path):
+    # The manifests name their files from their own folders: a copy of the
+    # results, elsewhere and renamed, is the same finished run.
+    moved = tmp_path / "elsewhere" / "kept"
+    shutil.copytree(default_run / "results", moved, symlinks=True)
+    config = override(tmp_path, "moved", {"results": str(moved)})
+    result = snakemake(tmp_path, "--configfile", config, "-n")
+    # Only the run's provenance, versioned by the config, which changed.
+    planned = re.findall(r"^(?:local)?rule (\w+):", result.stdout, re.MULTILINE)
+    assert sorted(planned) == ["all", "provenance"], result.stdout
 
 
 def test_rerun_does_no_work(default_run):

@@ -223,18 +223,26 @@ def write_manifest(
     ----------
     path : where the manifest goes (beside the artifact).
     stage, version : the stage and its version.
-    inputs, outputs : files read and written (hashed now).
+    inputs, outputs : files read and written (hashed now); recorded
+        relative to the manifest's folder (an absolute path stays absolute),
+        so that the results folder can be moved or renamed.
     params : the stage's parameters.
     started : start time (`now()` when the stage began).
     repository : a directory inside the project's git checkout.
     """
+    here = Path(path).parent
+
+    def named(p: str | os.PathLike) -> str:
+        return str(p) if Path(p).is_absolute() else os.path.relpath(p, here)
+
     write_json(
         path,
         {
             "stage": stage,
             "version": version,
-            "inputs": {str(p): sha256_file(p) for p in inputs},
-            "outputs": {str(p): sha256_file(p) for p in outputs},
+            "relative_to": "manifest",
+            "inputs": {named(p): sha256_file(p) for p in inputs},
+            "outputs": {named(p): sha256_file(p) for p in outputs},
             "params": dict(params),
             "packages": package_versions(),
             "git_commit": git_commit(repository),
@@ -242,6 +250,14 @@ def write_manifest(
             "finished": now(),
         },
     )
+
+
+def manifest_path(name: str, base: Path | None) -> str:
+    """The path of a file a manifest names: relative to the manifest's
+    folder `base` (None: to the working directory), or absolute."""
+    if base is None or Path(name).is_absolute():
+        return name
+    return os.path.normpath(base / name)
 
 
 def verify_outputs(
@@ -277,11 +293,15 @@ def verify_outputs(
     )
     for manifest in manifests:
         try:
-            outputs = json.loads(manifest.read_text())["outputs"]
-        except (OSError, ValueError, KeyError, TypeError):
+            data = json.loads(manifest.read_text())
+            outputs = data["outputs"]
+            # Older manifests name their files from the working directory.
+            base = manifest.parent if data.get("relative_to") == "manifest" else None
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
             problems.append(f"{manifest}: not a readable manifest")
             continue
-        for name, recorded in outputs.items():
+        for recorded_name, recorded in outputs.items():
+            name = manifest_path(recorded_name, base)
             try:
                 info = os.stat(name)
             except OSError:
