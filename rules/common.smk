@@ -2,7 +2,7 @@
 # versions and the list of pairs. Every output path carries its stage version.
 import re
 import sys
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 import yaml
@@ -29,7 +29,7 @@ from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import mesh_counts
 from partmorph.present.axes import axis_vector, view_direction
 from partmorph.present.viewer import bundle_path
-from partmorph.query import METHODS, PATH_METHODS, Query, config_query
+from partmorph.query import METHOD_FIELDS, METHODS, PATH_METHODS, Query, config_query
 from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
 
 
@@ -182,7 +182,7 @@ REFERENCE = {} if ALIGN.get("reference") is None else {"reference": ALIGN["refer
 GRAPHS = {key: config["graphs"][key] for key in ("neighbours", "dense_max_shapes")}
 INTERPOLATE = config["interpolate"]
 try:  # what the schema cannot say (a finite prune factor: it lets .inf pass)
-    config_query(INTERPOLATE)
+    _QUERY = config_query(INTERPOLATE)
 except PartmorphError as error:
     _fail(error)
 # The queries' parameters, as the Query reads them; each job names its method,
@@ -222,6 +222,27 @@ TETWILD_CACHE = EVALUATE.get("cache") or str(tetwild_folder())
 SEQUENCE_METHODS = [
     m for m in METHODS if m in INTERPOLATE["methods"] or m in EVALUATE["methods"]
 ]
+# A setting that none of those methods uses is said, not silently kept (as
+# the command line warns); it stays in the query, and its version.
+_unused = [
+    name
+    for name in METHOD_FIELDS
+    if all(name in replace(_QUERY, method=m).ignored() for m in SEQUENCE_METHODS)
+]
+if INTERPOLATE["avoid"] and not set(PATH_METHODS) & set(SEQUENCE_METHODS):
+    _unused.append("avoid")
+if workflow.is_main_process:
+    for _name in _unused:
+        _users = METHOD_FIELDS.get(_name, PATH_METHODS)
+        _which = (
+            f"method {_users[0]}, which this config does not run"
+            if len(_users) == 1
+            else f"methods {', '.join(_users)}, none of which this config runs"
+        )
+        print(
+            f"partmorph: warning: interpolate.{_name} applies only to the {_which}",
+            file=sys.stderr,
+        )
 
 
 def _chain(db, ingest, parts, segment, segment_inputs):

@@ -683,6 +683,29 @@ def test_a_label_file_is_the_one_segmentation_and_its_parts_count(tmp_path):
     assert rows and all(row == ["| s", "2"] for row in rows), table
 
 
+def test_settings_that_no_method_of_the_config_uses_are_named(tmp_path):
+    values = {
+        "interpolate": {"methods": ["parts", "linear"], "seam_width": 5,
+                        "contact_routes": 3},
+        "evaluate": {"methods": ["linear", "arap"]},
+        "augment": {"pairs": 0},
+    }  # fmt: skip
+    result = snakemake(tmp_path, "--configfile", override(tmp_path, "u", values), "-n")
+    warnings = [line for line in result.stderr.splitlines() if "warning" in line]
+    # contact_routes is the method parts'; seam_width the method paper's.
+    assert warnings == [
+        "partmorph: warning: interpolate.seam_width applies only to the method "
+        "paper, which this config does not run"
+    ]
+    values = {"interpolate": {"methods": ["linear"], "avoid": ["pose_002"]},
+              "evaluate": {"methods": ["arap"]}, "augment": {"pairs": 0}}  # fmt: skip
+    result = snakemake(tmp_path, "--configfile", override(tmp_path, "a", values), "-n")
+    assert (
+        "partmorph: warning: interpolate.avoid applies only to the methods parts, "
+        "paper, whole, none of which this config runs"
+    ) in result.stderr
+
+
 def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
     db = tmp_path / "db"
     db.mkdir()
