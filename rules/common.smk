@@ -2,7 +2,7 @@
 # versions and the list of pairs. Every output path carries its stage version.
 import re
 import sys
-from dataclasses import fields, replace
+from dataclasses import fields
 from pathlib import Path
 
 import yaml
@@ -29,7 +29,7 @@ from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import mesh_counts
 from partmorph.present.axes import axis_vector, view_direction
 from partmorph.present.viewer import bundle_path
-from partmorph.query import METHOD_FIELDS, METHODS, PATH_METHODS, Query, config_query
+from partmorph.query import METHODS, PATH_METHODS, Query, config_query, unused_settings
 from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
 
 
@@ -53,9 +53,19 @@ def _strict_schema_errors():
         path = (f"[{k}]" if isinstance(k, int) else f".{k}" for k in error.absolute_path)
         key = "".join(path).lstrip(".")
         message = _schema_message(error)
-        if isinstance(error.instance, bool) and error.validator in ("type", "enum"):
+        if isinstance(error.instance, bool) and _takes_text(error.schema):
             message += " (YAML reads an unquoted off, on, no or yes as a boolean: quote it)"
         yield f"{key}: {message}" if key else message
+
+
+def _takes_text(schema):
+    """Whether a schema (or a branch of its oneOf or anyOf) takes a string."""
+    types = schema.get("type", [])
+    if "string" in ([types] if isinstance(types, str) else types):
+        return True
+    if any(isinstance(v, str) for v in schema.get("enum", [])):
+        return True
+    return any(_takes_text(b) for b in (*schema.get("oneOf", []), *schema.get("anyOf", [])))
 
 
 def _schema_message(error):
@@ -224,16 +234,9 @@ SEQUENCE_METHODS = [
 ]
 # A setting that none of those methods uses is said, not silently kept (as
 # the command line warns); it stays in the query, and its version.
-_unused = [
-    name
-    for name in METHOD_FIELDS
-    if all(name in replace(_QUERY, method=m).ignored() for m in SEQUENCE_METHODS)
-]
-if INTERPOLATE["avoid"] and not set(PATH_METHODS) & set(SEQUENCE_METHODS):
-    _unused.append("avoid")
+_unused = unused_settings(_QUERY, SEQUENCE_METHODS, bool(INTERPOLATE["avoid"]))
 if workflow.is_main_process:
-    for _name in _unused:
-        _users = METHOD_FIELDS.get(_name, PATH_METHODS)
+    for _name, _users in _unused.items():
         _which = (
             f"method {_users[0]}, which this config does not run"
             if len(_users) == 1
@@ -315,9 +318,10 @@ else:
     # Automatic parts are part0, part1, ... (fewer where pieces merge).
     _names = [f"part{k}" for k in range(min(PART_COUNTS))]
 if SEGMENT.get("dominant") is not None and SEGMENT["dominant"] not in _names:
+    _shown = ", ".join(_names[:10]) + (", ..." if len(_names) > 10 else "")
     _fail(
         f"segment.dominant: {SEGMENT['dominant']!r} is not a part of every "
-        f"segmentation; their parts are {', '.join(_names)}"
+        f"segmentation; their parts are {_shown}"
     )
 
 CHAINS = {

@@ -6,6 +6,7 @@ import json
 import os
 from pathlib import Path
 
+import pytest
 from conftest import ROOT
 
 from partmorph.workflow import provenance
@@ -99,9 +100,11 @@ def test_unchanged_files_are_not_read_again(tmp_path, monkeypatch):
     assert reads == [str(stage / "g.npz")]
 
 
-def test_a_moved_results_folder_still_verifies(tmp_path, monkeypatch):
+@pytest.mark.parametrize("absolute", [False, True])
+def test_a_moved_results_folder_still_verifies(tmp_path, monkeypatch, absolute):
     monkeypatch.chdir(tmp_path)
     stage = Path("results/db/align/v1")
+    stage = tmp_path / stage if absolute else stage
     stage.mkdir(parents=True)
     (stage / "a.npz").write_bytes(b"aaaa")
     (stage / "pairs").mkdir()
@@ -113,9 +116,19 @@ def test_a_moved_results_folder_still_verifies(tmp_path, monkeypatch):
     }
     Path("results").rename("moved")
     moved = Path("moved/db/align/v1")
+    moved = tmp_path / moved if absolute else moved
     assert verify_outputs([moved]) == []
     (moved / "a.npz").write_bytes(b"aaab")
     assert verify_outputs([moved]) == [
         f"{moved / 'a.npz'}: corrupt (its sha256 is not the one "
         f"{moved / 'pairs' / 'manifest.json'} records)"
+    ]
+
+
+def test_a_manifest_without_a_map_of_outputs_is_named(tmp_path):
+    stage = tmp_path / "align" / "v1"
+    stage.mkdir(parents=True)
+    (stage / "manifest.json").write_text('{"outputs": []}')
+    assert verify_outputs([stage]) == [
+        f"{stage / 'manifest.json'}: not a readable manifest"
     ]

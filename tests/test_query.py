@@ -17,6 +17,7 @@ from partmorph.query import (
     Query,
     QueryError,
     config_query,
+    unused_settings,
 )
 from partmorph.segmentation import SEGMENTATION_SHAPES
 from partmorph.workflow.pipeline import DEFAULT_PARTS
@@ -119,3 +120,16 @@ def test_a_query_names_the_options_its_method_does_not_use():
     assert Query("linear", avoid_self_intersecting=True).ignored() == (
         "avoid_self_intersecting",
     )
+
+
+def test_unused_settings_are_those_no_method_uses():
+    query = Query("parts", seam_width=5, contact_routes=2)
+    # seam_width is the method paper's; contact_routes the method parts'.
+    assert unused_settings(query, ["parts", "linear"]) == {"seam_width": ("paper",)}
+    assert unused_settings(query, ["paper", "parts"]) == {}
+    assert unused_settings(query, ["arap"]) == {
+        "contact_routes": ("parts",),
+        "seam_width": ("paper",),
+    }
+    assert "avoid" in unused_settings(Query(), ["linear", "arap"], avoid=True)
+    assert unused_settings(Query(), ["whole"], avoid=True) == {}

@@ -295,10 +295,12 @@ def test_manifests_hash_their_inputs_and_outputs(default_run):
         manifest = json.loads(path.read_text())
         # Only generated data and the run's provenance (the config) read no file.
         assert manifest["inputs"] or manifest["stage"] in ("synthesize", "provenance")
-        # Named from the manifest's folder (or absolute): the results can move.
+        # The outputs named from the manifest's folder: the results can move.
         assert manifest["relative_to"] == "manifest"
-        for name, digest in {**manifest["inputs"], **manifest["outputs"]}.items():
+        for name, digest in manifest["outputs"].items():
             assert sha256_file(path.parent / name) == digest, (path, name)
+        for name, digest in manifest["inputs"].items():
+            assert sha256_file(default_run / name) == digest, (path, name)
         assert {"packages", "git_commit", "started", "finished", "params"} <= set(
             manifest
         )
@@ -889,7 +891,11 @@ def test_every_integer_key_is_capped_as_the_library_caps_it():
       "config: render.up: 5 is not of type 'null'; 5 is not of type 'string'"),
      ({"export": {"format": False}},
       "config: export.format: False is not of type 'string' (YAML reads an "
-      "unquoted off, on, no or yes as a boolean: quote it)")],
+      "unquoted off, on, no or yes as a boolean: quote it)"),
+     ({"render": {"up": False}}, "(YAML reads an unquoted off, on, no or yes"),
+     # No string would do: no hint.
+     ({"interpolate": {"frames": True}},
+      "config: interpolate.frames: True is not of type 'integer'\n")],
 )  # fmt: skip
 def test_a_config_typo_is_named_without_the_schema(tmp_path, values, message):
     # Snakemake's own message follows the error with the whole schema and

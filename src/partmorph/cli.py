@@ -41,13 +41,13 @@ from .query import (
     MAX_CONTACT_ROUTES,
     MAX_SEAM_WIDTH,
     MAX_TAUBIN_PASSES,
-    METHOD_FIELDS,
     METHODS,
     PATH_METHODS,
     PROGRESSES,
     STRETCHES,
     Query,
     QueryError,
+    unused_settings,
 )
 from .segmentation import MAX_PARTS
 from .synthetic import KINDS, MAX_SHAPES, articulated_family, truth_labels
@@ -512,10 +512,8 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
         raise PartmorphError(error.named(option)) from None
     # Options the method (or the extras) do not use: said, not silently
     # dropped.
-    ignored = {name: METHOD_FIELDS[name] for name in query.ignored()}
+    ignored = unused_settings(query, (query.method,), bool(args.avoid.strip()))
     takes_path = query.method in PATH_METHODS
-    if args.avoid.strip() and not takes_path:
-        ignored["avoid"] = PATH_METHODS
     # A method that takes no path gets no graphs (`_pipeline`).
     unused_graphs = [
         name

@@ -274,13 +274,10 @@ class Interpolator:
         (M2) run on it."""
         labels = np.zeros(len(self.segmentation.labels), dtype=np.int64)
         one = segmentation_from_labels(labels, self.X[0], self.F, ("whole",))
-        return Interpolator(
-            self.X,
-            self.F,
-            one,
-            self.whole_W if self.W is None or self.whole_W is not None
-            else self.W.sum(axis=0, keepdims=True),
-        )  # fmt: skip
+        whole = self.whole_W
+        if whole is None and self.W is not None:
+            whole = self.W.sum(axis=0, keepdims=True)
+        return Interpolator(self.X, self.F, one, whole)
 
     @cached_property
     def _tested_shapes(self) -> dict[int, np.ndarray]:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from .errors import PartmorphError
@@ -199,6 +199,25 @@ class Query:
         if avoid is None:
             avoid = self.method == "parts"
         return avoid and self.method in PATH_METHODS
+
+
+def unused_settings(
+    query: Query, methods: Sequence[str], avoid: bool = False
+) -> dict[str, tuple[str, ...]]:
+    """The settings of `query` set away from their defaults that none of
+    `methods` uses, each with the methods that would (`METHOD_FIELDS`), in
+    field order; then "avoid" when shapes to avoid are given (`avoid`) and
+    none of `methods` takes a path. What the command line and the workflow
+    warn of."""
+    ignored = [set(replace(query, method=m).ignored()) for m in methods]
+    unused = {
+        f.name: METHOD_FIELDS[f.name]
+        for f in fields(Query)
+        if ignored and all(f.name in names for names in ignored)
+    }
+    if avoid and not set(PATH_METHODS) & set(methods):
+        unused["avoid"] = PATH_METHODS
+    return unused
 
 
 def config_query(section: Mapping[str, Any]) -> Query:

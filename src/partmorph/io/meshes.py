@@ -9,11 +9,15 @@ import re
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import PartmorphError, indices_outside
 from .artifacts import atomic_path
+
+if TYPE_CHECKING:
+    import trimesh
 
 MESH_SUFFIXES = (".off", ".obj", ".ply")
 
@@ -95,8 +99,8 @@ def _declared_counts(path: Path, data: bytes) -> tuple[int, int] | None:
     return int(text[0]), int(text[1])
 
 
-def _one_mesh(scene):
-    """A loaded `trimesh.Scene` as one mesh: its only mesh when it holds one,
+def _one_mesh(scene: trimesh.Scene) -> trimesh.Trimesh:
+    """A loaded scene as one mesh: its only mesh when it holds one,
     untransformed, as a PLY or OFF file and most OBJ files do; else all of
     them concatenated (`Scene.to_mesh`, which copies every mesh twice: a
     third of the time of reading a database).
@@ -112,8 +116,15 @@ def _one_mesh(scene):
     return scene.to_mesh()
 
 
-def _announced(path: Path) -> tuple[bytes, tuple[int, int] | None]:
-    """A mesh file's bytes and the vertex and face counts it announces (None:
+HEADER_BYTES = 65536
+"""What `mesh_counts` reads of an OFF or PLY file (its header), at most."""
+
+
+def _announced(
+    path: Path, header_only: bool = False
+) -> tuple[bytes, tuple[int, int] | None]:
+    """A mesh file's bytes (with `header_only`, of an OFF or PLY file, the
+    first `HEADER_BYTES`) and the vertex and face counts it announces (None:
     no readable header), refusing what no header check lets through: not a
     mesh file, no such file, more than its bytes can hold, a point cloud."""
     if path.suffix.lower() not in MESH_SUFFIXES:
@@ -122,17 +133,22 @@ def _announced(path: Path) -> tuple[bytes, tuple[int, int] | None]:
         )
     if not path.is_file():
         raise PartmorphError(f"{path}: no such file")
+    head = header_only and path.suffix.lower() != ".obj"  # OBJ: count lines
     try:
-        data = path.read_bytes()
+        with path.open("rb") as file:
+            data = file.read(HEADER_BYTES if head else -1)
+            size = os.fstat(file.fileno()).st_size
     except OSError as error:
         raise PartmorphError(f"{path}: cannot read the mesh ({error})") from None
+    if head and len(data) < size and b"end_header" not in data and data[:3] == b"ply":
+        return _announced(path)  # a long PLY header: read it all
     counts = _declared_counts(path, data)
     # Every vertex and face takes a few bytes even in binary PLY: a header
     # that announces more is damaged, and must not size any array.
-    if counts is not None and 3 * counts[0] + 4 * counts[1] > len(data):
+    if counts is not None and 3 * counts[0] + 4 * counts[1] > size:
         raise PartmorphError(
             f"{path}: its header announces {counts[0]} vertices and {counts[1]} "
-            f"faces, more than its {len(data)} bytes can hold"
+            f"faces, more than its {size} bytes can hold"
         )
     if counts is not None and counts[0] > 0 and counts[1] == 0:
         raise PartmorphError(
@@ -218,7 +234,7 @@ def mesh_counts(path: str | os.PathLike) -> tuple[int, int]:
     -------
     (n, f) the counts of vertices and triangles.
     """
-    _, counts = _announced(Path(path))
+    _, counts = _announced(Path(path), header_only=True)
     if counts is None or 0 in counts:
         V, F = read_mesh(path)
         return len(V), len(F)

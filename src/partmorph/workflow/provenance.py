@@ -223,26 +223,26 @@ def write_manifest(
     ----------
     path : where the manifest goes (beside the artifact).
     stage, version : the stage and its version.
-    inputs, outputs : files read and written (hashed now); recorded
-        relative to the manifest's folder (an absolute path stays absolute),
-        so that the results folder can be moved or renamed.
+    inputs, outputs : files read and written (hashed now); the outputs,
+        which lie in the manifest's version folder, are named from the
+        manifest's folder, so that a results folder can be moved or renamed
+        (the inputs as given: from the working directory, or absolute).
     params : the stage's parameters.
     started : start time (`now()` when the stage began).
     repository : a directory inside the project's git checkout.
     """
-    here = Path(path).parent
-
-    def named(p: str | os.PathLike) -> str:
-        return str(p) if Path(p).is_absolute() else os.path.relpath(p, here)
-
+    here = os.path.abspath(Path(path).parent)
     write_json(
         path,
         {
             "stage": stage,
             "version": version,
             "relative_to": "manifest",
-            "inputs": {named(p): sha256_file(p) for p in inputs},
-            "outputs": {named(p): sha256_file(p) for p in outputs},
+            "inputs": {str(p): sha256_file(p) for p in inputs},
+            "outputs": {
+                os.path.relpath(os.path.abspath(p), here): sha256_file(p)
+                for p in outputs
+            },
             "params": dict(params),
             "packages": package_versions(),
             "git_commit": git_commit(repository),
@@ -252,12 +252,11 @@ def write_manifest(
     )
 
 
-def manifest_path(name: str, base: Path | None) -> str:
-    """The path of a file a manifest names: relative to the manifest's
-    folder `base` (None: to the working directory), or absolute."""
-    if base is None or Path(name).is_absolute():
-        return name
-    return os.path.normpath(base / name)
+def _manifest_path(name: str, base: Path | None) -> str:
+    """The path of an output a manifest names: from the manifest's folder
+    `base`, or as recorded (None: an older manifest's, from the working
+    directory or absolute)."""
+    return name if base is None else os.path.normpath(base / name)
 
 
 def verify_outputs(
@@ -295,13 +294,15 @@ def verify_outputs(
         try:
             data = json.loads(manifest.read_text())
             outputs = data["outputs"]
+            if not isinstance(outputs, dict):
+                raise TypeError("outputs")
             # Older manifests name their files from the working directory.
             base = manifest.parent if data.get("relative_to") == "manifest" else None
-        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        except (OSError, ValueError, KeyError, TypeError):
             problems.append(f"{manifest}: not a readable manifest")
             continue
         for recorded_name, recorded in outputs.items():
-            name = manifest_path(recorded_name, base)
+            name = _manifest_path(recorded_name, base)
             try:
                 info = os.stat(name)
             except OSError:
