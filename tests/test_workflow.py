@@ -75,6 +75,28 @@ def override(workdir: Path, name: str, values: dict) -> str:
     return str(path)
 
 
+def sphere_database(directory: Path, count: int = 3) -> tuple[Path, trimesh.Trimesh]:
+    """A database folder of `count` scaled icospheres (42 vertices), "0.ply"
+    ...; and the sphere."""
+    directory.mkdir()
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    for i in range(count):
+        write_mesh(directory / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    return directory, sphere
+
+
+def small_config(db: Path, **sections: dict) -> dict:
+    """A config on the database folder `db`: one pair, 0 -> 1, one evaluation
+    pair, no augmentation; `sections` added."""
+    return {
+        "database": {"name": "s", "path": str(db)},
+        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
+        "evaluate": {"pairs": 1, "parts": []},
+        "augment": {"pairs": 0},
+        **sections,
+    }
+
+
 def data_artifacts(workdir: Path) -> dict[str, str]:
     """The sha256 of every result file except manifests, measured timings, logs
     and `latest` links (digests: a failed comparison shows the files, fast)."""
@@ -568,17 +590,8 @@ def test_a_config_violating_the_schema_fails_before_any_job(tmp_path):
 
 
 def test_a_list_of_synthesized_shapes_is_part_of_the_ingest_version(tmp_path):
-    db = tmp_path / "db"
-    db.mkdir()
-    sphere = trimesh.creation.icosphere(subdivisions=1)
-    for i in range(3):
-        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
-    config = {
-        "database": {"name": "s", "path": str(db)},
-        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
-        "evaluate": {"pairs": 1, "parts": []},
-        "augment": {"pairs": 0},
-    }
+    db, _ = sphere_database(tmp_path / "db")
+    config = small_config(db)
     config = override(tmp_path, "db", config)
 
     def planned():
@@ -614,17 +627,9 @@ def test_a_config_that_would_fail_in_a_job_is_named_at_parse(tmp_path, values, m
 
 
 def test_a_null_generate_is_none(tmp_path):
-    db = tmp_path / "db"
-    db.mkdir()
-    sphere = trimesh.creation.icosphere(subdivisions=1)
-    for i in range(3):
-        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
-    config = {
-        "database": {"name": "s", "path": str(db), "generate": None},
-        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
-        "evaluate": {"pairs": 1, "parts": []},
-        "augment": {"pairs": 0},
-    }
+    db, _ = sphere_database(tmp_path / "db")
+    config = small_config(db)
+    config["database"]["generate"] = None
     snakemake(tmp_path, "--configfile", override(tmp_path, "path", config), "-n")
     config["database"] = {"name": "s", "generate": None}
     result = snakemake(
@@ -636,23 +641,13 @@ def test_a_null_generate_is_none(tmp_path):
 
 
 def test_a_label_file_is_the_one_segmentation_and_its_parts_count(tmp_path):
-    db = tmp_path / "db"
-    db.mkdir()
-    sphere = trimesh.creation.icosphere(subdivisions=1)
-    for i in range(3):
-        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    db, sphere = sphere_database(tmp_path / "db")
     labels = tmp_path / "labels.json"
     half = len(sphere.vertices) // 2
     n = len(sphere.vertices)
     labels.write_text(json.dumps({"top": list(range(half)),
                                   "bottom": list(range(half, n))}))  # fmt: skip
-    base = {
-        "database": {"name": "s", "path": str(db)},
-        "segment": {"labels": str(labels), "parts": 4},
-        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
-        "evaluate": {"pairs": 1, "parts": []},
-        "augment": {"pairs": 0},
-    }
+    base = small_config(db, segment={"labels": str(labels), "parts": 4})
 
     def planned(name, values):
         config = override(tmp_path, name, values)
@@ -709,17 +704,8 @@ def test_settings_that_no_method_of_the_config_uses_are_named(tmp_path):
 
 
 def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
-    db = tmp_path / "db"
-    db.mkdir()
-    sphere = trimesh.creation.icosphere(subdivisions=1)
-    for i in range(3):
-        write_mesh(db / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
-    config = override(tmp_path, "db", {
-        "database": {"name": "s", "path": str(db)},
-        "interpolate": {"pairs": [["0", "1"]], "random_pairs": 0},
-        "evaluate": {"pairs": 1, "parts": []},
-        "augment": {"pairs": 0},
-    })  # fmt: skip
+    db, sphere = sphere_database(tmp_path / "db")
+    config = override(tmp_path, "db", small_config(db))
     # What the headers show: before any job, naming the file.
     finer = trimesh.creation.icosphere(subdivisions=2)
     write_mesh(db / "3.ply", finer.vertices, finer.faces)
@@ -764,11 +750,7 @@ def test_what_would_fail_late_fails_before_any_job(tmp_path):
         "evaluate": {"pairs": 1, "parts": []},
     }
     # More parts than vertices (within the schema's cap).
-    small = tmp_path / "small"
-    small.mkdir()
-    sphere = trimesh.creation.icosphere(subdivisions=1)
-    for i in range(3):
-        write_mesh(small / f"{i}.ply", sphere.vertices * (1 + i / 10), sphere.faces)
+    small, _ = sphere_database(tmp_path / "small")
     parts = override(
         tmp_path,
         "parts",
