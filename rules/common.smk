@@ -158,7 +158,7 @@ else:
     VERTICES = None
     if workflow.is_main_process:
         try:
-            VERTICES = announced_vertex_count(MESH_DIR)
+            VERTICES = announced_vertex_count(MESH_DIR, MESH_INPUTS)
         except PartmorphError as error:
             _fail(f"database.path: {error}")
     NAMES = [shape_name(Path(p)) for p in MESH_INPUTS]

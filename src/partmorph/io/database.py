@@ -6,7 +6,7 @@ import hashlib
 import os
 import re
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -222,9 +222,8 @@ def _disagreement(
     )
 
 
-def _named_mesh_files(directory: Path) -> tuple[list[Path], list[str]]:
-    """`mesh_files` and their shape names, refusing two files of one name."""
-    files = mesh_files(directory)
+def _unique_names(files: list[Path]) -> list[str]:
+    """The shape names of mesh files, refusing two files of one name."""
     names = [shape_name(p) for p in files]
     seen: dict[str, Path] = {}
     for name, path in zip(names, files, strict=True):
@@ -233,18 +232,22 @@ def _named_mesh_files(directory: Path) -> tuple[list[Path], list[str]]:
                 f"{path} and {seen[name]} both give the shape name {name!r}"
             )
         seen[name] = path
-    return files, names
+    return names
 
 
-def announced_vertex_count(directory: str | os.PathLike) -> int:
+def announced_vertex_count(
+    directory: str | os.PathLike, files: Sequence[str | os.PathLike] | None = None
+) -> int:
     """The vertex count of a directory's meshes, from their headers: what
     `ingest` refuses that no vertex needs to be read for (two files of one
     name, a file that is no mesh or whose header is damaged, vertex counts
-    that differ), at the cost of reading the files' bytes, not parsing them.
+    that differ), at the cost of reading the files' headers, not parsing
+    their vertices.
 
     Parameters
     ----------
     directory : folder of OFF/OBJ/PLY files, as `ingest` takes it.
+    files : its `mesh_files`, when already listed.
 
     Returns
     -------
@@ -252,7 +255,8 @@ def announced_vertex_count(directory: str | os.PathLike) -> int:
     non-finite coordinates, bad face indices and differing faces.
     """
     directory = Path(directory)
-    files, _ = _named_mesh_files(directory)
+    files = mesh_files(directory) if files is None else [Path(p) for p in files]
+    _unique_names(files)
     counts = [mesh_counts(path)[0] for path in files]
     if len(set(counts)) > 1:
         raise _disagreement(directory, files, counts, vertex_counts=True)
@@ -280,7 +284,8 @@ def ingest(directory: str | os.PathLike) -> Database:
     vertices are kept, and a hash of each face array.
     """
     directory = Path(directory)
-    files, names = _named_mesh_files(directory)
+    files = mesh_files(directory)
+    names = _unique_names(files)
     synthesized = _synthesized(directory, names)
     X = F0 = None
     counts, faces = [], []

@@ -252,13 +252,6 @@ def write_manifest(
     )
 
 
-def _manifest_path(name: str, base: Path | None) -> str:
-    """The path of an output a manifest names: from the manifest's folder
-    `base`, or as recorded (None: an older manifest's, from the working
-    directory or absolute)."""
-    return name if base is None else os.path.normpath(base / name)
-
-
 def verify_outputs(
     directories: Iterable[str | os.PathLike], cache: str | os.PathLike | None = None
 ) -> list[str]:
@@ -301,8 +294,8 @@ def verify_outputs(
         except (OSError, ValueError, KeyError, TypeError):
             problems.append(f"{manifest}: not a readable manifest")
             continue
-        for recorded_name, recorded in outputs.items():
-            name = _manifest_path(recorded_name, base)
+        for named, recorded in outputs.items():
+            name = named if base is None else os.path.normpath(base / named)
             try:
                 info = os.stat(name)
             except OSError:
