@@ -1,3 +1,4 @@
+import itertools
 from itertools import pairwise
 
 import numpy as np
@@ -7,13 +8,16 @@ import trimesh
 from conftest import bent_tubes, real_database
 from scipy.sparse.csgraph import connected_components
 
+from partmorph import graphs as graphs_module
 from partmorph.align import rigid_alignment
 from partmorph.augment import random_pairs
 from partmorph.errors import PartmorphError
 from partmorph.gradient import GradientParts
 from partmorph.graphs import (
     PartGraphs,
+    _bounding_coordinates,
     _fallback_thresholds,
+    _nearest_of,
     edge_weights,
     knn_graphs,
     part_graphs,
@@ -21,6 +25,7 @@ from partmorph.graphs import (
     self_intersecting_parts,
     shortest_part_paths,
     shortest_part_tree,
+    symmetric_adjacency,
 )
 from partmorph.io.artifacts import load_artifact, save_artifact
 from partmorph.io.database import ingest
@@ -374,6 +379,106 @@ def test_knn_graphs_are_the_brute_force_nearest_neighbours():
         np.testing.assert_allclose(block[near | near.T], W[k][near | near.T], rtol=1e-9)
         assert np.array_equal(block, block.T)
     assert not A[:40, 40:].any() and not A[40:80, 80:].any()
+
+
+def _family(noise: float, m: int = 500, dims: int = 240, rank: int = 5, seed=0):
+    """(m, dims) centred rows that vary in `rank` directions, plus `noise`."""
+    rng = np.random.default_rng(seed)
+    Y = rng.normal(size=(m, rank)) @ rng.normal(size=(rank, dims))
+    Y += noise * rng.normal(size=Y.shape)
+    return Y - Y.mean(axis=0)
+
+
+def _squared_distances(Y):
+    """(m, m) squared distances of the rows of Y, from their differences."""
+    return np.stack([((Y - y) ** 2).sum(axis=1) for y in Y])
+
+
+def _brute_nearest(Y, k):
+    """Every row's k nearest other rows, equal distances by index."""
+    exact = _squared_distances(Y)
+    np.fill_diagonal(exact, np.inf)
+    index = np.broadcast_to(np.arange(len(Y)), exact.shape)
+    nearest = np.lexsort((index, exact), axis=1)[:, :k]
+    return nearest, np.take_along_axis(exact, nearest, 1)
+
+
+@pytest.mark.parametrize("noise", [0.0, 1e-2, 3.0])
+def test_bounding_coordinates_bound_every_distance_from_below(noise):
+    Y = _family(noise)
+    norms = np.einsum("ij,ij->i", Y, Y)
+    Z = _bounding_coordinates(Y, norms).astype(np.float64)
+    assert Z.shape[1] <= graphs_module.BOUND_DIRECTIONS + 1
+    near, exact = _squared_distances(Z), _squared_distances(Y)
+    # Below, up to the float32 rounding `_nearest_of` allows for.
+    rounding = graphs_module.FLOAT32_ROUNDING * (norms[:, None] + norms[None])
+    assert (near <= exact + rounding).all()
+    if noise == 0.0:  # five directions hold every distance
+        assert Z.shape[1] == 6
+        np.testing.assert_allclose(near, exact, atol=1e-5 * norms.max())
+
+
+@pytest.mark.parametrize("noise", [0.0, 1e-2, 3.0])
+def test_nearest_rows_are_the_float64_brute_force(monkeypatch, noise):
+    Y = _family(noise)
+    Y[1::50] = Y[::50]  # twins at distance 0: ties broken by index
+    every = graphs_module._nearest_by_every_distance
+    uncertified = []
+
+    def spied(Y, norms, rows, k):
+        uncertified.append(len(rows))
+        return every(Y, norms, rows, k)
+
+    monkeypatch.setattr(graphs_module, "_nearest_by_every_distance", spied)
+    found, weights = _nearest_of(Y, 7)
+    expected, distances = _brute_nearest(Y, 7)
+    assert np.array_equal(found, expected)
+    np.testing.assert_allclose(weights, distances, rtol=1e-12)
+    assert (weights[::50, 0] == 0.0).all() and (weights[1::50, 0] == 0.0).all()
+    # A family's bounds certify every row among its few candidates; noise
+    # in 240 directions certifies few, which measure every distance.
+    assert uncertified[0] == 0 if noise < 1.0 else uncertified[0] > len(Y) // 2
+
+
+def test_nearest_rows_of_two_tight_clusters_are_told_apart():
+    # Distances within a cluster are 1e-10 of the rows' squared norms: the
+    # product n_i + n_j - 2 y_i . y_j alone would order them by its rounding.
+    rng = np.random.default_rng(5)
+    base = 10.0 * rng.normal(size=100)
+    Y = np.concatenate(
+        [
+            base + 1e-6 * rng.normal(size=(150, 100)),
+            -base + 1e-6 * rng.normal(size=(150, 100)),
+        ]
+    )
+    Y -= Y.mean(axis=0)
+    found, weights = _nearest_of(Y, 6)
+    expected, distances = _brute_nearest(Y, 6)
+    assert np.array_equal(found, expected)
+    np.testing.assert_allclose(weights, distances, rtol=1e-12)
+
+
+def test_a_tie_beyond_the_candidates_is_not_certified():
+    # 168 integer points at squared distance 325 from the origin, in no
+    # order: row 0's ten nearest are rows 1..10, however the bounds rank the
+    # 168 ties (a bound without its rounding margin certifies others).
+    ring = [
+        v for v in itertools.product(range(-19, 20), repeat=3) if np.dot(v, v) == 325
+    ]
+    ring = np.random.default_rng(0).permutation(np.array(ring, dtype=np.float64))
+    Y = np.concatenate([[[0.0, 0.0, 0.0]], ring])
+    found, weights = _nearest_of(Y, 10)
+    assert list(found[0]) == list(range(1, 11)) and (weights[0] == 325.0).all()
+
+
+def test_an_edge_found_from_both_ends_keeps_one_weight():
+    # Row 0 found 1 at 2.0, row 1 found 0 at 1.5 (rounding apart, in life).
+    neighbours = np.array([[[1], [0], [0]]])
+    weights = np.array([[[2.0], [1.5], [4.0]]])
+    A = symmetric_adjacency(neighbours, weights).toarray()
+    assert A[0, 1] == A[1, 0] == 1.5
+    assert A[0, 2] == A[2, 0] == 4.0
+    assert A[1, 2] == A[2, 1] == 0.0
 
 
 def test_knn_graphs_of_every_neighbour_answer_as_the_complete_ones():

@@ -133,27 +133,31 @@ def symmetric_adjacency(neighbours: np.ndarray, weights: np.ndarray) -> sp.csr_m
     Parameters
     ----------
     neighbours : (G, m, k) int64, each shape's neighbours per graph.
-    weights : (G, m, k) their edge weights (Eq. 2 is symmetric, and
-        `knn_graphs` computes ``W_ij`` and ``W_ji`` alike, bit for bit).
+    weights : (G, m, k) their edge weights.
 
     Returns
     -------
     (G m, G m) block-diagonal CSR matrix, every row's columns sorted, every
-    edge once per direction; zero weights (identical shapes) stay stored.
+    edge once per direction, with one weight: an edge found from both its
+    ends keeps the smaller of its two weights (Eq. 2 is symmetric: they
+    differ by rounding at most); zero weights (identical shapes) stay stored.
     """
     G, m, k = neighbours.shape
     node = np.arange(G * m, dtype=np.int64).reshape(G, m, 1)
     head = np.broadcast_to(node, (G, m, k)).reshape(-1)
     tail = (neighbours + (np.arange(G, dtype=np.int64) * m)[:, None, None]).reshape(-1)
     w = weights.reshape(-1)
-    # Both directions, each edge once: the smallest key of every (row, column).
-    key = np.concatenate([head * (G * m) + tail, tail * (G * m) + head])
-    key, first = np.unique(key, return_index=True)
-    rows, columns = np.divmod(key, G * m)
+    low, high = np.minimum(head, tail), np.maximum(head, tail)
+    order = np.lexsort((w, high, low))
+    edge = low[order] * (G * m) + high[order]
+    once = order[np.r_[True, edge[1:] != edge[:-1]]]
+    low, high, w = low[once], high[once], w[once]
+    rows, columns = np.concatenate([low, high]), np.concatenate([high, low])
+    order = np.lexsort((columns, rows))
     indptr = np.zeros(G * m + 1, dtype=np.int64)
     np.cumsum(np.bincount(rows, minlength=G * m), out=indptr[1:])
-    data = np.concatenate([w, w])[first]
-    return sp.csr_matrix((data, columns, indptr), shape=(G * m, G * m))
+    data = np.concatenate([w, w])[order]
+    return sp.csr_matrix((data, columns[order], indptr), shape=(G * m, G * m))
 
 
 def knn_graphs(
@@ -181,10 +185,12 @@ def knn_graphs(
     -----
     Eq. 2's weight of part k is the squared L2 distance between the shapes'
     flattened part coordinates, so the neighbours are exact nearest
-    neighbours (faiss ``IndexFlatL2``, in float32); the kept edges' weights
-    are then recomputed in float64. The complete graph's mean edge weight is
-    exact without any pair: over the ordered pairs i != j the sum of
-    ``||y_i - y_j||**2`` is ``2 m S`` with S the sum of ``||y_i - mean||**2``.
+    neighbours, in float64 (`_nearest_of`: a search among lower bounds in at
+    most 65 dimensions, each shape's few candidates then measured exactly),
+    and the weights those of `edge_weights`, to rounding. The complete
+    graph's mean edge weight is exact without any pair: over the ordered
+    pairs i != j the sum of ``||y_i - y_j||**2`` is ``2 m S`` with S the
+    sum of ``||y_i - mean||**2``.
 
     A path of the pruned complete graph only steps along edges (u, v) with
     no shape w closer to both (``W_uw + W_wv < W_uv`` would be shorter):
@@ -196,6 +202,186 @@ def knn_graphs(
     (`shortest_part_paths`' `widen`).
     """
     return KnnGraphs(*_nearest(X, labels, K, neighbours, progress))
+
+
+BOUND_DIRECTIONS = 64
+"""Most principal directions of a graph's coordinates in which `_nearest_of`
+bounds its distances (`_bounding_coordinates`)."""
+BOUND_LEFT_OUT = 1e-6
+"""The share of the sampled coordinates' variance the bounding directions
+may leave out: fewer directions where that is enough."""
+BOUND_SAMPLE = 4 * BOUND_DIRECTIONS
+"""Shapes, evenly spaced, whose coordinates give the bounding directions."""
+SPARE_CANDIDATES = 8
+"""Candidates beyond k (and the shape itself) that `_nearest_of` measures
+per shape before it needs a wider search."""
+FLOAT32_ROUNDING = 1e-4
+"""Bound on the float32 rounding of a squared distance between bounding
+coordinates (their cast, and faiss's sums), relative to the two squared
+norms: some (2 d + 7) units of 6e-8 at worst, d <= `BOUND_DIRECTIONS` + 1,
+8e-6; ten times that."""
+FLOAT64_ROUNDING = 1e-12
+"""Bound on the float64 rounding of ``n_i + n_j - 2 y_i . y_j``, relative to
+the two squared norms (some 4 D units of 1.1e-16 at worst, D up to 10**4)."""
+ROW_BLOCK = 4096
+"""Rows `_nearest_of` searches at a time (its temporaries are a few arrays
+of this many rows by the candidates)."""
+
+
+def _bounding_coordinates(Y: np.ndarray, norms: np.ndarray) -> np.ndarray:
+    """(m, d + 1) float32 coordinates whose distances bound those of Y from
+    below.
+
+    The first d are Y's projection on d orthonormal leading principal
+    directions (those of at most `BOUND_SAMPLE` evenly spaced rows; at most
+    `BOUND_DIRECTIONS`, fewer where they leave at most `BOUND_LEFT_OUT` of
+    the sample's variance), the last the norm of what the projection leaves
+    (from `norms`, (m,) the rows' squared norms). A projection shortens every
+    distance, and the norms of two rests differ by at most their distance, so
+    ``||z_i - z_j|| <= ||y_i - y_j||``: within a family of shapes, whose
+    coordinates vary in few directions, nearly equal.
+    """
+    m = len(Y)
+    sample = Y[np.unique(np.linspace(0, m - 1, min(m, BOUND_SAMPLE)).astype(int))]
+    # The sample's Gram matrix is small: its eigenvectors give the directions.
+    energy, mix = np.linalg.eigh(sample @ sample.T)
+    energy, mix = np.maximum(energy[::-1], 0.0), mix[:, ::-1]
+    left = energy[::-1].cumsum()[::-1]  # left[d]: the variance d directions leave
+    enough = np.flatnonzero(left <= BOUND_LEFT_OUT * energy.sum())
+    d = min(BOUND_DIRECTIONS, int(enough[0]) if len(enough) else len(energy))
+    d = max(d, 1)
+    # Orthonormal to rounding, whatever the spectrum: the bound needs it.
+    directions, _ = np.linalg.qr(sample.T @ mix[:, :d])
+    Z = np.empty((m, d + 1))
+    Z[:, :-1] = Y @ directions
+    rest = norms - np.einsum("ij,ij->i", Z[:, :-1], Z[:, :-1])
+    Z[:, -1] = np.sqrt(np.maximum(rest, 0.0))
+    return Z.astype(np.float32)
+
+
+def _closest(
+    distances: np.ndarray, candidates: np.ndarray, rows: np.ndarray, k: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The k nearest of each row's candidates, nearest first (equal
+    distances by index): (r, k) candidates and their (r, k) distances, of
+    (r, c) `distances` to (r, c) `candidates` of the shapes `rows` (r,), the
+    rows themselves left out."""
+    distances = np.where(candidates == rows[:, None], np.inf, distances)
+    order = np.lexsort((candidates, distances), axis=1)[:, :k]
+    return (
+        np.take_along_axis(candidates, order, 1),
+        np.take_along_axis(distances, order, 1),
+    )
+
+
+def _candidate_distances(
+    Y: np.ndarray, rows: np.ndarray, candidates: np.ndarray
+) -> np.ndarray:
+    """(r, c) Eq. 2 weights, the squared distances from the rows `rows` (r,)
+    of Y (m, D) to their (r, c) candidates, from their differences (exact to
+    the distance's own rounding, the same bits from both ends of an edge,
+    0 between equal rows).
+
+    A few rows at a time, 2 MB of gathered candidates, which stay in the
+    cache: three times faster than blocks of 128 MB on 10**4 shapes of
+    2979 vertices.
+    """
+    r, c = candidates.shape
+    out = np.empty((r, c))
+    step = max(1, 2**18 // (c * Y.shape[1]))
+    for lo in range(0, r, step):
+        near = Y[candidates[lo : lo + step]]
+        near -= Y[rows[lo : lo + step], None]
+        out[lo : lo + step] = np.einsum("ijk,ijk->ij", near, near)
+    return out
+
+
+def _nearest_of(
+    Y: np.ndarray, k: int, norms: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every row's k nearest other rows of Y by squared L2 distance, exactly
+    in float64.
+
+    Parameters
+    ----------
+    Y : (m, D) rows, centred (their mean at the origin: the roundings'
+        bounds are relative to the rows' norms).
+    k : neighbours per row, < m.
+    norms : (m,) the rows' squared norms, if at hand.
+
+    Returns
+    -------
+    (m, k) int64 indices, nearest first (equal distances by index), and their
+    (m, k) squared distances, from the rows' differences
+    (`_candidate_distances`).
+
+    Notes
+    -----
+    Each row's nearest rows by the lower bounds of `_bounding_coordinates`
+    (a faiss ``IndexFlatL2`` search in d + 1 <= 65 dimensions, instead of D)
+    are its candidates: k + 1 + `SPARE_CANDIDATES` of them, measured
+    exactly. Where even the farthest candidate's bound, less its float32
+    rounding, is beyond the k-th nearest measured, no other row can be as
+    near, and the candidates hold the answer. The rows it does not certify
+    are searched again among eight times as many candidates, and the rest
+    against every row (`_nearest_by_every_distance`). Within a family of
+    shapes nearly every row is certified at once; coordinates of no low
+    dimension (noise) cost a float64 product with every row.
+    """
+    m = len(Y)
+    norms = np.einsum("ij,ij->i", Y, Y) if norms is None else norms
+    index_of = np.empty((m, k), dtype=np.int64)
+    weights = np.empty((m, k))
+    unsure = np.arange(m)
+    first = k + 1 + SPARE_CANDIDATES
+    if first < m:
+        Z = _bounding_coordinates(Y, norms)
+        index = faiss.IndexFlatL2(Z.shape[1])
+        index.add(Z)
+        for count in (first, 8 * first):
+            if count >= m or not len(unsure):
+                break
+            rows, pending = unsure, []
+            for lo in range(0, len(rows), ROW_BLOCK):
+                block = rows[lo : lo + ROW_BLOCK]
+                bound, candidates = index.search(Z[block], count)
+                found, distances = _closest(
+                    _candidate_distances(Y, block, candidates), candidates, block, k
+                )
+                rounding = FLOAT32_ROUNDING * (norms[block] + norms.max())
+                sure = bound[:, -1] - rounding > distances[:, -1]
+                index_of[block[sure]] = found[sure]
+                weights[block[sure]] = distances[sure]
+                pending.append(block[~sure])
+            unsure = np.concatenate(pending)
+    index_of[unsure], weights[unsure] = _nearest_by_every_distance(Y, norms, unsure, k)
+    return index_of, weights
+
+
+def _nearest_by_every_distance(
+    Y: np.ndarray, norms: np.ndarray, rows: np.ndarray, k: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """`_nearest_of` of the rows `rows` (r,) no bound certified, among every
+    row of Y: a float64 product (``n_i + n_j - 2 y_i . y_j``, in blocks of
+    128 MB) finds the rows within its rounding (`FLOAT64_ROUNDING`) of each
+    one's k-th nearest, which are measured again from their differences."""
+    index_of = np.empty((len(rows), k), dtype=np.int64)
+    weights = np.empty((len(rows), k))
+    m = len(Y)
+    step = max(1, 2**24 // m)
+    for lo in range(0, len(rows), step):
+        block = rows[lo : lo + step]
+        estimate = norms[block, None] + norms[None, :]
+        estimate -= 2.0 * (Y[block] @ Y.T)
+        estimate[np.arange(len(block)), block] = np.inf
+        kth = np.partition(estimate, k - 1, axis=1)[:, k - 1]
+        reach = kth + 2.0 * FLOAT64_ROUNDING * (norms[block] + norms.max())
+        for i in range(len(block)):
+            near, one = np.flatnonzero(estimate[i] <= reach[i])[None], block[i : i + 1]
+            distances = _candidate_distances(Y, one, near)
+            found, distances = _closest(distances, near, one, k)
+            index_of[lo + i], weights[lo + i] = found[0], distances[0]
+    return index_of, weights
 
 
 def _nearest(
@@ -211,24 +397,12 @@ def _nearest(
     index_of = np.empty((K, m, k), dtype=np.int64)
     weights = np.empty((K, m, k))
     means = np.empty(K)
-    rows = np.arange(m)[:, None]
     for part in range(K):
-        # One contiguous block per part, whose rows the weights gather.
+        # One contiguous block per part, whose rows the distances gather.
         Yk = np.ascontiguousarray(Y[:, 3 * bounds[part] : 3 * bounds[part + 1]])
-        means[part] = 2.0 * np.einsum("ij,ij->", Yk, Yk) / (m - 1)
-        single = np.ascontiguousarray(Yk, dtype=np.float32)
-        index = faiss.IndexFlatL2(single.shape[1])
-        index.add(single)
-        _, found = index.search(single, k + 1)
-        # Drop each shape itself (or, among duplicates, the farthest found).
-        is_self = found == rows
-        is_self[~is_self.any(axis=1), -1] = True
-        is_self &= np.cumsum(is_self, axis=1) == 1
-        index_of[part] = found[~is_self].reshape(m, k)
-        step = max(1, 2**24 // (k * Yk.shape[1]))  # 128 MB of differences
-        for lo in range(0, m, step):
-            near = Yk[index_of[part, lo : lo + step]] - Yk[lo : lo + step, None]
-            weights[part, lo : lo + step] = np.einsum("ijk,ijk->ij", near, near)
+        norms = np.einsum("ij,ij->i", Yk, Yk)
+        means[part] = 2.0 * norms.sum() / (m - 1)
+        index_of[part], weights[part] = _nearest_of(Yk, k, norms)
         if progress is not None:
             progress(part + 1, K)
     return index_of, weights, means
