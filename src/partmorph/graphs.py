@@ -33,8 +33,10 @@ MAX_NEIGHBOURS = 1000
 """Most neighbours of a `knn_graphs` graph (`--neighbours`,
 `graphs.neighbours`): 16 m k bytes per part for the neighbour lists and
 12 to 24 m k for the symmetric adjacency a query walks, 3 to 4 GB at 10**5
-shapes. A query the kNN graph cannot connect widens its part's graph beyond
-it (`shortest_part_paths`)."""
+shapes; the search's temporaries add some five arrays of 8 k candidates
+by `ROW_BLOCK` rows (its second round), 1.3 GB at k = 1000. A query the
+kNN graph cannot connect widens its part's graph beyond it
+(`shortest_part_paths`)."""
 
 
 def _part_coordinates(
