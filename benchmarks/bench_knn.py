@@ -16,6 +16,12 @@ neighbour lists (equal digests: equal neighbours, in the same order).
 With --noise M, the shapes are M of 200 vertices of seeded Gaussian noise,
 one part: coordinates of no low dimension, the search's worst case.
 
+With --check, also (after the timing) each graph's comparison with the
+search before commit b32c779, faiss ``IndexFlatL2`` on the full centred
+coordinates in float32: the shapes whose neighbour sets differ, and how many
+of those a float64 brute force (from the differences) agrees with, the new
+lists' and the old.
+
 It imports `partmorph` from wherever Python finds it, so that two trees can
 be timed against each other, e.g. ``farm-bench --vs "sh -c 'PYTHONPATH=OLD/src
 exec python benchmarks/bench_knn.py DB --work DIR'" -- python
@@ -30,6 +36,7 @@ import json
 import time
 from pathlib import Path
 
+import faiss
 import numpy as np
 
 from partmorph.graphs import DEFAULT_NEIGHBOURS, part_graphs
@@ -51,11 +58,41 @@ def aligned(directory: Path, work: Path, parts: int) -> tuple[np.ndarray, np.nda
     return data["X"], data["labels"]
 
 
+def check(X: np.ndarray, labels: np.ndarray, graphs) -> list[dict]:
+    """`--check`: per graph (the parts', then the whole shape's), the shapes
+    whose neighbour sets differ from faiss's float32 search on the full
+    coordinates, and of those, how many a float64 brute force agrees with."""
+    m, k = len(X), graphs.W.neighbours.shape[2]
+    rows = []
+    vertex_sets = [labels == part for part in range(int(labels.max()) + 1)]
+    found = [*graphs.W.neighbours, graphs.whole.neighbours[0]]
+    for inside, new in zip([*vertex_sets, slice(None)], found, strict=True):
+        Y = X[:, inside].reshape(m, -1)
+        Y = Y - Y.mean(axis=0)
+        index = faiss.IndexFlatL2(Y.shape[1])
+        index.add(Y.astype(np.float32))
+        _, old = index.search(Y.astype(np.float32), k + 1)
+        differ, new_right, old_right = 0, 0, 0
+        for i in range(m):
+            old_i = set(old[i][old[i] != i][:k].tolist())
+            if old_i == set(new[i].tolist()):
+                continue
+            differ += 1
+            distances = ((Y - Y[i]) ** 2).sum(axis=1)
+            distances[i] = np.inf
+            truth = set(np.argsort(distances, kind="stable")[:k].tolist())
+            new_right += truth == set(new[i].tolist())
+            old_right += truth == old_i
+        rows.append({"differ": differ, "new_right": new_right, "old_right": old_right})
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("db_dir", type=Path, nargs="?")
     parser.add_argument("--work", type=Path)
     parser.add_argument("--noise", type=int, metavar="M")
+    parser.add_argument("--check", action="store_true")
     parser.add_argument("--parts", type=int, default=10)
     parser.add_argument("--neighbours", type=int, default=DEFAULT_NEIGHBOURS)
     args = parser.parse_args()
@@ -72,16 +109,15 @@ def main() -> None:
     digest = hashlib.sha256()
     for W in (graphs.W, graphs.whole):
         digest.update(np.ascontiguousarray(W.neighbours).tobytes())
-    print(
-        json.dumps(
-            {
-                "seconds": seconds,
-                "shapes": len(X),
-                "parts": int(labels.max()) + 1,
-                "neighbours_sha256": digest.hexdigest()[:16],
-            }
-        )
-    )
+    result = {
+        "seconds": seconds,
+        "shapes": len(X),
+        "parts": int(labels.max()) + 1,
+        "neighbours_sha256": digest.hexdigest()[:16],
+    }
+    if args.check:
+        result["check"] = check(X, labels, graphs)
+    print(json.dumps(result))
 
 
 if __name__ == "__main__":

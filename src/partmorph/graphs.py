@@ -222,9 +222,10 @@ FLOAT32_ROUNDING = 1e-4
 coordinates (their cast, and faiss's sums), relative to the two squared
 norms: some (2 d + 7) units of 6e-8 at worst, d <= `BOUND_DIRECTIONS` + 1,
 8e-6; ten times that."""
-FLOAT64_ROUNDING = 1e-12
-"""Bound on the float64 rounding of ``n_i + n_j - 2 y_i . y_j``, relative to
-the two squared norms (some 4 D units of 1.1e-16 at worst, D up to 10**4)."""
+FLOAT64_ROUNDING = 4 * np.finfo(np.float64).eps
+"""Bound on the float64 rounding of ``n_i + n_j - 2 y_i . y_j`` per
+coordinate, relative to the two squared norms: D coordinates round it by at
+most D times this."""
 ROW_BLOCK = 4096
 """Rows `_nearest_of` searches at a time (its temporaries are a few arrays
 of this many rows by the candidates)."""
@@ -285,8 +286,7 @@ def _candidate_distances(
     0 between equal rows).
 
     A few rows at a time, 2 MB of gathered candidates, which stay in the
-    cache: three times faster than blocks of 128 MB on 10**4 shapes of
-    2979 vertices.
+    cache (blocks of 128 MB would stream through memory three times).
     """
     r, c = candidates.shape
     out = np.empty((r, c))
@@ -364,9 +364,10 @@ def _nearest_by_every_distance(
     Y: np.ndarray, norms: np.ndarray, rows: np.ndarray, k: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """`_nearest_of` of the rows `rows` (r,) no bound certified, among every
-    row of Y: a float64 product (``n_i + n_j - 2 y_i . y_j``, in blocks of
-    128 MB) finds the rows within its rounding (`FLOAT64_ROUNDING`) of each
-    one's k-th nearest, which are measured again from their differences."""
+    row of Y (m, D): a float64 product (``n_i + n_j - 2 y_i . y_j``, in
+    blocks of 128 MB) finds the rows within its rounding (D
+    `FLOAT64_ROUNDING`) of each one's k-th nearest, which are measured again
+    from their differences."""
     index_of = np.empty((len(rows), k), dtype=np.int64)
     weights = np.empty((len(rows), k))
     m = len(Y)
@@ -377,7 +378,8 @@ def _nearest_by_every_distance(
         estimate -= 2.0 * (Y[block] @ Y.T)
         estimate[np.arange(len(block)), block] = np.inf
         kth = np.partition(estimate, k - 1, axis=1)[:, k - 1]
-        reach = kth + 2.0 * FLOAT64_ROUNDING * (norms[block] + norms.max())
+        rounding = Y.shape[1] * FLOAT64_ROUNDING * (norms[block] + norms.max())
+        reach = kth + 2.0 * rounding
         for i in range(len(block)):
             near, one = np.flatnonzero(estimate[i] <= reach[i])[None], block[i : i + 1]
             distances = _candidate_distances(Y, one, near)
