@@ -15,7 +15,9 @@ smk = snakemake
 with stage(smk) as log:
     db = Database.load(smk.input.aligned)
     seg = load_artifact(smk.input.segmentation, Segmentation)
-    hit = self_intersecting_parts(db.X, db.F, seg.labels, seg.part_count)
+    hit = self_intersecting_parts(
+        db.X, db.F, seg.labels, seg.part_count, workers=smk.threads
+    )
     save_artifact(smk.output.intersections, SelfIntersections(hit))
     write_json(
         smk.output.summary,

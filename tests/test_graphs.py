@@ -330,6 +330,29 @@ def test_self_intersecting_parts_marks_both_parts_of_a_collision():
     assert hit.tolist() == [[False, True], [False, True], [False, False]]
 
 
+def test_self_intersecting_parts_in_worker_processes_equal_one_process():
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    V, F = np.asarray(sphere.vertices), np.asarray(sphere.faces, dtype=np.int64)
+    n = len(V)
+    faces = np.concatenate([F, F + n, F + 2 * n])
+    labels = np.repeat(np.arange(3), n)
+    rng = np.random.default_rng(3)
+    # Spheres 0 and 1 overlap where their gap is under 2, 1 and 2 likewise.
+    gaps = rng.uniform(1.0, 3.0, size=(11, 2))
+    X = np.stack(
+        [np.concatenate([V, V + (a, 0, 0), V + (a + b, 0, 0)]) for a, b in gaps]
+    )
+    expected = np.stack([gaps[:, 0] < 2, gaps.min(axis=1) < 2, gaps[:, 1] < 2])
+    one = self_intersecting_parts(X, faces, labels)
+    assert one.tolist() == expected.tolist()
+    for workers in (2, 3, 20):  # 20: more workers than shapes
+        assert self_intersecting_parts(X, faces, labels, workers=workers).tolist() == (
+            expected.tolist()
+        )
+    with pytest.raises(PartmorphError, match="workers must be at least 1"):
+        self_intersecting_parts(X, faces, labels, workers=0)
+
+
 def _dense_paths(W, pairs, factor=1.5):
     """Oracle: scipy's Dijkstra on each part's pruned complete graph."""
     import scipy.sparse as sp

@@ -26,6 +26,11 @@ default-resources:
   # slurm_partition: my_partition
 # Rules that need more (evaluate, augment_score) say so in their own
 # `resources:`, so that any profile schedules them alike.
+# The intersections job tests its shapes in one process per thread (8 on a
+# local run with 8 cores). A job that asks for more CPUs than any node has
+# waits for ever, so here it asks for one: raise it to your nodes' CPUs.
+set-threads:
+  intersections: 1
 # Each augmentation pair's sampling and scoring go to the cluster as one job
 # (Snakemake's group; a local run ignores groups): half the submissions, and
 # the scoring starts on the node as soon as its samples exist. Where jobs

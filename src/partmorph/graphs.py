@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import multiprocessing as mp
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from itertools import repeat
 from typing import ClassVar
 
 import faiss
@@ -888,8 +892,18 @@ def _widened_edges(
     return _allowed_edges(neighbours, weights, blocked)
 
 
+INTERSECTION_CHUNKS_PER_WORKER = 4
+"""`self_intersecting_parts` hands each worker about this many chunks of
+shapes, so that a slow chunk (shapes with many intersections) does not leave
+the other workers idle at the end."""
+
+
 def self_intersecting_parts(
-    X: np.ndarray, F: np.ndarray, labels: np.ndarray, K: int | None = None
+    X: np.ndarray,
+    F: np.ndarray,
+    labels: np.ndarray,
+    K: int | None = None,
+    workers: int = 1,
 ) -> np.ndarray:
     """Which parts of which shapes self-intersect: the shapes to `avoid`.
 
@@ -899,6 +913,12 @@ def self_intersecting_parts(
     F : (f, 3) triangles.
     labels : (n,) part index per vertex, 0..K-1.
     K : number of parts (default ``labels.max() + 1``).
+    workers : processes that test the shapes (default 1: this process).
+        libigl's test holds the GIL, so only processes run it side by
+        side. They are forked, so they read X without a copy, and each
+        takes chunks of contiguous shapes; where the platform cannot fork,
+        or X holds one shape, this process tests every shape. The result
+        does not depend on the count.
 
     Returns
     -------
@@ -908,11 +928,57 @@ def self_intersecting_parts(
     marks both parts.
     """
     K = int(labels.max()) + 1 if K is None else K
+    if workers < 1:
+        raise PartmorphError(f"workers must be at least 1, got {workers}")
     face_part = face_parts(F, labels)
+    m = len(X)
+    chunk = max(1, -(-m // (workers * INTERSECTION_CHUNKS_PER_WORKER)))
+    starts = range(0, m, chunk)
+    if workers == 1 or len(starts) < 2 or "fork" not in mp.get_all_start_methods():
+        return _intersecting_parts_of(X, F, face_part, K)
+    # Forked workers inherit the arrays (the initializer's arguments are not
+    # pickled under fork); each returns only its chunk's (K, c) bools.
+    with ProcessPoolExecutor(
+        min(workers, len(starts)),
+        mp_context=mp.get_context("fork"),
+        initializer=_share_shapes,
+        initargs=(X, F, face_part, K),
+    ) as pool:
+        try:
+            hits = list(pool.map(_intersecting_chunk, starts, repeat(chunk)))
+        except BrokenProcessPool as error:
+            raise PartmorphError(
+                "the self-intersection test's worker processes stopped (out of "
+                "memory?); fewer workers need less"
+            ) from error
+    return np.concatenate(hits, axis=1)
+
+
+def _intersecting_parts_of(
+    X: np.ndarray, F: np.ndarray, face_part: np.ndarray, K: int
+) -> np.ndarray:
+    """(K, len(X)) bool `self_intersecting_parts` of the shapes X, each
+    triangle's part `face_part` (f,)."""
     hit = np.zeros((K, len(X)), dtype=bool)
     for i, V in enumerate(X):
         hit[face_part[self_intersecting_faces(V, F)], i] = True
     return hit
+
+
+_SHARED_SHAPES: tuple = ()
+"""A forked worker's (X, F, face_part, K) (`self_intersecting_parts`)."""
+
+
+def _share_shapes(X: np.ndarray, F: np.ndarray, face_part: np.ndarray, K: int) -> None:
+    """A forked worker's initializer: keeps its (inherited) arrays."""
+    global _SHARED_SHAPES
+    _SHARED_SHAPES = (X, F, face_part, K)
+
+
+def _intersecting_chunk(start: int, size: int) -> np.ndarray:
+    """A worker's chunk: `_intersecting_parts_of` shapes start..start+size."""
+    X, F, face_part, K = _SHARED_SHAPES
+    return _intersecting_parts_of(X[start : start + size], F, face_part, K)
 
 
 def _fallback_thresholds(
