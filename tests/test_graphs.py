@@ -318,37 +318,35 @@ def test_graphs_artifact_round_trips(tmp_path):
     assert np.array_equal(load_artifact(tmp_path / "g.npz", PartGraphs).W, W)
 
 
-def test_self_intersecting_parts_marks_both_parts_of_a_collision():
+def _three_spheres(gaps):
+    """Shapes of three unit spheres (parts 0, 1, 2) in a row along x, one per
+    row (a, b) of `gaps` (s, 2): sphere 1 a from sphere 0, sphere 2 b from
+    sphere 1; two spheres intersect where their gap is under 2."""
     sphere = trimesh.creation.icosphere(subdivisions=2)
     V, F = np.asarray(sphere.vertices), np.asarray(sphere.faces, dtype=np.int64)
     n = len(V)
     faces = np.concatenate([F, F + n, F + 2 * n])
     labels = np.repeat(np.arange(3), n)
-    apart = np.concatenate([V, V + (3.0, 0, 0), V + (6.0, 0, 0)])
-    touching = np.concatenate([V, V + (1.0, 0, 0), V + (6.0, 0, 0)])
-    hit = self_intersecting_parts(np.stack([apart, touching]), faces, labels)
+    X = np.stack(
+        [np.concatenate([V, V + (a, 0, 0), V + (a + b, 0, 0)]) for a, b in gaps]
+    )
+    return X, faces, labels
+
+
+def test_self_intersecting_parts_marks_both_parts_of_a_collision():
+    X, faces, labels = _three_spheres([(3.0, 3.0), (1.0, 5.0)])
+    hit = self_intersecting_parts(X, faces, labels)
     assert hit.tolist() == [[False, True], [False, True], [False, False]]
 
 
 def test_self_intersecting_parts_in_worker_processes_equal_one_process():
-    sphere = trimesh.creation.icosphere(subdivisions=2)
-    V, F = np.asarray(sphere.vertices), np.asarray(sphere.faces, dtype=np.int64)
-    n = len(V)
-    faces = np.concatenate([F, F + n, F + 2 * n])
-    labels = np.repeat(np.arange(3), n)
-    rng = np.random.default_rng(3)
-    # Spheres 0 and 1 overlap where their gap is under 2, 1 and 2 likewise.
-    gaps = rng.uniform(1.0, 3.0, size=(11, 2))
-    X = np.stack(
-        [np.concatenate([V, V + (a, 0, 0), V + (a + b, 0, 0)]) for a, b in gaps]
-    )
+    gaps = np.random.default_rng(3).uniform(1.0, 3.0, size=(11, 2))
+    X, faces, labels = _three_spheres(gaps)
     expected = np.stack([gaps[:, 0] < 2, gaps.min(axis=1) < 2, gaps[:, 1] < 2])
-    one = self_intersecting_parts(X, faces, labels)
-    assert one.tolist() == expected.tolist()
+    assert self_intersecting_parts(X, faces, labels).tolist() == expected.tolist()
     for workers in (2, 3, 20):  # 20: more workers than shapes
-        assert self_intersecting_parts(X, faces, labels, workers=workers).tolist() == (
-            expected.tolist()
-        )
+        hit = self_intersecting_parts(X, faces, labels, workers=workers)
+        assert hit.tolist() == expected.tolist()
     with pytest.raises(PartmorphError, match="workers must be at least 1"):
         self_intersecting_parts(X, faces, labels, workers=0)
 
