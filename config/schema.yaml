@@ -376,7 +376,7 @@ properties:
         type: [string, "null"]
         pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
         default: null
-        description: Name of the augmented database (default <database.name>-A).
+        description: Name of the augmented database (default <database.name>-A); not the name of a results folder another database's ingest wrote.
   render:
     type: object
     additionalProperties: false

@@ -30,7 +30,13 @@ from partmorph.io.meshes import mesh_counts
 from partmorph.present.axes import axis_vector, view_direction
 from partmorph.present.viewer import bundle_path
 from partmorph.query import METHODS, PATH_METHODS, Query, config_query, unused_settings
-from partmorph.workflow.provenance import files_digest, source_digest, stage_version, verify_outputs
+from partmorph.workflow.provenance import (
+    files_digest,
+    foreign_ingest_input,
+    source_digest,
+    stage_version,
+    verify_outputs,
+)
 
 
 SCHEMA = Path(workflow.basedir) / "config/schema.yaml"
@@ -438,6 +444,16 @@ if AUGMENTATION_ON:
     AUGMENTED_DB = AUGMENT["name"] or f"{DB}-A"
     if AUGMENTED_DB == DB:
         _fail(f"augment.name: the augmented database cannot be called {DB!r} too")
+    # Its folder must not be another database's: their `latest` links would
+    # mix (the versions stay apart). Checked once, by the main process.
+    if workflow.is_main_process:
+        _foreign = foreign_ingest_input(f"{ROOT}/{AUGMENTED_DB}", DB)
+        if _foreign is not None:
+            _fail(
+                f"augment.name: {ROOT}/{AUGMENTED_DB} holds another database's "
+                f"results (its ingest read {_foreign}): name the augmented "
+                "database differently"
+            )
     V_AUGMENT = _version(
         "augment", {**AUGMENT, "name": AUGMENTED_DB}, [MAIN["interpolate"]]
     )

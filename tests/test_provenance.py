@@ -9,10 +9,13 @@ from pathlib import Path
 import pytest
 from conftest import ROOT
 
+from partmorph.io.artifacts import write_json
 from partmorph.workflow import provenance
 from partmorph.workflow.provenance import (
     PACKAGE,
     _imported_modules,
+    augmentation_inputs,
+    foreign_ingest_input,
     now,
     source_digest,
     stage_version,
@@ -132,3 +135,27 @@ def test_a_manifest_without_a_map_of_outputs_is_named(tmp_path):
     assert verify_outputs([stage]) == [
         f"{stage / 'manifest.json'}: not a readable manifest"
     ]
+
+
+def test_augmentation_inputs_name_the_database_augmented():
+    meshes = "augment/0a1b2c3d4e/database/meshes"
+    assert augmentation_inputs(f"results/scape/{meshes}/mesh000.ply") == "scape"
+    assert augmentation_inputs(f"/moved/elsewhere/hand/{meshes}/0.ply") == "hand"
+    assert augmentation_inputs("../shared/data/scape/mesh000.off") is None
+    assert augmentation_inputs(f"scape/{meshes}") is None  # the folder, no file
+    assert augmentation_inputs("results/scape/augment/v/other/meshes/a.ply") is None
+
+
+def test_foreign_ingest_input_is_the_first_input_another_database_made(tmp_path):
+    ingest = tmp_path / "scape-A" / "ingest"
+    assert foreign_ingest_input(tmp_path / "scape-A", "scape") is None  # no folder
+    own = "results/scape/augment/0a1b2c3d4e/database/meshes/mesh000.ply"
+    for version, inputs in (("a", {own: "0"}), ("b", {own: "0", "x/0.off": "0"})):
+        (ingest / version).mkdir(parents=True)
+        write_json(ingest / version / "manifest.json", {"inputs": inputs})
+    (ingest / "c").mkdir()
+    (ingest / "c" / "manifest.json").write_text("{not json")  # says nothing
+    assert foreign_ingest_input(tmp_path / "scape-A", "scape") == "x/0.off"
+    assert foreign_ingest_input(tmp_path / "scape-A", "hand") == own
+    (ingest / "b" / "manifest.json").unlink()
+    assert foreign_ingest_input(tmp_path / "scape-A", "scape") is None

@@ -626,6 +626,24 @@ def test_a_config_that_would_fail_in_a_job_is_named_at_parse(tmp_path, values, m
     assert "Traceback" not in result.stderr
 
 
+def test_an_augmented_database_never_shares_another_databases_folder(tmp_path):
+    """The default config augments humanoid into humanoid-A: a humanoid-A
+    folder ingested from elsewhere is refused at parse, one the augmentation
+    made (even in a results folder since moved) is not."""
+    manifest = tmp_path / "results/humanoid-A/ingest/0123456789/manifest.json"
+    manifest.parent.mkdir(parents=True)
+    own = "moved/humanoid/augment/abcdef0123/database/meshes/pose_001.ply"
+    for inputs, refused in (({own: "0"}, False), ({own: "0", "db/0.ply": "0"}, True)):
+        manifest.write_text(json.dumps({"inputs": inputs}))
+        result = snakemake(tmp_path, "-n", check=False)
+        assert (result.returncode != 0) == refused, result.stderr[-2000:]
+    assert (
+        "config: augment.name: results/humanoid-A holds another database's results "
+        "(its ingest read db/0.ply)" in result.stdout + result.stderr
+    )
+    assert "Traceback" not in result.stderr
+
+
 def test_a_null_generate_is_none(tmp_path):
     db, _ = sphere_database(tmp_path / "db")
     config = small_config(db)

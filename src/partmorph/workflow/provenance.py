@@ -315,6 +315,48 @@ def verify_outputs(
     return problems
 
 
+def augmentation_inputs(path: str | os.PathLike) -> str | None:
+    """The database whose augmentation made the input file `path`, or None.
+
+    An augmented database's ingest reads
+    ``<results>/<database>/augment/<version>/database/meshes/<file>``
+    (`rules/augment.smk`); the results folder may have moved since, so only
+    the path's last six parts count.
+    """
+    parts = Path(path).parts
+    if (
+        len(parts) >= 6
+        and parts[-5] == "augment"
+        and parts[-3:-1]
+        == (
+            "database",
+            "meshes",
+        )
+    ):
+        return parts[-6]
+    return None
+
+
+def foreign_ingest_input(
+    database_dir: str | os.PathLike, augmented_from: str
+) -> str | None:
+    """An input that a finished ingest version of the results folder
+    `database_dir` read and that the augmentation of the database
+    `augmented_from` did not make (`augmentation_inputs`), or None: a folder
+    the augmented database would share with another database (from the
+    ingest manifests; unreadable ones say nothing).
+    """
+    for manifest in sorted(Path(database_dir, "ingest").glob("*/manifest.json")):
+        try:
+            inputs = json.loads(manifest.read_text())["inputs"]
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        for name in inputs:
+            if augmentation_inputs(name) != augmented_from:
+                return str(name)
+    return None
+
+
 def point_latest(version_dir: str | os.PathLike) -> None:
     """Make `<stage>/latest` a symlink to the version directory just written."""
     version_dir = Path(version_dir)
