@@ -114,7 +114,7 @@ rule augment_database:
         admitted=settled(rules.augment_filter.output.admitted),
         aligned=artifact("align", MAIN, "aligned.npz"),
     output:
-        meshes=directory(f"{AUGMENT_DIR}/database/meshes"),
+        meshes=directory(f"{AUGMENT_DIR}/{AUGMENTED_MESHES}"),
         shapes=f"{AUGMENT_DIR}/database/shapes.json",
         manifest=f"{AUGMENT_DIR}/database/manifest.json",
     params:

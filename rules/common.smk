@@ -31,6 +31,7 @@ from partmorph.present.axes import axis_vector, view_direction
 from partmorph.present.viewer import bundle_path
 from partmorph.query import METHODS, PATH_METHODS, Query, config_query, unused_settings
 from partmorph.workflow.provenance import (
+    AUGMENTED_MESHES,
     files_digest,
     foreign_ingest_input,
     source_digest,
@@ -459,7 +460,7 @@ if AUGMENTATION_ON:
     )
     AUGMENT_DIR = f"{RESULTS}/augment/{V_AUGMENT}"
     V_INGEST_AUGMENTED = _version("ingest", {}, [V_AUGMENT])
-    INGEST_INPUTS[V_INGEST_AUGMENTED] = [f"{AUGMENT_DIR}/database/meshes"]
+    INGEST_INPUTS[V_INGEST_AUGMENTED] = [f"{AUGMENT_DIR}/{AUGMENTED_MESHES}"]
     INHERITED = artifact("segment", MAIN, "segmentation.npz")
     AUGMENTED_CHAIN = _chain(
         AUGMENTED_DB,

@@ -14,7 +14,7 @@ from partmorph.workflow import provenance
 from partmorph.workflow.provenance import (
     PACKAGE,
     _imported_modules,
-    augmentation_inputs,
+    augmented_database_of,
     foreign_ingest_input,
     now,
     source_digest,
@@ -137,13 +137,13 @@ def test_a_manifest_without_a_map_of_outputs_is_named(tmp_path):
     ]
 
 
-def test_augmentation_inputs_name_the_database_augmented():
+def test_augmented_database_of_name_the_database_augmented():
     meshes = "augment/0a1b2c3d4e/database/meshes"
-    assert augmentation_inputs(f"results/scape/{meshes}/mesh000.ply") == "scape"
-    assert augmentation_inputs(f"/moved/elsewhere/hand/{meshes}/0.ply") == "hand"
-    assert augmentation_inputs("../shared/data/scape/mesh000.off") is None
-    assert augmentation_inputs(f"scape/{meshes}") is None  # the folder, no file
-    assert augmentation_inputs("results/scape/augment/v/other/meshes/a.ply") is None
+    assert augmented_database_of(f"results/scape/{meshes}/mesh000.ply") == "scape"
+    assert augmented_database_of(f"/moved/elsewhere/hand/{meshes}/0.ply") == "hand"
+    assert augmented_database_of("../shared/data/scape/mesh000.off") is None
+    assert augmented_database_of(f"scape/{meshes}") is None  # the folder, no file
+    assert augmented_database_of("results/scape/augment/v/other/meshes/a.ply") is None
 
 
 def test_foreign_ingest_input_is_the_first_input_another_database_made(tmp_path):

@@ -315,24 +315,22 @@ def verify_outputs(
     return problems
 
 
-def augmentation_inputs(path: str | os.PathLike) -> str | None:
+AUGMENTED_MESHES = "database/meshes"
+"""Where in its augment version folder an augmented database's meshes go
+(`rules/augment.smk`), which its ingest reads."""
+
+
+def augmented_database_of(path: str | os.PathLike) -> str | None:
     """The database whose augmentation made the input file `path`, or None.
 
     An augmented database's ingest reads
     ``<results>/<database>/augment/<version>/database/meshes/<file>``
-    (`rules/augment.smk`); the results folder may have moved since, so only
+    (`AUGMENTED_MESHES`); the results folder may have moved since, so only
     the path's last six parts count.
     """
     parts = Path(path).parts
-    if (
-        len(parts) >= 6
-        and parts[-5] == "augment"
-        and parts[-3:-1]
-        == (
-            "database",
-            "meshes",
-        )
-    ):
+    meshes = tuple(AUGMENTED_MESHES.split("/"))
+    if len(parts) >= 6 and parts[-5] == "augment" and parts[-3:-1] == meshes:
         return parts[-6]
     return None
 
@@ -342,7 +340,7 @@ def foreign_ingest_input(
 ) -> str | None:
     """An input that a finished ingest version of the results folder
     `database_dir` read and that the augmentation of the database
-    `augmented_from` did not make (`augmentation_inputs`), or None: a folder
+    `augmented_from` did not make (`augmented_database_of`), or None: a folder
     the augmented database would share with another database (from the
     ingest manifests; unreadable ones say nothing).
     """
@@ -352,7 +350,7 @@ def foreign_ingest_input(
         except (OSError, ValueError, KeyError, TypeError):
             continue
         for name in inputs:
-            if augmentation_inputs(name) != augmented_from:
+            if augmented_database_of(name) != augmented_from:
                 return str(name)
     return None
 
