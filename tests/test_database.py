@@ -278,14 +278,17 @@ def test_a_ply_point_cloud_is_named_as_one(tmp_path):
         read_mesh(tmp_path / "points.ply")
 
 
-def test_an_obj_of_several_materials_is_read_whole_or_refused(tmp_path):
-    # trimesh splits it into one mesh per material, with its own copies of
-    # the vertices: every mesh is concatenated, and the count check names it.
+def test_an_obj_of_several_materials_is_read_whole_in_file_order(tmp_path):
+    # trimesh alone splits it into one mesh per material, each with its own
+    # copies of the vertices, and regroups the faces by material.
     path = tmp_path / "two.obj"
     corners = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\n"
-    path.write_text(corners + "usemtl a\nf 4 5 6\nusemtl b\nf 1 2 3\n")
-    with pytest.raises(PartmorphError, match="6 vertex lines .* but 12 and 2"):
-        read_mesh(path)
+    faces = "f 4 5 6\nusemtl b\nf 1 2 3\nusemtl a\nf 1 2 4\n"
+    for extra in ("usemtl a\n", "mtllib m.mtl\no a\n", "  usemtl   c d\n"):
+        path.write_text(corners + extra + faces)
+        V, F = read_mesh(path)
+        assert V.shape == (6, 3) and np.array_equal(V[3], [0, 0, 1])
+        assert F.tolist() == [[3, 4, 5], [0, 1, 2], [0, 1, 3]]
     path.write_text(corners + "o a\nf 4 5 6\no b\nf 1 2 3\n")
     V, F = read_mesh(path)
     assert np.array_equal(V[3], [0, 0, 1]) and F.tolist() == [[3, 4, 5], [0, 1, 2]]

@@ -116,6 +116,9 @@ def _one_mesh(scene: trimesh.Scene) -> trimesh.Trimesh:
     return scene.to_mesh()
 
 
+USE_MATERIAL = re.compile(rb"^[ \t]*usemtl\b[^\n]*", re.MULTILINE)
+"""An OBJ file's "usemtl" lines (`read_mesh` drops them)."""
+
 HEADER_BYTES = 65536
 """What `mesh_counts` reads of an OFF or PLY file (its header), at most."""
 
@@ -176,6 +179,11 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     """
     path = Path(path)
     data, counts = _announced(path)
+    if path.suffix.lower() == ".obj":
+        # trimesh splits an OBJ by material, each piece with its own copy of
+        # the vertices and its faces regrouped; only positions and triangles
+        # are read, so the materials go, and the file's order stays.
+        data = USE_MATERIAL.sub(b"", data)
     import trimesh  # half a second: not at import (the workflow's parse)
 
     try:
