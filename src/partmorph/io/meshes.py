@@ -165,7 +165,8 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
 
     The file must hold exactly the vertices and triangles that its header
     announces (OFF, PLY) or that its "v" and "f" lines do (OBJ); polygons
-    with more sides are refused, not split.
+    with more sides are refused, not split. Only positions and triangles are
+    read: an OBJ's materials do not split it.
 
     Parameters
     ----------
