@@ -546,8 +546,9 @@ def expand_sequences():
     return out
 
 
-# The run's provenance, versioned by the whole config: another config, another file.
-V_PROVENANCE = _version("provenance", config)
+# The run's provenance, versioned by the whole config and the database read:
+# another config or other meshes, another file.
+V_PROVENANCE = _version("provenance", config, [V_INGEST])
 
 
 def expand_pictures():

@@ -79,6 +79,9 @@ rule tables:
 
 
 rule provenance:
+    input:
+        # After the database is read: bad input leaves no record of a run.
+        database=f"{RESULTS}/ingest/{V_INGEST}/manifest.json",
     output:
         provenance=report(
             f"{RESULTS}/provenance/{V_PROVENANCE}/provenance.json",

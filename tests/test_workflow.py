@@ -315,8 +315,8 @@ def test_manifests_hash_their_inputs_and_outputs(default_run):
     assert len(manifests) >= len(STAGES)
     for path in manifests:
         manifest = json.loads(path.read_text())
-        # Only generated data and the run's provenance (the config) read no file.
-        assert manifest["inputs"] or manifest["stage"] in ("synthesize", "provenance")
+        # Only generated data reads no file.
+        assert manifest["inputs"] or manifest["stage"] == "synthesize"
         # The outputs named from the manifest's folder: the results can move.
         assert manifest["relative_to"] == "manifest"
         for name, digest in manifest["outputs"].items():
@@ -753,7 +753,9 @@ def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
         f"PartmorphError: {db / '3.off'}: has non-finite coordinates (NaN or inf) "
         "at vertex 0"
     ) in result.stdout + result.stderr
-    assert not list((tmp_path / "results" / "s").glob("ingest/*/database.npz"))
+    # No artifact of the run at all: no database and no provenance record.
+    written = [p for p in (tmp_path / "results" / "s").rglob("*") if p.is_file()]
+    assert written and all("logs" in p.parts for p in written), written
 
 
 def test_what_would_fail_late_fails_before_any_job(tmp_path):
