@@ -749,10 +749,13 @@ def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
     (db / "3.off").write_text("\n".join(lines) + "\n")
     result = snakemake(tmp_path, "--configfile", config, check=False)
     assert result.returncode != 0
-    assert (
-        f"PartmorphError: {db / '3.off'}: has non-finite coordinates (NaN or inf) "
-        "at vertex 0"
-    ) in result.stdout + result.stderr
+    said = re.escape(
+        f"{db / '3.off'}: has non-finite coordinates (NaN or inf) at vertex 0"
+    )
+    assert re.search(
+        rf"ERROR ingest \w+ failed: {said}\n", result.stdout + result.stderr
+    )
+    assert "Traceback" not in result.stdout + result.stderr
     # No artifact of the run at all: no database and no provenance record.
     written = [p for p in (tmp_path / "results" / "s").rglob("*") if p.is_file()]
     assert written and all("logs" in p.parts for p in written), written

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import PartmorphError
 from ..graphs import PartGraphs, SelfIntersections, avoided_shapes
 from ..interpolate import InterpolatedSequence
 from ..io.artifacts import load_artifact, sigterm_raises
@@ -48,7 +49,15 @@ def stage(snakemake: Any) -> Iterator[logging.Logger]:
     log.info("%s %s started", snakemake.rule, snakemake.params.version)
     # A cancelled job (SIGTERM) removes what it was writing, as a failed one does.
     with sigterm_raises():
-        yield log
+        try:
+            yield log
+        except PartmorphError as error:
+            # What the input or config got wrong, said once; a traceback is
+            # for an unexpected error.
+            log.error(
+                "%s %s failed: %s", snakemake.rule, snakemake.params.version, error
+            )
+            raise SystemExit(1) from None
         manifest = Path(snakemake.output.manifest)
         outputs = [p for p in snakemake.output if Path(p) != manifest]
         params = {k: v for k, v in snakemake.params.items() if k != "version"}
