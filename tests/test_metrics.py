@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from partmorph.errors import PartmorphError
 from partmorph.geometry import close_boundaries, face_areas
 from partmorph.io.artifacts import DiskCache
 from partmorph.metrics import (
@@ -59,6 +60,18 @@ def test_fast_and_tetwild_volumes_agree_on_a_closed_mesh(tmp_path, monkeypatch):
     assert total == pytest.approx(exact, rel=2e-3)
     assert tetwild_volume(V, F, DiskCache(tmp_path)) == (total, mean, count)  # cached
     assert not list(tmp_path.glob("*.stl"))  # fTetWild's scratch file stays out
+
+
+@pytest.mark.parametrize("scale", [1e-8, 1e4])
+def test_tetwild_volume_scales_with_the_mesh(tmp_path, monkeypatch, scale):
+    # fTetWild crashed (a segmentation fault) on small meshes.
+    monkeypatch.chdir(tmp_path)
+    V, F = _sphere()
+    total, mean, count = tetwild_volume(V * scale + 3 * scale, F)
+    assert count > 100
+    assert total == pytest.approx(enclosed_volume(V, F) * scale**3, rel=2e-3)
+    with pytest.raises(PartmorphError, match="no extent"):
+        tetwild_volume(0 * V + 1, F)
 
 
 def test_overlapping_spheres_count_their_union_once():

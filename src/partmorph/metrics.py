@@ -67,16 +67,31 @@ envelope, without the (slow, volume-neutral) quality optimisation."""
 
 
 def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """fTetWild's vertices (p, 3) and tetrahedra (t, 4) of the mesh (V, F).
+
+    Some of fTetWild's tolerances are absolute: a body 1e-5 across crashed
+    it (a segmentation fault). It meshes a copy of unit bounding-box
+    diagonal, and its vertices are scaled back.
+
+    Raises
+    ------
+    PartmorphError : a mesh of no extent (every vertex at one point).
+    """
     import pytetwild  # imports pyvista and VTK: only when needed
 
+    low, high = V.min(axis=0), V.max(axis=0)
+    centre, diagonal = 0.5 * (low + high), float(np.linalg.norm(high - low))
+    if not diagonal > 0:
+        raise PartmorphError("the mesh has no extent (every vertex at one point)")
     # fTetWild leaves a __tracked_surface.stl in the working directory.
     with tempfile.TemporaryDirectory() as scratch, contextlib.chdir(scratch):
-        return pytetwild.tetrahedralize(
-            np.ascontiguousarray(V, dtype=np.float64),
+        vertices, tets = pytetwild.tetrahedralize(
+            np.ascontiguousarray((V - centre) / diagonal, dtype=np.float64),
             np.ascontiguousarray(F, dtype=np.int32),
             quiet=True,
             **TETWILD_SETTINGS,
         )
+    return vertices * diagonal + centre, tets
 
 
 def tet_volumes(V: np.ndarray, T: np.ndarray) -> np.ndarray:
@@ -109,7 +124,10 @@ def tetwild_volume(
         log.info("fTetWild: %d vertices -> %d tets in %.1f s",
                  len(V), len(tets), time.perf_counter() - start)  # fmt: skip
         if len(tets) == 0:
-            raise PartmorphError("fTetWild produced no tetrahedra (is the mesh empty?)")
+            raise PartmorphError(
+                "fTetWild produced no tetrahedra (the surface encloses no volume: "
+                "flat or empty?)"
+            )
         volumes = tet_volumes(vertices, tets)
         return {"total": volumes.sum(), "mean": volumes.mean(), "count": len(volumes)}
 
