@@ -294,6 +294,22 @@ def test_an_obj_of_several_materials_is_read_whole_in_file_order(tmp_path):
     assert np.array_equal(V[3], [0, 0, 1]) and F.tolist() == [[3, 4, 5], [0, 1, 2]]
 
 
+def test_a_ply_of_per_face_texture_coordinates_is_read_as_written(tmp_path):
+    # As MeshLab writes them; trimesh alone gives each textured corner its
+    # own vertex.
+    V, F = tube(rings=3, sections=5)
+    header = ["ply", "format ascii 1.0", f"element vertex {len(V)}",
+              *(f"property double {c}" for c in "xyz"), f"element face {len(F)}",
+              "property list uchar int vertex_indices",
+              "property list uchar float texcoord", "end_header"]  # fmt: skip
+    lines = [*header, *(" ".join(map(repr, map(float, v))) for v in V),
+             *(f"3 {a} {b} {c} 6 " + " ".join([str(i / len(F))] * 6)
+               for i, (a, b, c) in enumerate(F))]  # fmt: skip
+    (tmp_path / "t.ply").write_text("\n".join(lines) + "\n")
+    W, G = read_mesh(tmp_path / "t.ply")
+    assert np.array_equal(W, V) and np.array_equal(G, F)
+
+
 def test_the_headers_give_the_counts_and_name_the_odd_file(tmp_path):
     V, F = _write_db(tmp_path / "db")  # one file of each format
     for path in sorted((tmp_path / "db").iterdir()):

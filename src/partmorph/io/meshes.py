@@ -119,6 +119,10 @@ def _one_mesh(scene: trimesh.Scene) -> trimesh.Trimesh:
 USE_MATERIAL = re.compile(rb"^[ \t]*usemtl\b[^\n]*", re.MULTILINE)
 """An OBJ file's "usemtl" lines (`read_mesh` drops them)."""
 
+PLY_AS_WRITTEN = {"fix_texture": False}
+"""trimesh's PLY reader otherwise gives each corner of a face with its own
+texture coordinates (MeshLab's per-face "texcoord") its own vertex."""
+
 HEADER_BYTES = 65536
 """What `mesh_counts` reads of an OFF or PLY file (its header), at most."""
 
@@ -166,7 +170,8 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     The file must hold exactly the vertices and triangles that its header
     announces (OFF, PLY) or that its "v" and "f" lines do (OBJ); polygons
     with more sides are refused, not split. Only positions and triangles are
-    read: an OBJ's materials do not split it.
+    read: an OBJ's materials and a PLY's per-face texture coordinates do not
+    split it.
 
     Parameters
     ----------
@@ -197,6 +202,7 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
                     file_type=path.suffix[1:].lower(),
                     process=False,
                     maintain_order=True,
+                    **PLY_AS_WRITTEN if path.suffix.lower() == ".ply" else {},
                 )
             )
         V = np.asarray(mesh.vertices, dtype=np.float64)
