@@ -207,7 +207,7 @@ def test_avoiding_is_per_part_and_never_drops_the_ends():
     paths = shortest_part_paths(W, 2, 9, factor=10.0, avoid=avoid)
     assert paths[1].shapes == (2, 9)
     assert [p.shapes for p in paths[::2]] == [p.shapes for p in free[::2]]
-    with pytest.raises(PartmorphError, match="avoid mask of shape"):
+    with pytest.raises(PartmorphError, match=r"avoid must be a \(12,\) or \(3, 12\)"):
         shortest_part_paths(W, 2, 9, avoid=np.zeros(11, dtype=bool))
 
 
@@ -308,7 +308,7 @@ def test_a_part_tree_of_a_knn_graph_follows_its_paths():
         shortest_part_tree(S, 2, 0)
     with pytest.raises(PartmorphError, match="prune factor"):
         shortest_part_tree(S, 0, 0, factor=0.0)
-    with pytest.raises(PartmorphError, match=r"avoid mask of shape \(3,\)"):
+    with pytest.raises(PartmorphError, match=r"got bool of shape \(3,\)"):
         shortest_part_tree(S, 0, 0, avoid=np.zeros(3, dtype=bool))
 
 

@@ -175,6 +175,26 @@ def test_avoided_shapes_stay_off_every_path(interpolator):
     assert not set(whole.paths[0].shapes[1:-1]) & set(np.flatnonzero(avoid[k]))
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_an_avoid_or_index_of_the_wrong_kind_is_refused_by_every_method(
+    interpolator, method
+):
+    # Indices, names or a mask of the wrong length once avoided every shape
+    # for "parts" (spread over the mask), or failed inside numpy.
+    K, m = interpolator.W.shape[:2]
+    alphas, query = np.array([0.5]), Query(method)
+    for avoid in (np.array([3]), ["s3"], np.zeros(m - 1, dtype=bool), np.ones((m, K))):
+        with pytest.raises(PartmorphError, match="avoid must be a"):
+            interpolator.interpolate(0, 11, alphas, query, avoid)
+    for source in ("s0", 0.0, True):
+        with pytest.raises(PartmorphError, match="source index must be an integer"):
+            interpolator.interpolate(source, 11, alphas, query)
+    kept = interpolator.interpolate(np.int64(0), 11, alphas, query, np.zeros(m, bool))
+    assert np.array_equal(
+        kept.frames, interpolator.interpolate(0, 11, alphas, query).frames
+    )
+
+
 def test_every_part_shares_one_alpha_whatever_its_path_length():
     X, F, labels = bent_tubes(m=12, seed=3)
     seg = segmentation_from_labels(labels, X[0], F)

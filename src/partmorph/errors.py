@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 
 import numpy as np
@@ -33,7 +34,13 @@ def check_index(what: str, index: int, count: int) -> None:
 
     Raises
     ------
-    PartmorphError : "<what> index <index> outside 0..<count - 1>".
+    PartmorphError : "<what> index <index> outside 0..<count - 1>", or
+        naming what is not an integer (a shape's name, a float).
     """
+    if isinstance(index, bool) or not isinstance(index, numbers.Integral):
+        raise PartmorphError(
+            f"{what} index must be an integer, got {index!r} (a shape's index "
+            "from its name: `Database.index`)"
+        )
     if indices_outside(index, count):
         raise PartmorphError(f"{what} index {index} outside 0..{count - 1}")

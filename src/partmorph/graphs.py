@@ -8,7 +8,7 @@ from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from itertools import repeat
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import faiss
 import numpy as np
@@ -587,13 +587,7 @@ def shortest_part_paths(
     check_prune_factor(factor)
     blocked = np.zeros((K, m), dtype=bool)
     if avoid is not None:
-        avoid = np.asarray(avoid, dtype=bool)
-        if avoid.shape not in ((m,), (K, m)):
-            raise PartmorphError(
-                f"avoid mask of shape {avoid.shape} does not match "
-                f"{K} parts and {m} shapes"
-            )
-        blocked[:] = avoid
+        blocked[:] = avoid_mask(avoid, m, K)
         blocked[:, [source, target]] = False
     union, directed, means = _kept_union(W, blocked, factor)
     # One Dijkstra call over the block-diagonal union of all part graphs.
@@ -738,12 +732,7 @@ def shortest_part_tree(
     check_prune_factor(factor)
     blocked = np.zeros(m, dtype=bool)
     if avoid is not None:
-        avoid = np.asarray(avoid, dtype=bool)
-        if avoid.shape != (m,):
-            raise PartmorphError(
-                f"avoid mask of shape {avoid.shape} does not match {m} shapes"
-            )
-        blocked |= avoid
+        blocked |= avoid_mask(avoid, m)
     blocked[root] = False
     if neighbours is None:
         i, j, w = _part_edges(W, part, blocked)
@@ -1024,6 +1013,27 @@ def _fallback_thresholds(
     for c, parent, step in zip(order[1:], parents, steps, strict=True):
         heaviest[c] = max(heaviest[parent], step)
     return heaviest[component]
+
+
+def avoid_mask(avoid: Any, m: int, K: int | None = None) -> np.ndarray:
+    """An `avoid` argument checked: (m,) bool or, with K parts, (K, m) bool,
+    as given.
+
+    Raises
+    ------
+    PartmorphError : anything else (shape indices or names among them: a
+        mask of them is `avoided_shapes`).
+    """
+    mask = np.asarray(avoid)
+    shapes = [(m,)] if K is None else [(m,), (K, m)]
+    if mask.dtype != bool or mask.shape not in shapes:
+        allowed = " or ".join(str(s) for s in shapes)
+        raise PartmorphError(
+            f"avoid must be a {allowed} bool mask of the shapes, got {mask.dtype} "
+            f"of shape {mask.shape} (`graphs.avoided_shapes(K, m, indices)` makes "
+            "one of shape indices)"
+        )
+    return mask
 
 
 def avoided_shapes(K: int, m: int, shapes: Sequence[int] = ()) -> np.ndarray:

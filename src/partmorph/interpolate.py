@@ -16,6 +16,7 @@ from .gradient import GradientParts, Pair, database_stretch, synthesized_mask
 from .graphs import (
     KnnGraphs,
     PartPath,
+    avoid_mask,
     part_neighbours,
     self_intersecting_parts,
     shortest_part_paths,
@@ -528,6 +529,8 @@ class Interpolator:
             raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
         check_index("source", source, len(self.X))
         check_index("target", target, len(self.X))
+        if avoid is not None:  # checked for every method, used by the path ones
+            avoid = avoid_mask(avoid, len(self.X), self.segmentation.part_count)
         if self.W is None and query.method in PATH_METHODS:
             raise PartmorphError(
                 f"the method {query.method!r} walks the graphs, and this "
