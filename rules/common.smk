@@ -1,5 +1,6 @@
 # Parse-time set-up shared by all rules: config validation, the stage
 # versions and the list of pairs. Every output path carries its stage version.
+import os
 import re
 import sys
 from dataclasses import fields
@@ -23,7 +24,7 @@ from partmorph.augment import (
 )
 from partmorph.errors import PartmorphError
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
-from partmorph.io.artifacts import remesh_cache, tetwild_folder
+from partmorph.io.artifacts import ensure_writable_location, remesh_cache, tetwild_folder
 from partmorph.io.database import SYNTHESIZED_FILE, announced_vertex_count, mesh_files, shape_name
 from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import mesh_counts
@@ -45,6 +46,17 @@ SCHEMA = Path(workflow.basedir) / "config/schema.yaml"
 
 def _fail(message):
     raise PartmorphError(f"config: {message}")
+
+
+def _check_folder(key, folder):
+    """Refuse a folder of the config that the run cannot write into (a file,
+    under a file, or in a folder not writable), before any job."""
+    if os.path.lexists(folder) and not Path(folder).is_dir():
+        _fail(f"{key}: {folder} is not a folder")
+    try:
+        ensure_writable_location(folder)
+    except PartmorphError as error:
+        _fail(f"{key}: {error}")
 
 
 def _strict_schema_errors():
@@ -109,6 +121,7 @@ if _rejected is not None:  # no schema here lets this happen: the long message
 
 ENV = "../envs/partmorph.yaml"
 ROOT = config["results"]
+_check_folder("results", ROOT)
 DB = config["database"]["name"]
 RESULTS = f"{ROOT}/{DB}"
 GENERATE = None if config["database"].get("path") else config["database"]["generate"]
@@ -234,6 +247,7 @@ except PartmorphError as error:
     _fail(f"render.up / render.view: {error}")
 EVALUATE = config["evaluate"]
 TETWILD_CACHE = EVALUATE.get("cache") or str(tetwild_folder())
+_check_folder("evaluate.cache", TETWILD_CACHE)
 # The methods an interpolate job runs for its pair: those the queries and
 # the evaluation ask for (one job, one start-up, for all of them).
 SEQUENCE_METHODS = [
