@@ -446,6 +446,9 @@ if AUGMENTATION_ON:
             for s, t in augmentation_pairs(len(NAMES), AUGMENT["pairs"], AUGMENT["seed"])
         ]
         AUGMENT_ALPHAS = [float(a) for a in sample_alphas(AUGMENT["samples"])]
+    except PartmorphError as error:
+        _fail(f"augment: {error}")
+    try:
         admission_count(
             len(NAMES),
             len(AUGMENT_PAIRS) * AUGMENT["samples"],
@@ -453,7 +456,11 @@ if AUGMENTATION_ON:
             AUGMENT["admit_fraction"],
         )
     except PartmorphError as error:
-        _fail(f"augment: {error}")
+        _fail(
+            f"augment: {error} ({len(AUGMENT_PAIRS)} augment.pairs x "
+            f"{AUGMENT['samples']} augment.samples); admit fewer "
+            "(augment.admit_count or augment.admit_fraction) or score more"
+        )
     if "parts" not in EVALUATE["methods"]:
         _fail("augment: evaluate.methods must include parts to compare the databases")
     AUGMENTED_DB = AUGMENT["name"] or f"{DB}-A"

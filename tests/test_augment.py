@@ -44,8 +44,11 @@ def test_admission_defaults_to_the_papers_growth():
     assert admission_count(71, 1000, fraction=0.1) == 100
     with pytest.raises(PartmorphError, match="not both"):
         admission_count(71, 1000, count=5, fraction=0.1)
-    with pytest.raises(PartmorphError, match="1000 were scored"):
+    with pytest.raises(PartmorphError, match="admit 1001 samples: 1000 were scored"):
         admission_count(71, 1000, count=1001)
+    growth = r"admit 129 samples \(the paper's growth, 71 -> 200, of 71 shapes\): 10 "
+    with pytest.raises(PartmorphError, match=growth):
+        admission_count(71, 10)
     with pytest.raises(PartmorphError, match=r"\(0, 1\]"):
         admission_count(71, 1000, fraction=1.5)
 

@@ -620,6 +620,10 @@ def test_a_list_of_synthesized_shapes_is_part_of_the_ingest_version(tmp_path):
      ({"interpolate": {"random_pairs": 1000}},
       "config: interpolate.random_pairs: cannot draw 1000 distinct ordered pairs "
       "from 24 shapes (at most 552)"),
+     ({"augment": {"pairs": 1}},
+      "config: augment: cannot admit 44 samples (the paper's growth, 71 -> 200, of "
+      "24 shapes): 10 were scored (1 augment.pairs x 10 augment.samples); admit "
+      "fewer (augment.admit_count or augment.admit_fraction) or score more"),
      ({"augment": {"pairs": 276, "samples": 1}},
       "config: augment.pairs: 276 is every pair of the 24 shapes")],
 )  # fmt: skip

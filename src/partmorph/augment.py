@@ -167,8 +167,12 @@ def admission_count(
     else:
         admitted = round(shapes * (PAPER_GROWTH - 1))
     if not 0 < admitted <= candidates:
+        chosen = (
+            "" if count is not None or fraction is not None
+            else f" (the paper's growth, 71 -> 200, of {shapes} shapes)"
+        )  # fmt: skip
         raise PartmorphError(
-            f"cannot admit {admitted} samples: {candidates} were scored"
+            f"cannot admit {admitted} samples{chosen}: {candidates} were scored"
         )
     return admitted
 
