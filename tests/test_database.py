@@ -269,6 +269,19 @@ def test_a_byte_order_mark_and_windows_line_ends_are_no_part_of_a_name(tmp_path)
     assert ingest(tmp_path / "db").synthesized == ("s1", "s2")
 
 
+@pytest.mark.parametrize("collapse", ["point", "line"])
+def test_a_mesh_of_no_surface_area_is_refused(tmp_path, collapse):
+    # A collapsed shape once went through as a part-less straight blend.
+    V, F = tube(rings=4, sections=5)
+    V = 0 * V + 2.0 if collapse == "point" else V * [0, 0, 1]
+    write_mesh(tmp_path / "flat.ply", V, F)
+    with pytest.raises(PartmorphError, match="flat.ply: has no surface area"):
+        read_mesh(tmp_path / "flat.ply")
+    V[:2] += [[1e-3, 0, 0], [0, 1e-3, 0]]  # a triangle of some area: a mesh
+    write_mesh(tmp_path / "flat.ply", V, F)
+    assert read_mesh(tmp_path / "flat.ply")[0].shape == V.shape
+
+
 def test_a_ply_point_cloud_is_named_as_one(tmp_path):
     import trimesh
 

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import PartmorphError, indices_outside
+from ..geometry import face_areas
 from .artifacts import atomic_path
 
 if TYPE_CHECKING:
@@ -231,6 +232,11 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         raise PartmorphError(
             f"{path}: {announced} but {len(V)} and {len(F)} were read (a truncated "
             "or damaged file, or faces that are not triangles)"
+        )
+    if not face_areas(V, F).any():
+        raise PartmorphError(
+            f"{path}: has no surface area (every triangle degenerate: its "
+            "vertices at one point or on one line)"
         )
     return V, F
 
