@@ -51,6 +51,25 @@ def test_box_sequence_with_a_shrunk_frame(tmp_path):
         assert scores["P"] == 0.0 and scores["source_P"] == 0.0
 
 
+def test_a_sequence_that_cannot_be_scored_is_refused_naming_the_mesh():
+    # A NaN frame scored V = nan and P = 0; a short one failed inside numpy.
+    V, F = _box()
+    nan = V.copy()
+    nan[5, 1] = np.nan
+    cases = [
+        ((V, V, [V, nan], F), r"frame 2: non-finite coordinates \(NaN or inf\) at "
+         "vertex 5"),
+        ((V, V[:-1], [V], F), r"target: vertices of shape \(7, 3\), not the "
+         r"source's \(8, 3\)"),
+        ((V, V, [V], F + 1), r"faces must be \(f, 3\) indices of the 8 vertices"),
+    ]  # fmt: skip
+    for args, message in cases:
+        with pytest.raises(PartmorphError, match=message):
+            score_sequence(*args)
+    with pytest.raises(PartmorphError, match="unit mesh: non-finite"):
+        score_sequence(V, V, [V], F, unit_mesh=nan)
+
+
 def test_fast_and_tetwild_volumes_agree_on_a_closed_mesh(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     V, F = _sphere()

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .caching import Cache
-from .errors import PartmorphError
+from .errors import PartmorphError, indices_outside
 from .geometry import (
     close_boundaries,
     face_areas,
@@ -370,6 +370,37 @@ def volume_change(
     return float(volume_changes(volumes, source, target, unit, alphas).mean())
 
 
+def _check_meshes(
+    source: np.ndarray,
+    target: np.ndarray,
+    frames: Sequence[np.ndarray] | np.ndarray,
+    F: np.ndarray,
+    unit_mesh: np.ndarray | None,
+) -> None:
+    """Refuse what `score_sequence` cannot score: meshes that are not (n, 3)
+    finite vertices of the source's n, or faces outside them."""
+    n = len(source)
+    meshes = [("source", source), ("target", target)]
+    meshes += [(f"frame {i}", V) for i, V in enumerate(frames, start=1)]
+    meshes += [] if unit_mesh is None else [("unit mesh", unit_mesh)]
+    for name, V in meshes:
+        V = np.asarray(V)
+        if V.shape != (n, 3):
+            raise PartmorphError(
+                f"{name}: vertices of shape {V.shape}, not the source's ({n}, 3)"
+            )
+        if not np.isfinite(V).all():
+            vertex = int(np.argmax(~np.isfinite(V).all(axis=1)))
+            raise PartmorphError(
+                f"{name}: non-finite coordinates (NaN or inf) at vertex {vertex}"
+            )
+    F = np.asarray(F)
+    if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0 or indices_outside(F, n):
+        raise PartmorphError(
+            f"the faces must be (f, 3) indices of the {n} vertices, got shape {F.shape}"
+        )
+
+
 def score_sequence(
     source: np.ndarray,
     target: np.ndarray,
@@ -414,6 +445,7 @@ def score_sequence(
         )
     if len(frames) == 0:
         raise PartmorphError("no in-between frames to score")
+    _check_meshes(source, target, frames, F, unit_mesh)
     alphas = in_between_alphas(len(frames)) if alphas is None else alphas
     alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
     if len(alphas) != len(frames):
