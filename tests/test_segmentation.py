@@ -81,6 +81,21 @@ def test_adjacency_interfaces_and_dominant_part():
         segmentation_from_labels(truth, X[0], F, ("low", "mid", "high"), "head")
 
 
+def test_a_dominant_part_that_spans_no_plane_is_refused():
+    # The shapes are aligned on it: on one vertex, or on a line, the
+    # rotation is undefined (it once went through, frames visibly turned).
+    X, F, truth = bent_tubes(m=3)
+    labels = truth.copy()
+    labels[0] = 3  # a part of one vertex, named the dominant one
+    with pytest.raises(PartmorphError, match=r"'part3' \(1 vertex\) does not span"):
+        segmentation_from_labels(labels, X[0], F, dominant="part3")
+    line = X[0].copy()
+    line[truth == 1] *= [0, 0, 1]  # the middle part's vertices on the z axis
+    with pytest.raises(PartmorphError, match=r"'part1' \(\d+ vertices\) does not"):
+        segmentation_from_labels(truth, line, F, dominant="part1")
+    assert segmentation_from_labels(labels, X[0], F, dominant="part1").dominant == 1
+
+
 def test_segmentation_artifact_round_trips(tmp_path):
     X, F, truth = bent_tubes(m=3)
     seg = segmentation_from_labels(truth, X[0], F)

@@ -40,6 +40,21 @@ def vertex_components(E: np.ndarray, n: int) -> tuple[int, np.ndarray]:
     return connected_components(A, directed=False)
 
 
+PLANAR_SPREAD = 1e-6
+"""Points whose second singular value (about their centroid) is at most this
+times their first lie on a line or at a point (`spans_a_plane`)."""
+
+
+def spans_a_plane(P: np.ndarray) -> bool:
+    """Whether the points P (k, 3) span at least a plane, so that a best-fit
+    (Kabsch) rotation onto them is defined: more than `PLANAR_SPREAD` of
+    their spread lies off their principal line."""
+    if len(P) < 3:
+        return False
+    spread = np.linalg.svd(P - P.mean(axis=0), compute_uv=False)
+    return bool(spread[1] > PLANAR_SPREAD * spread[0])
+
+
 def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(..., f, 3) ``e1 x e2`` of every triangle of V (n, 3) or (..., n, 3):
     the normal of length twice the triangle's area (``e1 = v1 - v0``,

@@ -53,7 +53,7 @@ from scipy.spatial.transform import Rotation
 from .align import kabsch
 from .bezier import bezier_frames, length_times
 from .errors import PartmorphError
-from .geometry import face_areas, face_frame_entries
+from .geometry import face_areas, face_frame_entries, spans_a_plane
 from .poisson import MeshOrdering, PoissonSolver, mesh_ordering, place_components
 from .query import PROGRESSES
 from .rotations import (
@@ -80,12 +80,6 @@ stretch's six distinct entries."""
 SYMMETRIC = (0, 1, 2, 1, 3, 4, 2, 4, 5)
 """For each of the nine entries of a symmetric matrix, its index among its
 `UPPER` six."""
-
-
-PLANAR_SPREAD = 1e-6
-"""A part whose source vertices' second singular value (about their centroid)
-is at most this times their first lies on a line (or a point): it has no
-best-fit rotation (`GradientParts._posed_rotations`)."""
 
 
 FLAT_DETERMINANT = 1e-9
@@ -460,8 +454,7 @@ class GradientParts:
         """
         vertices = np.flatnonzero(self.labels == k)
         P = self.X[np.ix_(list(path), vertices)]
-        spread = np.linalg.svd(P[0] - P[0].mean(axis=0), compute_uv=False)
-        if len(spread) > 1 and spread[1] > PLANAR_SPREAD * spread[0]:
+        if spans_a_plane(P[0]):
             # In the shapes after the source: the inner ones and the target.
             R, _ = kabsch(np.broadcast_to(P[0], P[1:].shape), P[1:])
             pose = Rotation.from_matrix(R)

@@ -23,6 +23,7 @@ from .geometry import (
     half_edges,
     mesh_edges,
     polar,
+    spans_a_plane,
     vertex_components,
 )
 
@@ -118,6 +119,12 @@ def segmentation_from_labels(
     part_names : K names (default "part0", "part1", ...).
     dominant : name of the dominant part; default the part with the largest
         area, ties broken by the number of neighbouring parts.
+
+    Raises
+    ------
+    PartmorphError : unused labels, names that do not match, an unknown
+        dominant part, or one whose vertices in V do not span a plane (the
+        shapes are aligned on it).
     """
     labels = np.asarray(labels, dtype=np.int64)
     K = int(labels.max()) + 1
@@ -153,6 +160,15 @@ def segmentation_from_labels(
                 f"unknown dominant part {dominant!r}; parts are {', '.join(names)}"
             )
         dominant_index = names.index(dominant)
+    # Every shape is aligned on the dominant part (`align.rigid_alignment`).
+    if not spans_a_plane(V[labels == dominant_index]):
+        count = int(np.sum(labels == dominant_index))
+        raise PartmorphError(
+            f"the dominant part {names[dominant_index]!r} ({count} "
+            f"{'vertex' if count == 1 else 'vertices'}) does "
+            "not span a plane: the shapes cannot be aligned on it; choose "
+            "another dominant part"
+        )
     return Segmentation(
         labels,
         tuple(names),
