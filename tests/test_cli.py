@@ -78,13 +78,16 @@ def test_options_the_method_does_not_use_are_named_not_dropped(hand_dir, tmp_pat
         hand_dir, tmp_path / "o", "--method", "arap", "--parts", 2,
         "--contact-routes", 2, "--seam-width", 5, "--avoid", "3",
         "--neighbours", 5, "--dense-max-shapes", 10, "--up", "y",
-        "--export", "glb", frames=3,
+        "--export", "glb", "--no-avoid-self-intersecting", frames=3,
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     warnings = [line for line in result.stderr.splitlines() if "warning" in line]
     assert warnings == [
         "partmorph: warning: --seam-width applies only to --method paper; "
         "ignored for arap",
+        # The switch as typed, not its opposite.
+        "partmorph: warning: --no-avoid-self-intersecting applies only to --method "
+        "parts, paper or whole; ignored for arap",
         "partmorph: warning: --contact-routes applies only to --method parts; "
         "ignored for arap",
         "partmorph: warning: --avoid applies only to --method parts, paper or "

@@ -525,7 +525,9 @@ def _checked_request(args: argparse.Namespace) -> tuple[list[str], Query]:
     if not args.quiet:
         method = query.method
         for name, users in ignored.items():
-            _warn_ignored(name, f"--method {_either(users)}", f"ignored for {method}")
+            # The switch as typed: --no-avoid-self-intersecting sets it False.
+            typed = f"no_{name}" if getattr(args, name, None) is False else name
+            _warn_ignored(typed, f"--method {_either(users)}", f"ignored for {method}")
         for name in unused_graphs:
             paths = f"--method {_either(PATH_METHODS)}"
             _warn_ignored(name, paths, f"ignored ({method} walks no graph)")
