@@ -184,6 +184,9 @@ def _off(V, F, counts=None, faces=None):
     [
         ("truncated.off", lambda V, F: _off(V, F)[:-400],
          r"48 triangles but 30 and 10 were read \(a truncated"),
+        ("cut.off", lambda V, F: "\n".join(_off(V, F).splitlines()[:22]),
+         "cannot read the mesh of the 30 vertices and 48 faces its header announces "
+         r"\(a truncated or damaged file\?\)"),
         ("dropped.off", lambda V, F: _off(V, F).replace("\n3 0 1 7\n", "\n3 0 1\n"),
          "48 triangles but 30 and 47 were read"),
         ("quad.off", lambda V, F: _off(V, F, faces=["4 0 1 7 6"] * 48),

@@ -211,7 +211,14 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     except MemoryError:  # the machine's limit, not the file's fault
         raise
     except Exception as error:  # trimesh raises many types for bad files
-        raise PartmorphError(f"{path}: cannot read the mesh ({error})") from None
+        announced = (
+            "" if counts is None or path.suffix.lower() == ".obj"
+            else f" of the {counts[0]} vertices and {counts[1]} faces its header "
+            "announces (a truncated or damaged file?)"
+        )  # fmt: skip
+        raise PartmorphError(
+            f"{path}: cannot read the mesh{announced} ({error})"
+        ) from None
     if V.ndim != 2 or V.shape[1] != 3 or len(V) == 0:
         raise PartmorphError(f"{path}: no vertices could be read")
     if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
