@@ -127,6 +127,11 @@ def test_label_files_in_every_format(tmp_path):
         ("0 1 x 1 1 1", ".txt", "one integer label per vertex"),
         ('{"a": [0, 1, 2], "b": [3, 4]}', ".json", "1 vertices belong to no part"),
         ('{"a": [0, 1, 2], "b": [2, 3, 4, 5]}', ".json", "repeats vertices"),
+        (
+            '{"a": [0, 1, 2, 1], "b": [3, 4, 5]}',
+            ".json",
+            "part 'a' lists vertex 1 more than once",
+        ),
         ('{"a": [0, 1, 2, 3, 4, 9]}', ".json", "outside 0..5"),
         ("[1, 2", ".json", "not valid JSON/YAML"),
     ],

@@ -125,6 +125,12 @@ def read_label_file(
                 raise PartmorphError(
                     f"{path}: part {name!r} repeats vertices of another part"
                 )
+            unique, counts = np.unique(idx, return_counts=True)
+            if (counts > 1).any():
+                raise PartmorphError(
+                    f"{path}: part {name!r} lists vertex "
+                    f"{int(unique[np.argmax(counts > 1)])} more than once"
+                )
             labels[idx] = k
         if (labels < 0).any():
             raise PartmorphError(
