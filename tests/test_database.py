@@ -185,8 +185,8 @@ def _off(V, F, counts=None, faces=None):
         ("truncated.off", lambda V, F: _off(V, F)[:-400],
          r"48 triangles but 30 and 10 were read \(a truncated"),
         ("cut.off", lambda V, F: "\n".join(_off(V, F).splitlines()[:22]),
-         "cannot read the mesh of the 30 vertices and 48 faces its header announces "
-         r"\(a truncated or damaged file\?\)"),
+         "cannot read the mesh of the 30 vertices and 48 faces its header announces, "
+         r"truncated or damaged\? \(cannot reshape"),
         ("dropped.off", lambda V, F: _off(V, F).replace("\n3 0 1 7\n", "\n3 0 1\n"),
          "48 triangles but 30 and 47 were read"),
         ("quad.off", lambda V, F: _off(V, F, faces=["4 0 1 7 6"] * 48),
@@ -272,11 +272,16 @@ def test_a_byte_order_mark_and_windows_line_ends_are_no_part_of_a_name(tmp_path)
     assert ingest(tmp_path / "db").synthesized == ("s1", "s2")
 
 
-@pytest.mark.parametrize("collapse", ["point", "line"])
+@pytest.mark.parametrize("collapse", ["point", "line", "slanted line"])
 def test_a_mesh_of_no_surface_area_is_refused(tmp_path, collapse):
     # A collapsed shape once went through as a part-less straight blend.
     V, F = tube(rings=4, sections=5)
-    V = 0 * V + 2.0 if collapse == "point" else V * [0, 0, 1]
+    if collapse == "point":
+        V = 0 * V + 2.0
+    else:  # projected on the z axis, or on a slanted line (areas of rounding)
+        d = np.array([0.0, 0.0, 1.0] if collapse == "line" else [1.0, 2.0, 3.0])
+        d /= np.linalg.norm(d)
+        V = (V @ d)[:, None] * d
     write_mesh(tmp_path / "flat.ply", V, F)
     with pytest.raises(PartmorphError, match="flat.ply: has no surface area"):
         read_mesh(tmp_path / "flat.ply")

@@ -120,6 +120,27 @@ def _one_mesh(scene: trimesh.Scene) -> trimesh.Trimesh:
 USE_MATERIAL = re.compile(rb"^[ \t]*usemtl\b[^\n]*", re.MULTILINE)
 """An OBJ file's "usemtl" lines (`read_mesh` drops them)."""
 
+NO_AREA = 1e-10
+"""A mesh whose `_area_sine` is at most this has no surface area: its
+vertices lie at a point or on a line, up to the rounding of the areas
+(about 1e-16 of the same), whatever its scale (`read_mesh`)."""
+
+
+def _area_sine(V: np.ndarray, F: np.ndarray) -> float:
+    """Twice the surface area over the sum of each triangle's two shortest
+    edge lengths multiplied: the sines of the triangles' largest angles,
+    weighted; 0 for a mesh on a line, near 1 for a healthy one (a needle's
+    largest angle is near a right angle, whatever its far corner)."""
+    corners = V[F]
+    lengths = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2)
+    scale = lengths.max()
+    if not scale > 0:
+        return 0.0
+    lengths = np.sort(lengths / scale, axis=1)  # no overflow at the limits
+    bound = np.sum(lengths[:, 0] * lengths[:, 1])  # 0: no area either
+    return float(2.0 * face_areas(V / scale, F).sum() / bound) if bound > 0 else 0.0
+
+
 PLY_AS_WRITTEN = {"fix_texture": False}
 """trimesh's PLY reader otherwise gives each corner of a face with its own
 texture coordinates (MeshLab's per-face "texcoord") its own vertex."""
@@ -214,7 +235,7 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         announced = (
             "" if counts is None or path.suffix.lower() == ".obj"
             else f" of the {counts[0]} vertices and {counts[1]} faces its header "
-            "announces (a truncated or damaged file?)"
+            "announces, truncated or damaged?"
         )  # fmt: skip
         raise PartmorphError(
             f"{path}: cannot read the mesh{announced} ({error})"
@@ -240,7 +261,7 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
             f"{path}: {announced} but {len(V)} and {len(F)} were read (a truncated "
             "or damaged file, or faces that are not triangles)"
         )
-    if not face_areas(V, F).any():
+    if _area_sine(V, F) <= NO_AREA:
         raise PartmorphError(
             f"{path}: has no surface area (every triangle degenerate: its "
             "vertices at one point or on one line)"
