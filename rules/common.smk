@@ -21,10 +21,11 @@ from partmorph.augment import (
     evaluation_pairs,
     random_pairs,
     sample_alphas,
+    TooFewSamples,
 )
 from partmorph.errors import PartmorphError
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
-from partmorph.io.artifacts import ensure_writable_location, remesh_cache, tetwild_folder
+from partmorph.io.artifacts import remesh_cache, tetwild_folder
 from partmorph.io.database import SYNTHESIZED_FILE, announced_vertex_count, mesh_files, shape_name
 from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import mesh_counts
@@ -49,14 +50,15 @@ def _fail(message):
 
 
 def _check_folder(key, folder):
-    """Refuse a folder of the config that the run cannot write into (a file,
-    under a file, or in a folder not writable), before any job."""
-    if os.path.lexists(folder) and not Path(folder).is_dir():
-        _fail(f"{key}: {folder} is not a folder")
-    try:
-        ensure_writable_location(folder)
-    except PartmorphError as error:
-        _fail(f"{key}: {error}")
+    """Refuse a folder of the config that is a file, lies under one, or would
+    have to be made in a folder not writable, before any job (an existing
+    folder is the user's to open: a finished run writes nothing)."""
+    path = Path(folder).absolute()
+    existing = next(p for p in (path, *path.parents) if os.path.lexists(p))
+    if not existing.is_dir():
+        _fail(f"{key}: {existing} is a file, not a folder")
+    if existing != path and not os.access(existing, os.W_OK | os.X_OK):
+        _fail(f"{key}: cannot create {folder}: {existing} is not writable")
 
 
 def _strict_schema_errors():
@@ -455,12 +457,14 @@ if AUGMENTATION_ON:
             AUGMENT["admit_count"],
             AUGMENT["admit_fraction"],
         )
-    except PartmorphError as error:
+    except TooFewSamples as error:
         _fail(
             f"augment: {error} ({len(AUGMENT_PAIRS)} augment.pairs x "
             f"{AUGMENT['samples']} augment.samples); admit fewer "
             "(augment.admit_count or augment.admit_fraction) or score more"
         )
+    except PartmorphError as error:
+        _fail(f"augment: {error}")
     if "parts" not in EVALUATE["methods"]:
         _fail("augment: evaluate.methods must include parts to compare the databases")
     AUGMENTED_DB = AUGMENT["name"] or f"{DB}-A"

@@ -7,6 +7,7 @@ sys.path.insert(0, f"{snakemake.scriptdir}/../src")  # the checkout's library
 
 from pathlib import Path
 
+from partmorph.errors import PartmorphError
 from partmorph.io.artifacts import DiskCache, load_npz, write_json
 from partmorph.io.database import Database
 from partmorph.metrics import score_sequence
@@ -21,11 +22,14 @@ with stage(smk) as log:
     for method in smk.params.methods:
         sequence = load_npz(smk.input[method], "frames")
         frames, alphas = sequence["frames"], sequence["alphas"]
-        result = score_sequence(
-            source, target, frames[1:-1], db.F, smk.params.backend,
-            DiskCache(Path(smk.params.cache)),
-            alphas=alphas[1:-1], memo=memo,
-        )  # fmt: skip
+        try:
+            result = score_sequence(
+                source, target, frames[1:-1], db.F, smk.params.backend,
+                DiskCache(Path(smk.params.cache)),
+                alphas=alphas[1:-1], memo=memo,
+            )  # fmt: skip
+        except PartmorphError as error:  # which of the job's sequences
+            raise PartmorphError(f"{method} ({smk.input[method]}): {error}") from None
         result["frame_count"] = len(frames)
         scores[method] = result
         for warning in result["warnings"]:

@@ -6,6 +6,7 @@ from conftest import ROOT, bent_tubes
 from partmorph.augment import (
     MEASURES,
     Sample,
+    TooFewSamples,
     admission_count,
     augmentation_pairs,
     augmented_shapes,
@@ -47,8 +48,10 @@ def test_admission_defaults_to_the_papers_growth():
     with pytest.raises(PartmorphError, match="admit 1001 samples: 1000 were scored"):
         admission_count(71, 1000, count=1001)
     growth = r"admit 129 samples \(the paper's growth, 71 -> 200, of 71 shapes\): 10 "
-    with pytest.raises(PartmorphError, match=growth):
+    with pytest.raises(TooFewSamples, match=growth):
         admission_count(71, 10)
+    with pytest.raises(PartmorphError, match="admits no sample: 0.01 of the 10 scored"):
+        admission_count(71, 10, fraction=0.01)
     with pytest.raises(PartmorphError, match=r"\(0, 1\]"):
         admission_count(71, 1000, fraction=1.5)
 

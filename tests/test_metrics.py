@@ -61,7 +61,8 @@ def test_a_sequence_that_cannot_be_scored_is_refused_naming_the_mesh():
          "vertex 5"),
         ((V, V[:-1], [V], F), r"target: vertices of shape \(7, 3\), not the "
          r"source's \(8, 3\)"),
-        ((V, V, [V], F + 1), r"faces must be \(f, 3\) indices of the 8 vertices"),
+        ((V, V, [V], F + 1), r"face indices outside the 8 vertices 0..7"),
+        ((V, V, [V], F[:, :2]), r"faces must be \(f, 3\) indices, got shape \(12, 2\)"),
     ]  # fmt: skip
     for args, message in cases:
         with pytest.raises(PartmorphError, match=message):
@@ -91,6 +92,9 @@ def test_tetwild_volume_scales_with_the_mesh(tmp_path, monkeypatch, scale):
     assert total == pytest.approx(enclosed_volume(V, F) * scale**3, rel=2e-3)
     with pytest.raises(PartmorphError, match="no extent"):
         tetwild_volume(0 * V + 1, F)
+    V[0, 0] = np.nan
+    with pytest.raises(PartmorphError, match="non-finite coordinates"):
+        tetwild_volume(V, F)
 
 
 def test_overlapping_spheres_count_their_union_once():

@@ -613,10 +613,10 @@ def test_a_list_of_synthesized_shapes_is_part_of_the_ingest_version(tmp_path):
      ({"interpolate": {"frames": 2}}, "config: interpolate.frames: 2 is less than"),
      ({"results": ""}, "config: results: '' should be non-empty"),
      # A file where a folder goes (the cache failed in the first evaluate job).
-     ({"results": str(SNAKEFILE)}, f"config: results: {SNAKEFILE} is not a folder"),
+     ({"results": str(SNAKEFILE)},
+      f"config: results: {SNAKEFILE} is a file, not a folder"),
      ({"evaluate": {"cache": f"{SNAKEFILE}/tetwild"}},
-      f"config: evaluate.cache: cannot create {SNAKEFILE}/tetwild: {SNAKEFILE} is "
-      "not a directory"),
+      f"config: evaluate.cache: {SNAKEFILE} is a file, not a folder"),
      ({"interpolate": {"random_pairs": 1000}},
       "config: interpolate.random_pairs: cannot draw 1000 distinct ordered pairs "
       "from 24 shapes (at most 552)"),

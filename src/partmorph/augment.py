@@ -138,6 +138,10 @@ def sample_alphas(count: int) -> np.ndarray:
     return np.arange(1, count + 1) / (count + 1)
 
 
+class TooFewSamples(PartmorphError):
+    """More samples to admit than were scored (`admission_count`)."""
+
+
 def admission_count(
     shapes: int,
     candidates: int,
@@ -153,6 +157,12 @@ def admission_count(
     count : admit exactly this many.
     fraction : admit this fraction of the candidates (rounded).
     Neither: grow the database by the paper's ratio (71 -> 200).
+
+    Raises
+    ------
+    TooFewSamples : more to admit than `candidates`.
+    PartmorphError : both a count and a fraction, a fraction outside (0, 1],
+        or none admitted.
     """
     if count is not None and fraction is not None:
         raise PartmorphError(
@@ -166,12 +176,17 @@ def admission_count(
         admitted = count
     else:
         admitted = round(shapes * (PAPER_GROWTH - 1))
-    if not 0 < admitted <= candidates:
+    if admitted < 1:
+        raise PartmorphError(
+            f"admits no sample: {count if fraction is None else fraction} of the "
+            f"{candidates} scored rounds to {admitted}"
+        )
+    if admitted > candidates:
         chosen = (
             "" if count is not None or fraction is not None
             else f" (the paper's growth, 71 -> 200, of {shapes} shapes)"
         )  # fmt: skip
-        raise PartmorphError(
+        raise TooFewSamples(
             f"cannot admit {admitted} samples{chosen}: {candidates} were scored"
         )
     return admitted

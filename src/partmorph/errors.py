@@ -35,12 +35,9 @@ def check_index(what: str, index: int, count: int) -> None:
     Raises
     ------
     PartmorphError : "<what> index <index> outside 0..<count - 1>", or
-        naming what is not an integer (a shape's name, a float).
+        naming what is not an integer (a name, a float).
     """
     if isinstance(index, bool) or not isinstance(index, numbers.Integral):
-        raise PartmorphError(
-            f"{what} index must be an integer, got {index!r} (a shape's index "
-            "from its name: `Database.index`)"
-        )
+        raise PartmorphError(f"{what} index must be an integer, got {index!r}")
     if indices_outside(index, count):
         raise PartmorphError(f"{what} index {index} outside 0..{count - 1}")

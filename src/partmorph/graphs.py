@@ -1016,22 +1016,34 @@ def _fallback_thresholds(
 
 
 def avoid_mask(avoid: Any, m: int, K: int | None = None) -> np.ndarray:
-    """An `avoid` argument checked: (m,) bool or, with K parts, (K, m) bool,
-    as given.
+    """An `avoid` argument checked, as given.
+
+    Parameters
+    ----------
+    avoid : what the caller passed.
+    m : number of shapes.
+    K : number of parts, when a mask may give each part its own (K, m)
+        shapes; None: only (m,).
+
+    Returns
+    -------
+    The (m,) or (K, m) bool mask.
 
     Raises
     ------
-    PartmorphError : anything else (shape indices or names among them: a
-        mask of them is `avoided_shapes`).
+    PartmorphError : anything else (shape indices or names among them).
     """
     mask = np.asarray(avoid)
     shapes = [(m,)] if K is None else [(m,), (K, m)]
     if mask.dtype != bool or mask.shape not in shapes:
         allowed = " or ".join(str(s) for s in shapes)
+        indices = (
+            "" if K is None
+            else " (`graphs.avoided_shapes(K, m, indices)` makes one of shape indices)"
+        )  # fmt: skip
         raise PartmorphError(
             f"avoid must be a {allowed} bool mask of the shapes, got {mask.dtype} "
-            f"of shape {mask.shape} (`graphs.avoided_shapes(K, m, indices)` makes "
-            "one of shape indices)"
+            f"of shape {mask.shape}{indices}"
         )
     return mask
 

@@ -75,10 +75,13 @@ def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Raises
     ------
-    PartmorphError : a mesh of no extent (every vertex at one point).
+    PartmorphError : a mesh of non-finite coordinates or of no extent (every
+        vertex at one point).
     """
     import pytetwild  # imports pyvista and VTK: only when needed
 
+    if not np.isfinite(V).all():
+        raise PartmorphError("the mesh has non-finite coordinates (NaN or inf)")
     low, high = V.min(axis=0), V.max(axis=0)
     centre, diagonal = 0.5 * (low + high), float(np.linalg.norm(high - low))
     if not diagonal > 0:
@@ -395,10 +398,10 @@ def _check_meshes(
                 f"{name}: non-finite coordinates (NaN or inf) at vertex {vertex}"
             )
     F = np.asarray(F)
-    if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0 or indices_outside(F, n):
-        raise PartmorphError(
-            f"the faces must be (f, 3) indices of the {n} vertices, got shape {F.shape}"
-        )
+    if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
+        raise PartmorphError(f"the faces must be (f, 3) indices, got shape {F.shape}")
+    if indices_outside(F, n):
+        raise PartmorphError(f"face indices outside the {n} vertices 0..{n - 1}")
 
 
 def score_sequence(
@@ -438,6 +441,12 @@ def score_sequence(
     "warnings" gathers every mesh's (`closed_surface`, `measure_frame`),
     each prefixed by its mesh: "source: ", "target: ", "unit mesh: " (a
     given `unit_mesh`) or "frame i (alpha ...): " (i from 1).
+
+    Raises
+    ------
+    PartmorphError : an unknown backend, no frames, times that do not match
+        them, or a mesh that cannot be scored (not (n, 3) finite vertices of
+        the source's n, or faces outside them), named.
     """
     if backend not in BACKENDS:
         raise PartmorphError(
