@@ -1,7 +1,14 @@
 import numpy as np
-from conftest import random_rotations
+import pytest
+from conftest import random_rotations, tube
 
-from partmorph.geometry import face_areas, face_normals, nearest_rotations
+from partmorph.geometry import (
+    deformation_gradients,
+    face_areas,
+    face_frames,
+    face_normals,
+    nearest_rotations,
+)
 
 
 def test_nearest_rotations_of_a_rotation_and_of_a_reflection():
@@ -26,3 +33,21 @@ def test_face_normals_are_twice_the_area_along_the_normal():
     batch = np.stack([V, 2 * V])
     np.testing.assert_array_equal(face_normals(batch, F), [expected, 4 * expected])
     np.testing.assert_array_equal(face_areas(batch, F), [[3.0, 5.0], [12.0, 20.0]])
+
+
+@pytest.mark.parametrize("scale", [1e-12, 1e8])
+def test_deformation_gradients_do_not_depend_on_the_mesh_scale(scale):
+    # The degenerate-face test was absolute: at 1e-12 every face was
+    # degenerate, and the automatic parts changed with the unit.
+    rng = np.random.default_rng(3)
+    V0, F = tube(rings=4, sections=6)
+    V0[F[0, 1]] = V0[F[0, 0]]  # face 0 has no area
+    V = V0 + 0.05 * rng.normal(size=V0.shape)
+    J = deformation_gradients(V0, V, F)
+    scaled = deformation_gradients(scale * V0, scale * V, F)
+    np.testing.assert_allclose(scaled[1:], J[1:], rtol=1e-9, atol=1e-9)
+    # The degenerate face maps by its frame alone, at every scale; the
+    # others are affine maps.
+    np.testing.assert_array_equal(J[0], face_frames(V, F)[0])
+    np.testing.assert_array_equal(scaled[0], face_frames(scale * V, F)[0])
+    assert not np.allclose(J[1:], face_frames(V, F)[1:])

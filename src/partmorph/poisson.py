@@ -25,13 +25,8 @@ import qdldl
 import scipy.sparse as sp
 
 from .errors import PartmorphError
-from .geometry import face_frame_entries, vertex_components
+from .geometry import DEGENERATE_AREA, face_frame_entries, vertex_components
 from .rotations import inverse_entries
-
-DEGENERATE_AREA = 1e-12
-"""A face whose area is below this fraction of the mean face area is
-degenerate: it has no gradient, and it gets no weight in the solve."""
-
 
 _owners = itertools.count()
 """Every `PoissonSolver` draws its own number from here: the owner of its
