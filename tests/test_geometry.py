@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from conftest import random_rotations, tube
+from conftest import bent_tubes, random_rotations, tube
 
 from partmorph.geometry import (
     deformation_gradients,
@@ -8,6 +8,7 @@ from partmorph.geometry import (
     face_frames,
     face_normals,
     nearest_rotations,
+    self_intersecting_pairs,
 )
 
 
@@ -51,3 +52,17 @@ def test_deformation_gradients_do_not_depend_on_the_mesh_scale(scale):
     np.testing.assert_array_equal(J[0], face_frames(V, F)[0])
     np.testing.assert_array_equal(scaled[0], face_frames(scale * V, F)[0])
     assert not np.allclose(J[1:], face_frames(V, F)[1:])
+
+
+def test_self_intersecting_pairs_do_not_depend_on_the_mesh_scale():
+    # libigl's search alone found false pairs at 1e-12 and at 1e6.
+    V, F = tube(rings=24, sections=12)
+    X, G, _ = bent_tubes(m=3)
+
+    def pairs(W, H):  # in any order
+        return np.unique(np.sort(self_intersecting_pairs(W, H)[0], axis=1), axis=0)
+
+    for W, H in ((V, F), (X[1], G)):
+        for scale in (2.0**-40, 1e-12, 1e-15, 3.7, 1e6):
+            np.testing.assert_array_equal(pairs(scale * W, H), pairs(W, H))
+    assert len(pairs(X[1], G)) > 0

@@ -251,6 +251,13 @@ def self_intersecting_pairs(
     """
     import igl.predicates
 
+    # libigl's search has absolute tolerances (a tube 1e6 long, or a body
+    # 1e-12 tall, showed false pairs): the mesh is scaled to an extent in
+    # [1, 2) by a power of two, which rounds no coordinate.
+    V = np.asarray(V, dtype=np.float64)
+    extent = float(np.ptp(V, axis=0).max()) if len(V) else 0.0
+    if 0 < extent < np.inf:
+        V = np.ldexp(V, -int(np.floor(np.log2(extent))))
     _, pairs, coplanar = igl.predicates.find_self_intersections(
         np.ascontiguousarray(V, dtype=np.float64),
         np.ascontiguousarray(F, dtype=np.int64),
