@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import PartmorphError, indices_outside
-from ..geometry import face_areas
 from .artifacts import atomic_path
 
 if TYPE_CHECKING:
@@ -131,6 +130,8 @@ def _area_sine(V: np.ndarray, F: np.ndarray) -> float:
     edge lengths multiplied: the sines of the triangles' largest angles,
     weighted; 0 for a mesh on a line, near 1 for a healthy one (a needle's
     largest angle is near a right angle, whatever its far corner)."""
+    from ..geometry import face_areas  # imports scipy: not at the workflow's parse
+
     corners = V[F]
     lengths = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2)
     scale = lengths.max()
