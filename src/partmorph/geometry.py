@@ -42,8 +42,16 @@ def vertex_components(E: np.ndarray, n: int) -> tuple[int, np.ndarray]:
 
 DEGENERATE_AREA = 1e-12
 """A face whose area is below this fraction of the mean face area is
-degenerate: it has no map of its own (`deformation_gradients`) and no
-gradient in a Poisson solve (`poisson`)."""
+degenerate (`proper_faces`)."""
+
+
+def proper_faces(area: np.ndarray) -> np.ndarray:
+    """(f,) bool, which of one mesh's faces of areas (f,) are not degenerate
+    (`DEGENERATE_AREA`: relative, so that it does not depend on the mesh's
+    scale). A degenerate face has no map of its own (`deformation_gradients`)
+    and no gradient in a Poisson solve (`poisson`)."""
+    return area > DEGENERATE_AREA * max(area.mean(), 1e-300)
+
 
 PLANAR_SPREAD = 1e-6
 """Points whose second singular value (about their centroid) is at most this
@@ -138,14 +146,11 @@ def deformation_gradients(V0: np.ndarray, V: np.ndarray, F: np.ndarray) -> np.nd
     Returns
     -------
     (..., f, 3, 3) J with ``J @ frame(V0) = frame(V)`` (`face_frames`);
-    degenerate rest faces (`DEGENERATE_AREA`, relative, so that a mesh's
-    maps do not depend on its scale) get the identity frame.
+    degenerate rest faces (`proper_faces`) get the identity frame.
     """
     rest = face_frames(V0, F)
-    # Its normal has length sqrt(2 area): det = (2 area) ** 1.5.
-    area = 0.5 * np.abs(np.linalg.det(rest)) ** (2.0 / 3.0)
-    ok = area > DEGENERATE_AREA * max(area.mean(), 1e-300)
-    rest[~ok] = np.eye(3)
+    # The frame's normal has length sqrt(2 area).
+    rest[~proper_faces(0.5 * np.sum(rest[..., 2] ** 2, axis=-1))] = np.eye(3)
     return face_frames(V, F) @ np.linalg.inv(rest)
 
 

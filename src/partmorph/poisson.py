@@ -25,7 +25,7 @@ import qdldl
 import scipy.sparse as sp
 
 from .errors import PartmorphError
-from .geometry import DEGENERATE_AREA, face_frame_entries, vertex_components
+from .geometry import face_frame_entries, proper_faces, vertex_components
 from .rotations import inverse_entries
 
 _owners = itertools.count()
@@ -344,7 +344,7 @@ class PoissonSolver:
         frames = face_frame_entries(V, F)
         # Its normal has length sqrt(2 area).
         area = 0.5 * (frames[2] ** 2 + frames[5] ** 2 + frames[8] ** 2)
-        good = area > DEGENERATE_AREA * max(area.mean(), 1e-300)
+        good = proper_faces(area)
         faces = np.flatnonzero(good) if not good.all() else np.arange(len(F))
         if ordering is None or not good.all():
             ordering = mesh_ordering(F[faces], len(V))

@@ -130,16 +130,17 @@ def _area_sine(V: np.ndarray, F: np.ndarray) -> float:
     edge lengths multiplied: the sines of the triangles' largest angles,
     weighted; 0 for a mesh on a line, near 1 for a healthy one (a needle's
     largest angle is near a right angle, whatever its far corner)."""
-    from ..geometry import face_areas  # imports scipy: not at the workflow's parse
-
     corners = V[F]
-    lengths = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2)
+    edges = corners - np.roll(corners, 1, axis=1)  # c0 - c2, c1 - c0, c2 - c1
+    lengths = np.linalg.norm(edges, axis=2)
     scale = lengths.max()
     if not scale > 0:
         return 0.0
-    lengths = np.sort(lengths / scale, axis=1)  # no overflow at the limits
+    edges /= scale  # no overflow at the coordinate limits
+    lengths = np.sort(lengths / scale, axis=1)
     bound = np.sum(lengths[:, 0] * lengths[:, 1])  # 0: no area either
-    return float(2.0 * face_areas(V / scale, F).sum() / bound) if bound > 0 else 0.0
+    twice_area = np.linalg.norm(np.cross(edges[:, 1], edges[:, 2]), axis=1).sum()
+    return float(twice_area / bound) if bound > 0 else 0.0
 
 
 PLY_AS_WRITTEN = {"fix_texture": False}
