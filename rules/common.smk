@@ -25,7 +25,7 @@ from partmorph.augment import (
 )
 from partmorph.errors import PartmorphError
 from partmorph.families import GENERATED_VERTICES_AT_LEAST, shape_names
-from partmorph.io.artifacts import remesh_cache, tetwild_folder
+from partmorph.io.artifacts import ensure_folder, remesh_cache, tetwild_folder
 from partmorph.io.database import SYNTHESIZED_FILE, announced_vertex_count, mesh_files, shape_name
 from partmorph.io.labels import read_label_file
 from partmorph.io.meshes import mesh_counts
@@ -50,15 +50,11 @@ def _fail(message):
 
 
 def _check_folder(key, folder):
-    """Refuse a folder of the config that is a file, lies under one, or would
-    have to be made in a folder not writable, before any job (an existing
-    folder is the user's to open: a finished run writes nothing)."""
-    path = Path(folder).absolute()
-    existing = next(p for p in (path, *path.parents) if os.path.lexists(p))
-    if not existing.is_dir():
-        _fail(f"{key}: {existing} is a file, not a folder")
-    if existing != path and not os.access(existing, os.W_OK | os.X_OK):
-        _fail(f"{key}: cannot create {folder}: {existing} is not writable")
+    """`io.artifacts.ensure_folder` of a folder of the config, before any job."""
+    try:
+        ensure_folder(folder)
+    except PartmorphError as error:
+        _fail(f"{key}: {error}")
 
 
 def _strict_schema_errors():

@@ -11,6 +11,7 @@ from partmorph.io.artifacts import (
     Terminated,
     atomic_directory,
     atomic_path,
+    ensure_folder,
     ensure_new_directory,
     sigterm_raises,
 )
@@ -169,3 +170,17 @@ def test_symbolic_links_and_unwritable_folders_are_refused(tmp_path, monkeypatch
         ensure_new_directory(tmp_path / "new" / "out")
     names = ["afile", "dangling", "empty", "link", "to_file"]
     assert sorted(p.name for p in tmp_path.iterdir()) == names
+
+
+def test_a_folder_to_write_in_is_a_folder_or_can_be_made(tmp_path, monkeypatch):
+    (tmp_path / "afile").write_text("")
+    for path in (tmp_path / "afile", tmp_path / "afile" / "sub" / "cache"):
+        with pytest.raises(PartmorphError, match="afile is a file, not a folder"):
+            ensure_folder(path)
+    (tmp_path / "kept").mkdir()
+    # Tests may run as root, for whom every folder is writable.
+    monkeypatch.setattr(os, "access", lambda path, mode: False)
+    ensure_folder(tmp_path / "kept")  # an existing folder is taken as it is
+    with pytest.raises(PartmorphError, match=f"cannot create .*new: {tmp_path} is"):
+        ensure_folder(tmp_path / "new")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile", "kept"]

@@ -424,7 +424,8 @@ def test_metrics_scores_any_sequence_of_files(hand_dir, tmp_path):
         "metrics", "--source", frames[0], "--target", frames[-1], frames[1],
         "--cache", tmp_path / "a_file",
     )  # fmt: skip
-    assert bad.returncode == 1 and "a_file is not a directory" in bad.stderr
+    assert bad.returncode == 1 and "--cache: " in bad.stderr
+    assert "a_file is a file, not a folder" in bad.stderr
     assert "Traceback" not in bad.stderr
 
 

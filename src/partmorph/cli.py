@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from dataclasses import fields
 from pathlib import Path
@@ -25,8 +24,8 @@ from .interpolate import MAX_FRAMES
 from .io.artifacts import (
     DiskCache,
     Terminated,
+    ensure_folder,
     ensure_new_directory,
-    ensure_writable_location,
     remesh_cache,
     sigterm_raises,
     tetwild_folder,
@@ -317,10 +316,10 @@ def _add_metrics_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def metrics_command(args: argparse.Namespace) -> None:
-    if os.path.lexists(args.cache) and not args.cache.is_dir():
-        raise PartmorphError(f"--cache {args.cache} is not a directory")
-    if not args.cache.is_dir():
-        ensure_writable_location(args.cache / "entry")  # the cache can be made
+    try:
+        ensure_folder(args.cache)
+    except PartmorphError as error:
+        raise PartmorphError(f"--cache: {error}") from None
     source, F = read_mesh(args.source)
     target, _ = _same_faces(args.target, F, len(source))
     frames = [_same_faces(path, F, len(source))[0] for path in args.frames]

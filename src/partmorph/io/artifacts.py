@@ -86,6 +86,21 @@ def absolute_path(path: str | os.PathLike) -> Path:
     return path.parent.resolve() / path.name
 
 
+def ensure_folder(path: str | os.PathLike) -> None:
+    """Refuse `path` as a folder to write in when it is a file, lies under
+    one, or would have to be made in a folder that is not writable.
+
+    Checked before any work, like `ensure_writable_location`; a folder that
+    exists is taken as it is (a finished run writes nothing in it).
+    """
+    path = absolute_path(path)
+    existing = next(p for p in (path, *path.parents) if os.path.lexists(p))
+    if not existing.is_dir():
+        raise PartmorphError(f"{existing} is a file, not a folder")
+    if existing != path and not os.access(existing, os.W_OK | os.X_OK):
+        raise PartmorphError(f"cannot create {path}: {existing} is not writable")
+
+
 def ensure_writable_location(path: str | os.PathLike) -> None:
     """Refuse to write `path` when its folder cannot be made or written to.
 
