@@ -439,6 +439,33 @@ def test_bounding_coordinates_bound_every_distance_from_below(noise):
         np.testing.assert_allclose(near, exact, atol=1e-5 * norms.max())
 
 
+def _near_ties_far_from_the_origin(seed: int, m: int = 300, dims: int = 240):
+    """(m, dims) rows: row 0 and, around it, rows whose distances to it agree
+    to 1e-6, in five directions, all some 300 away from the origin, where the
+    float32 bounds round by far more than the distances differ."""
+    rng = np.random.default_rng(seed)
+    basis = np.linalg.qr(rng.normal(size=(dims, 5)))[0].T
+    u = rng.normal(size=(m, 5))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    Y = (u * (1.0 + 1e-6 * rng.random(m))[:, None]) @ basis
+    Y[0] = 0.0
+    return Y + 300.0 * rng.normal(size=dims) / np.sqrt(dims)
+
+
+def test_the_float32_rounding_margin_keeps_near_ties_exact(monkeypatch):
+    cases = [_near_ties_far_from_the_origin(seed) for seed in range(1, 5)]
+    expected = [_brute_nearest(Y, 7)[0] for Y in cases]
+    for Y, nearest in zip(cases, expected, strict=True):
+        assert np.array_equal(_nearest_of(Y, 7)[0], nearest)
+    # Without the margin, a float32 bound certifies rows it should not.
+    monkeypatch.setattr(graphs_module, "FLOAT32_ROUNDING", 0.0)
+    wrong = [
+        (_nearest_of(Y, 7)[0] != nearest).any(axis=1).sum()
+        for Y, nearest in zip(cases, expected, strict=True)
+    ]
+    assert sum(wrong) > 0
+
+
 @pytest.mark.parametrize("noise", [0.0, 1e-2, 3.0])
 def test_nearest_rows_are_the_float64_brute_force(monkeypatch, noise):
     Y = _family(noise)
