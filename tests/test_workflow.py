@@ -730,6 +730,38 @@ def test_settings_that_no_method_of_the_config_uses_are_named(tmp_path):
     ) in result.stderr
 
 
+def test_a_cluster_jobs_parse_reads_one_header(tmp_path):
+    """A cluster job parses the workflow too (Snakemake's remote mode): the
+    main process checked every header, the job reads one, which still
+    checks the label file's vertices."""
+    db, sphere = sphere_database(tmp_path / "db")
+    labels = tmp_path / "labels.json"
+    n = len(sphere.vertices)
+    labels.write_text(json.dumps({"top": list(range(n // 2)),
+                                  "bottom": list(range(n // 2, n + 3))}))  # fmt: skip
+    finer = trimesh.creation.icosphere(subdivisions=2)
+    write_mesh(db / "3.ply", finer.vertices, finer.faces)
+    config = override(tmp_path, "job", small_config(db))
+    main = snakemake(tmp_path, "--configfile", config, "-n", check=False)
+    assert (
+        main.returncode != 0 and "3.ply: has 162 vertices" in main.stdout + main.stderr
+    )
+    job = snakemake(tmp_path, "--configfile", config, "-n", "--mode", "remote")
+    assert "has 162 vertices" not in job.stdout + job.stderr
+    (db / "3.ply").unlink()
+    config = override(
+        tmp_path, "labels", small_config(db, segment={"labels": str(labels)})
+    )
+    for mode in ("default", "remote"):
+        job = snakemake(
+            tmp_path, "--configfile", config, "-n", "--mode", mode, check=False
+        )
+        assert job.returncode != 0
+        assert "part 'bottom' has vertex indices outside 0..41" in (
+            job.stdout + job.stderr
+        )
+
+
 def test_a_database_of_mismatched_or_damaged_meshes_is_named(tmp_path):
     db, sphere = sphere_database(tmp_path / "db")
     config = override(tmp_path, "db", small_config(db))
