@@ -32,6 +32,7 @@ from partmorph.io.meshes import mesh_counts
 from partmorph.present.axes import axis_vector, view_direction
 from partmorph.present.viewer import bundle_path
 from partmorph.query import METHODS, PATH_METHODS, Query, config_query, unused_settings
+from partmorph.workflow.resume import settle_finished
 from partmorph.workflow.provenance import (
     AUGMENTED_MESHES,
     files_digest,
@@ -690,3 +691,7 @@ if workflow.is_main_process:
             "Restore the file, or remove its version folder: it is made again when a "
             "job needs it, or when named as a target (what was made from it is kept)."
         )
+    # Jobs an interrupt cut off after their manifest, their last write, are
+    # done: Snakemake's stale marks would cost the next run every job
+    # downstream of them (`workflow.resume`).
+    settle_finished(".snakemake", _version_directories())

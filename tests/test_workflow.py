@@ -20,6 +20,7 @@ import trimesh
 import yaml
 from conftest import ROOT, real_database
 from PIL import Image
+from snakemake.persistence.file import FilePersistence
 
 from partmorph.augment import MAX_PAIRS, sample_measure
 from partmorph.gradient import one_subject
@@ -528,6 +529,31 @@ def test_after_a_hard_kill_unlock_and_resume(default_run, tmp_path):
     snakemake(workdir, "--unlock")
     snakemake(workdir)
     assert data_artifacts(workdir) == data_artifacts(default_run)
+
+
+def test_a_run_interrupted_after_a_jobs_last_write_resumes_whole(default_run, tmp_path):
+    """An interrupt between a job's last write and Snakemake's record of its
+    end leaves its finished outputs marked incomplete (Snakemake's own marks,
+    made here by its `FilePersistence`). One more run must finish the whole
+    workflow: Snakemake 9.27 alone reruns the marked job and skips the jobs
+    downstream of it, and what they lead to (`workflow.resume`)."""
+    workdir = tmp_path / "w"
+    subprocess.run(["cp", "-a", str(default_run), str(workdir)], check=True)
+    evaluate = workdir / "results/humanoid/evaluate/latest"
+    pairs = sorted(p.parent for p in evaluate.resolve().glob("*/*/scores.json"))
+    assert len(pairs) >= 2
+    # Cut off: the tables and one pair's scores never ran; another pair's
+    # scores were written, their end not recorded.
+    shutil.rmtree((workdir / "results/humanoid/tables/latest").resolve())
+    shutil.rmtree(pairs[0])
+    marks = FilePersistence(path=workdir / ".snakemake", nolock=True)
+    for name in ("scores.json", "manifest.json"):
+        marks._mark_incomplete(str((pairs[1] / name).relative_to(workdir)), None)
+    before = (pairs[1] / "scores.json").stat().st_mtime_ns
+    snakemake(workdir)
+    assert snakemake(workdir, "-n").stdout.count("Nothing to be done") == 1
+    assert data_artifacts(workdir) == data_artifacts(default_run)
+    assert (pairs[1] / "scores.json").stat().st_mtime_ns == before  # not redone
 
 
 def _descends_from(pid: int, ancestor: int) -> bool:
