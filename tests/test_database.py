@@ -10,6 +10,7 @@ from partmorph.io.database import (
     Database,
     announced_vertex_count,
     ingest,
+    mesh_files,
     write_database,
 )
 from partmorph.io.meshes import coordinate_limit, mesh_counts, read_mesh, write_mesh
@@ -29,8 +30,14 @@ def test_ingest_reads_a_mix_of_formats_in_natural_order(tmp_path):
     for name, ext in (("10", "obj"), ("2", "ply"), ("1", "off")):
         write_mesh(tmp_path / "db" / f"{name}.{ext}", V + int(name), F)
     (tmp_path / "db" / "README.md").write_text("not a mesh")
+    # macOS's resource fork beside a mesh, and any hidden file: no shapes.
+    (tmp_path / "db" / "._1.off").write_bytes(b"\x00\x05\x16\x07\x00\x02\x00\x00Mac")
+    write_mesh(tmp_path / "db" / ".hidden.off", V, F)
     db = ingest(tmp_path / "db")
     assert db.names == ("1", "2", "10")
+    assert announced_vertex_count(tmp_path / "db", mesh_files(tmp_path / "db")) == len(
+        V
+    )
     np.testing.assert_array_equal(db.X[2], V + 10)
     assert np.array_equal(db.F, F)
 

@@ -148,11 +148,17 @@ def shape_name(path: Path) -> str:
 
 
 def mesh_files(directory: str | os.PathLike) -> list[Path]:
-    """The mesh files of a database directory, in natural name order."""
+    """The mesh files of a database directory, in natural name order; hidden
+    files (names that begin with a dot, such as the "._0.off" that macOS
+    leaves beside "0.off" on other file systems) are not shapes."""
     directory = Path(directory)
     if not directory.is_dir():
         raise PartmorphError(f"{directory}: not a directory of mesh files")
-    candidates = [p for p in directory.iterdir() if p.suffix.lower() in MESH_SUFFIXES]
+    candidates = [
+        p
+        for p in directory.iterdir()
+        if p.suffix.lower() in MESH_SUFFIXES and not p.name.startswith(".")
+    ]
     # is_file() is False for a dangling or looping link: not to be skipped.
     broken = sorted(p.name for p in candidates if p.is_symlink() and not p.exists())
     if broken:
