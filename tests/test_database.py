@@ -348,6 +348,12 @@ def test_the_headers_give_the_counts_and_name_the_odd_file(tmp_path):
     with pytest.raises(PartmorphError, match=f"s3.off: has {len(W)} vertices but"):
         announced_vertex_count(tmp_path / "db")
     # No readable header: read whole, and what is wrong is named.
+    message = "s3.off: cannot read the mesh: no OFF header gives its vertex and face"
     (tmp_path / "db" / "s3.off").write_text("not a mesh")
-    with pytest.raises(PartmorphError, match="s3.off: cannot read the mesh"):
+    with pytest.raises(PartmorphError, match=message):
         announced_vertex_count(tmp_path / "db")
+    # A PLY file or random bytes under the OFF suffix.
+    for wrong in ((tmp_path / "db" / "s0.ply").read_bytes(), bytes(range(256))):
+        (tmp_path / "db" / "s3.off").write_bytes(wrong)
+        with pytest.raises(PartmorphError, match=message):
+            announced_vertex_count(tmp_path / "db")

@@ -234,11 +234,16 @@ def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     except MemoryError:  # the machine's limit, not the file's fault
         raise
     except Exception as error:  # trimesh raises many types for bad files
-        announced = (
-            "" if counts is None or path.suffix.lower() == ".obj"
-            else f" of the {counts[0]} vertices and {counts[1]} faces its header "
-            "announces, truncated or damaged?"
-        )  # fmt: skip
+        kind = path.suffix[1:].upper()
+        if kind == "OBJ":
+            announced = ""
+        elif counts is None:  # trimesh's own words would be all it says
+            announced = f": no {kind} header gives its vertex and face counts"
+        else:
+            announced = (
+                f" of the {counts[0]} vertices and {counts[1]} faces its header "
+                "announces, truncated or damaged?"
+            )
         raise PartmorphError(
             f"{path}: cannot read the mesh{announced} ({error})"
         ) from None
