@@ -1,7 +1,9 @@
 import numpy as np
+import pytest
 from conftest import random_rotations
 
 from partmorph.align import _candidate_residuals, kabsch, rigid_alignment
+from partmorph.errors import PartmorphError
 
 
 def test_kabsch_recovers_a_known_rigid_motion():
@@ -76,3 +78,13 @@ def test_candidates_are_ranked_by_their_whole_shape_residuals():
     np.testing.assert_allclose(
         scored - scored[:, :1], explicit - explicit[:, :1], rtol=1e-9, atol=1e-9
     )
+
+
+def test_point_sets_that_do_not_correspond_are_refused():
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(6, 3))
+    for P, Q in ((A, A[:5]), (A[:, :2], A[:, :2]), (A[:0], A[:0])):
+        with pytest.raises(PartmorphError, match="corresponding"):
+            kabsch(P, Q)
+    with pytest.raises(PartmorphError, match="no vertices to align on"):
+        rigid_alignment(A[None].repeat(2, axis=0), np.array([], dtype=int))

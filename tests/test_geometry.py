@@ -2,12 +2,14 @@ import numpy as np
 import pytest
 from conftest import bent_tubes, random_rotations, tube
 
+from partmorph.errors import PartmorphError
 from partmorph.geometry import (
     deformation_gradients,
     face_areas,
     face_frames,
     face_normals,
     nearest_rotations,
+    self_intersecting_faces,
     self_intersecting_pairs,
 )
 
@@ -66,3 +68,25 @@ def test_self_intersecting_pairs_do_not_depend_on_the_mesh_scale():
         for scale in (2.0**-40, 1e-12, 1e-15, 3.7, 1e6):
             np.testing.assert_array_equal(pairs(scale * W, H), pairs(W, H))
     assert len(pairs(X[1], G)) > 0
+
+
+def test_what_is_no_mesh_is_refused_before_libigl_reads_it():
+    # libigl crashed the interpreter (out-of-bounds reads) or counted wrong.
+    V, F = tube(rings=5, sections=6)
+    n = len(V)
+    nan = V.copy()
+    nan[4, 2] = np.nan
+    cases = [
+        ((V[:, :2], F), r"vertices must be a non-empty \(n, 3\) array"),
+        ((V.T, F), r"vertices must be a non-empty \(n, 3\) array"),
+        ((V[:0], F), r"vertices must be a non-empty \(n, 3\) array"),
+        ((V.astype(complex), F), r"real coordinates, got complex128"),
+        ((nan, F), r"non-finite coordinates \(NaN or inf\) at vertex 4"),
+        ((V, np.vstack([F, [0, 1, n]])), rf"face indices outside the {n} vertices"),
+        ((V, np.vstack([F, [0, 1, -1]])), rf"face indices outside the {n} vertices"),
+        ((V, np.hstack([F, F[:, :1]])), r"faces must be \(f, 3\) indices"),
+        ((V, F.astype(float)), r"face indices must be integers, got float64"),
+    ]
+    for args, message in cases:
+        with pytest.raises(PartmorphError, match=message):
+            self_intersecting_faces(*args)

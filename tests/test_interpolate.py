@@ -252,8 +252,9 @@ def test_part_based_keeps_segment_lengths_better_than_linear():
 
 
 def test_bad_queries_are_refused(interpolator):
-    with pytest.raises(PartmorphError, match=r"within \[0, 1\]"):
-        interpolator.interpolate(0, 1, np.array([1.5]))
+    for alphas in ([1.5], [], "0.5", [[0.25, 0.5]], [np.nan]):
+        with pytest.raises(PartmorphError, match=r"\(T,\) list of numbers within"):
+            interpolator.interpolate(0, 1, alphas)
     with pytest.raises(PartmorphError, match=r"source index 40 outside 0\.\.11$"):
         interpolator.interpolate(40, 1, np.array([0.5]))
     # ARAP reads no graph, whose paths check the indices too.

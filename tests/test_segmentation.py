@@ -96,6 +96,19 @@ def test_a_dominant_part_that_spans_no_plane_is_refused():
     assert segmentation_from_labels(labels, X[0], F, dominant="part1").dominant == 1
 
 
+def test_labels_that_are_not_one_integer_per_vertex_are_refused():
+    X, F, truth = bent_tubes(m=3)
+    cases = [
+        (truth + 0.5, r"one integer per vertex \(\d+,\), got float64"),
+        (truth[:-1], r"one integer per vertex \(\d+,\), got int64 of shape"),
+        (truth[:, None], r"one integer per vertex"),
+        (truth - 1, r"must not be negative, got -1"),
+    ]
+    for labels, message in cases:
+        with pytest.raises(PartmorphError, match=message):
+            segmentation_from_labels(labels, X[0], F)
+
+
 def test_segmentation_artifact_round_trips(tmp_path):
     X, F, truth = bent_tubes(m=3)
     seg = segmentation_from_labels(truth, X[0], F)

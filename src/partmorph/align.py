@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import PartmorphError
 from .geometry import nearest_rotations
 
 
@@ -20,7 +21,21 @@ def kabsch(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     R : (..., 3, 3) proper rotations (det +1, the reflection guard).
     t : (..., 3) translations, so that ``A @ R.T + t`` best fits B in the
         least-squares sense.
+
+    Raises
+    ------
+    PartmorphError : A and B are not sets of k >= 1 corresponding 3-D points.
     """
+    A, B = np.asarray(A), np.asarray(B)
+    if (
+        A.ndim < 2
+        or A.shape[-2:] != B.shape[-2:]
+        or A.shape[-1] != 3
+        or not A.shape[-2]
+    ):
+        raise PartmorphError(
+            f"kabsch needs corresponding (k, 3) point sets, got {A.shape} and {B.shape}"
+        )
     ca, cb = A.mean(axis=-2), B.mean(axis=-2)
     H = np.swapaxes(A - ca[..., None, :], -1, -2) @ (B - cb[..., None, :])
     U, _, Vt = np.linalg.svd(H)
@@ -66,6 +81,8 @@ def rigid_alignment(
     torso's principal axes and keep, per shape, the candidate with the
     smallest whole-shape residual (the paper fixed such flips by hand).
     """
+    if len(dominant_vertices) == 0:
+        raise PartmorphError("the dominant part has no vertices to align on")
     m = X.shape[0]
     target = X[reference]
     R, t = kabsch(X[:, dominant_vertices], target[dominant_vertices])

@@ -8,6 +8,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from .errors import check_mesh
+
 
 def half_edges(F: np.ndarray) -> np.ndarray:
     """(3f, 2) directed edges of the triangles F (f, 3), face by face."""
@@ -253,14 +255,19 @@ def self_intersecting_pairs(
     -------
     pairs : (p, 2) int64 face index pairs.
     coplanar : (p,) bool, whether each pair is coplanar.
+
+    Raises
+    ------
+    PartmorphError : V or F is not a mesh (`errors.check_mesh`).
     """
     import igl.predicates
 
+    # libigl reads out of bounds (a crash) on a bad shape or index.
+    V, F = check_mesh(V, F)
     # libigl's search has absolute tolerances (a tube 1e6 long, or a body
     # 1e-12 tall, showed false pairs): the mesh is scaled to an extent in
     # [1, 2) by a power of two, which rounds no coordinate.
-    V = np.asarray(V, dtype=np.float64)
-    extent = float(np.ptp(V, axis=0).max()) if len(V) else 0.0
+    extent = float(np.ptp(V, axis=0).max())
     if 0 < extent < np.inf:
         V = np.ldexp(V, -int(np.floor(np.log2(extent))))
     _, pairs, coplanar = igl.predicates.find_self_intersections(

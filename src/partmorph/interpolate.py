@@ -524,9 +524,21 @@ class Interpolator:
         The `InterpolatedSequence`.
         """
         query = Query() if query is None else query
-        alphas = np.asarray(alphas, dtype=np.float64).reshape(-1)
-        if alphas.size == 0 or not np.all((alphas >= 0) & (alphas <= 1)):
-            raise PartmorphError("times alpha must be a non-empty list within [0, 1]")
+        given = np.asarray(alphas)
+        numbers = np.issubdtype(given.dtype, np.floating) or np.issubdtype(
+            given.dtype, np.integer
+        )
+        alphas = given.astype(np.float64) if numbers else given
+        if (
+            given.ndim != 1
+            or not numbers
+            or alphas.size == 0
+            or not np.all((alphas >= 0) & (alphas <= 1))
+        ):
+            raise PartmorphError(
+                "times alpha must be a non-empty (T,) list of numbers within "
+                f"[0, 1], got {given.dtype} of shape {given.shape}"
+            )
         check_index("source", source, len(self.X))
         check_index("target", target, len(self.X))
         if avoid is not None:  # checked for every method, used by the path ones

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .caching import Cache
-from .errors import PartmorphError, indices_outside
+from .errors import PartmorphError, check_faces, check_vertices
 from .geometry import (
     close_boundaries,
     face_areas,
@@ -387,21 +387,12 @@ def _check_meshes(
     meshes += [(f"frame {i}", V) for i, V in enumerate(frames, start=1)]
     meshes += [] if unit_mesh is None else [("unit mesh", unit_mesh)]
     for name, V in meshes:
-        V = np.asarray(V)
-        if V.shape != (n, 3):
+        if np.shape(V) != (n, 3) and name != "source":
             raise PartmorphError(
-                f"{name}: vertices of shape {V.shape}, not the source's ({n}, 3)"
+                f"{name}: vertices of shape {np.shape(V)}, not the source's ({n}, 3)"
             )
-        if not np.isfinite(V).all():
-            vertex = int(np.argmax(~np.isfinite(V).all(axis=1)))
-            raise PartmorphError(
-                f"{name}: non-finite coordinates (NaN or inf) at vertex {vertex}"
-            )
-    F = np.asarray(F)
-    if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
-        raise PartmorphError(f"the faces must be (f, 3) indices, got shape {F.shape}")
-    if indices_outside(F, n):
-        raise PartmorphError(f"face indices outside the {n} vertices 0..{n - 1}")
+        check_vertices(V, name)
+    check_faces(F, n, "the sequence")
 
 
 def score_sequence(

@@ -122,11 +122,20 @@ def segmentation_from_labels(
 
     Raises
     ------
-    PartmorphError : unused labels, names that do not match, an unknown
+    PartmorphError : labels that are not one integer per vertex, negative or
+        unused labels, names that do not match, an unknown
         dominant part, or one whose vertices in V do not span a plane (the
         shapes are aligned on it).
     """
-    labels = np.asarray(labels, dtype=np.int64)
+    given = np.asarray(labels)
+    if given.shape != (len(V),) or not np.issubdtype(given.dtype, np.integer):
+        raise PartmorphError(
+            f"part labels must be one integer per vertex ({len(V)},), got "
+            f"{given.dtype} of shape {given.shape}"
+        )
+    if given.min() < 0:
+        raise PartmorphError(f"part labels must not be negative, got {given.min()}")
+    labels = given.astype(np.int64)
     K = int(labels.max()) + 1
     used = np.bincount(labels, minlength=K) > 0
     if not used.all():
