@@ -153,6 +153,28 @@ def test_sigterm_while_writing_leaves_nothing(tmp_path, sigterm_placeholder):
     assert signal.getsignal(signal.SIGTERM) is sigterm_placeholder  # put back
 
 
+@pytest.mark.parametrize(
+    "signum, raised", [(signal.SIGINT, KeyboardInterrupt), (signal.SIGTERM, Terminated)]
+)
+def test_a_signal_a_library_swallowed_stops_the_commit(
+    tmp_path, sigterm_placeholder, signum, raised
+):
+    # trimesh imports scipy under `except BaseException`: a Ctrl-C there was
+    # lost, and the run went on to write its whole output and exit 0.
+    with pytest.raises(raised), sigterm_raises():
+        with atomic_directory(tmp_path / "out") as tmp:
+            (tmp / "frames.txt").write_text("all of them")
+            try:
+                signal.raise_signal(signum)
+            except BaseException:
+                pass
+    assert list(tmp_path.iterdir()) == []
+    # The block's end forgets it; outside, SIGINT is Python's own again.
+    with atomic_directory(tmp_path / "later"):
+        pass
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 def test_symbolic_links_and_unwritable_folders_are_refused(tmp_path, monkeypatch):
     (tmp_path / "empty").mkdir()
     (tmp_path / "link").symlink_to(tmp_path / "empty")

@@ -26,6 +26,7 @@ from .io.artifacts import (
     Terminated,
     ensure_folder,
     ensure_new_directory,
+    raise_received,
     remesh_cache,
     sigterm_raises,
     tetwild_folder,
@@ -600,6 +601,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with sigterm_raises():
             command[args.command](args)
+            raise_received()  # one a library swallowed (metrics' report)
     except (PartmorphError, OSError) as error:
         print(f"partmorph: error: {error}", file=sys.stderr)
         return 1

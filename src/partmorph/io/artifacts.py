@@ -36,42 +36,69 @@ class Terminated(BaseException):
     what is being written is removed on the way out."""
 
 
-def _terminate(signum, frame):
-    raise Terminated
+_RECEIVED: list[int] = []
+"""The signals `sigterm_raises` has raised since its block began: one that
+a library swallowed (trimesh imports scipy under ``except BaseException``)
+is raised again before any output is committed (`_signals_held`)."""
+
+
+def _raise_signal(signum, frame):
+    _RECEIVED.append(signum)
+    raise_received()
+
+
+def raise_received() -> None:
+    """Raise the first signal `sigterm_raises` has raised in its block again
+    (`Terminated` or `KeyboardInterrupt`), if there was one: for the end of
+    work whose output is no file (a report on stdout)."""
+    if _RECEIVED:
+        raise Terminated if _RECEIVED[0] == signal.SIGTERM else KeyboardInterrupt
 
 
 @contextlib.contextmanager
 def sigterm_raises() -> Iterator[None]:
-    """Within the block, SIGTERM raises `Terminated`.
+    """Within the block, SIGTERM raises `Terminated` and Ctrl-C (SIGINT)
+    `KeyboardInterrupt`, and either stops every commit of an output after
+    it, even if the code it interrupted swallowed the exception.
 
-    Only in the main thread (where signal handlers live) and unless SIGTERM is
-    ignored on purpose; the previous handler is put back afterwards. A signal
-    that arrives during a long native computation is handled when it returns.
+    Only in the main thread (where signal handlers live) and for each signal
+    unless it is ignored on purpose (or SIGINT has a handler of its own); the
+    previous handlers are put back afterwards. A signal that arrives during
+    a long native computation is handled when it returns.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.getsignal(signal.SIGTERM)
-    if previous is signal.SIG_IGN:
-        yield
-        return
-    signal.signal(signal.SIGTERM, _terminate)
+    previous = {
+        signum: signal.getsignal(signum) for signum in (signal.SIGTERM, signal.SIGINT)
+    }
+    ours = [signal.SIGTERM] if previous[signal.SIGTERM] is not signal.SIG_IGN else []
+    if previous[signal.SIGINT] is signal.default_int_handler:
+        ours.append(signal.SIGINT)
+    del _RECEIVED[:]
+    for signum in ours:
+        signal.signal(signum, _raise_signal)
     try:
         yield
     finally:
-        # None: a handler installed outside Python, which cannot be restored.
-        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        for signum in ours:
+            # None: a handler installed outside Python, which cannot be restored.
+            before = previous[signum]
+            signal.signal(signum, signal.SIG_DFL if before is None else before)
+        del _RECEIVED[:]
 
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """SIGTERM and SIGINT wait until the block is done (the commit of a write)."""
+    """SIGTERM and SIGINT wait until the block is done (the commit of a write);
+    one received before it that was swallowed is raised instead."""
     held = {signal.SIGTERM, signal.SIGINT}
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
     try:
+        raise_received()
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
@@ -188,7 +215,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         target = tmp / path.name
         with _named_as(target, path):
             yield target
-            os.replace(target, path)
+            with _signals_held():
+                os.replace(target, path)
 
 
 def ensure_new_directory(path: str | os.PathLike) -> None:
