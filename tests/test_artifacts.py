@@ -175,6 +175,20 @@ def test_a_signal_a_library_swallowed_stops_the_commit(
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
+@pytest.mark.parametrize("empty_first", [False, True])
+def test_an_output_another_run_wrote_meanwhile_is_named_and_kept(tmp_path, empty_first):
+    out = tmp_path / "out"
+    if empty_first:
+        out.mkdir()
+    with pytest.raises(PartmorphError, match="out: another run wrote it while"):
+        with atomic_directory(out) as tmp:
+            (tmp / "mine.txt").write_text("this run's")
+            out.mkdir(exist_ok=True)  # the other run, done first
+            (out / "theirs.txt").write_text("the other run's")
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+    assert [p.name for p in out.iterdir()] == ["theirs.txt"]
+
+
 def test_symbolic_links_and_unwritable_folders_are_refused(tmp_path, monkeypatch):
     (tmp_path / "empty").mkdir()
     (tmp_path / "link").symlink_to(tmp_path / "empty")

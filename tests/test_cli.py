@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from partmorph.cli import _joined_axes, _said
 from partmorph.graphs import self_intersecting_parts
 from partmorph.io.database import ingest
 from partmorph.io.meshes import read_mesh, write_mesh
@@ -283,7 +284,7 @@ def test_bad_inputs_fail_clearly_and_write_nothing(hand_dir, tmp_path, case, mes
     elif case == "same ends":
         target = "0"
     elif case == "parallel":
-        extra = ["--export", "png", "--up", "y", "--view=-y"]
+        extra = ["--export", "png", "--up", "y", "--view", "-y"]  # -y: the value
     out = tmp_path / "out"
     if case == "under a file":
         (tmp_path / "a_file").write_text("")
@@ -622,3 +623,19 @@ def test_generate_writes_the_synthesize_rules_family(tmp_path):
     assert main(["generate", "hand", "--shapes", "1", "--out",
                  str(tmp_path / "one")]) == 1  # fmt: skip
     assert not (tmp_path / "one").exists()
+
+
+def test_a_negative_axis_is_the_value_of_up_and_view():
+    # argparse read "-z" as an option: "--up: expected one argument".
+    assert _joined_axes(["d", "--up", "-z", "--view", "y", "--quiet"]) == [
+        "d", "--up=-z", "--view", "y", "--quiet"
+    ]  # fmt: skip
+    # A missing value stays missing, for argparse to name.
+    assert _joined_axes(["--up", "--quiet"]) == ["--up", "--quiet"]
+    assert _joined_axes(["--view"]) == ["--view"]
+
+
+def test_an_os_error_names_the_file_and_the_reason():
+    error = FileNotFoundError(2, "No such file or directory", "/proc/x")
+    assert _said(error) == "/proc/x: No such file or directory"
+    assert _said(OSError("no name")) == "no name"

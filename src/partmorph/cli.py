@@ -591,8 +591,35 @@ def _pipeline(
     return pipeline, f"automatic, K={K}"
 
 
+AXIS_OPTIONS = ("--up", "--view")
+"""Options whose value may begin with "-" (an axis such as -z)."""
+
+
+def _joined_axes(argv: list[str]) -> list[str]:
+    """`--up -z` as `--up=-z`: argparse reads a value that begins with "-"
+    as an option, and would say `--up` expected one argument."""
+    joined, rest = [], iter(argv)
+    for word in rest:
+        if word in AXIS_OPTIONS:
+            value = next(rest, None)
+            if value is not None and value.startswith("-") and value[1:2] != "-":
+                word = f"{word}={value}"
+            elif value is not None:
+                joined.append(word)
+                word = value
+        joined.append(word)
+    return joined
+
+
+def _said(error: PartmorphError | OSError) -> str:
+    """An error as a user reads it: an `OSError` as "<file>: <reason>"."""
+    if isinstance(error, OSError) and error.filename is not None and error.strerror:
+        return f"{error.filename}: {error.strerror}"
+    return str(error)
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    args = _parser().parse_args(_joined_axes(sys.argv[1:] if argv is None else argv))
     command = {
         "interpolate": interpolate_command,
         "generate": generate_command,
@@ -603,7 +630,7 @@ def main(argv: list[str] | None = None) -> int:
             command[args.command](args)
             raise_received()  # one a library swallowed (metrics' report)
     except (PartmorphError, OSError) as error:
-        print(f"partmorph: error: {error}", file=sys.stderr)
+        print(f"partmorph: error: {_said(error)}", file=sys.stderr)
         return 1
     except MemoryError:
         print("partmorph: error: not enough memory", file=sys.stderr)

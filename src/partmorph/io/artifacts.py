@@ -8,6 +8,7 @@ archives carry a fixed timestamp, so the same arrays give the same bytes.
 from __future__ import annotations
 
 import contextlib
+import errno
 import hashlib
 import json
 import os
@@ -262,9 +263,17 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
         yield tmp
         mode = stat.S_IMODE(path.stat().st_mode) if path.exists() else None
         with _signals_held():  # never the empty folder gone and the output not there
-            if mode is not None:
-                path.rmdir()
-            os.rename(tmp, path)
+            try:
+                if mode is not None:
+                    path.rmdir()
+                os.rename(tmp, path)
+            except OSError as error:
+                if error.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                    raise
+                raise PartmorphError(
+                    f"{path}: another run wrote it while this one worked (it was "
+                    "new or empty when this one began); nothing of this run is kept"
+                ) from None
         if mode is not None:
             with contextlib.suppress(OSError):  # the output is complete anyway
                 os.chmod(path, mode)
