@@ -24,10 +24,14 @@ class _Refused(ValueError):
 
 def _unique_names(pairs: list[tuple[object, object]]) -> dict[str, object]:
     """A mapping's (key, value) pairs as a dict keyed by str(key), refusing
-    repeated names (JSON and YAML would keep only the last, YAML keys ``1``
-    and ``'1'`` would both be part "1")."""
+    keys that name nothing (null, empty or blank) and repeated names (JSON
+    and YAML would keep only the last, YAML keys ``1`` and ``'1'`` would both
+    be part "1")."""
     mapping: dict[str, object] = {}
     for key, value in pairs:
+        # YAML's "~:" or "null:" is no name, and would become part "None".
+        if key is None or not str(key).strip():
+            raise _Refused(f"a part has no name ({key!r}); name every part")
         name = str(key)
         if name in mapping:
             raise _Refused(f"two parts are named {name!r}; part names must be unique")
