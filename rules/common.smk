@@ -568,9 +568,18 @@ def expand_sequences():
     return out
 
 
-# The run's provenance, versioned by the whole config and the database read:
-# another config or other meshes, another file.
-V_PROVENANCE = _version("provenance", config, [V_INGEST])
+# The run's provenance, versioned by the whole config it used and the
+# database read: another config or other meshes, another file. Of the
+# database's path and generate (the default config's), the one it read.
+USED_CONFIG = {
+    **config,
+    "database": {
+        key: value
+        for key, value in config["database"].items()
+        if key not in ("path", "generate") or (key == "generate") == bool(GENERATE)
+    },
+}
+V_PROVENANCE = _version("provenance", USED_CONFIG, [V_INGEST])
 
 
 def expand_pictures():

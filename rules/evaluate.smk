@@ -90,7 +90,7 @@ rule provenance:
         ),
         manifest=f"{RESULTS}/provenance/{V_PROVENANCE}/manifest.json",
     params:
-        config=config,
+        config=USED_CONFIG,
         version=V_PROVENANCE,
     log:
         f"{RESULTS}/logs/provenance/{V_PROVENANCE}.log",

@@ -756,6 +756,19 @@ def test_settings_that_no_method_of_the_config_uses_are_named(tmp_path):
     ) in result.stderr
 
 
+def test_the_provenance_records_the_database_the_run_used(default_run, tmp_path):
+    generated = default_run / "results/humanoid/provenance/latest/provenance.json"
+    assert "path" not in json.loads(generated.read_text())["config"]["database"]
+    db, _ = sphere_database(tmp_path / "db")
+    config = override(tmp_path, "db", small_config(db))
+    snakemake(tmp_path, "provenance", "--configfile", config)
+    record = tmp_path / "results/s/provenance/latest/provenance.json"
+    # Not the default config's generated family, which it did not use.
+    assert json.loads(record.read_text())["config"]["database"] == {
+        "name": "s", "path": str(db)
+    }  # fmt: skip
+
+
 def test_a_cluster_jobs_parse_reads_one_header(tmp_path):
     """A cluster job parses the workflow too (Snakemake's remote mode): the
     main process checked every header, the job reads one, which still
