@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from partmorph.cli import _joined_axes, _said
+from partmorph.cli import _exports, _joined_axes, _said
 from partmorph.graphs import self_intersecting_parts
 from partmorph.io.database import ingest
 from partmorph.io.meshes import read_mesh, write_mesh
@@ -639,3 +639,7 @@ def test_an_os_error_names_the_file_and_the_reason():
     error = FileNotFoundError(2, "No such file or directory", "/proc/x")
     assert _said(error) == "/proc/x: No such file or directory"
     assert _said(OSError("no name")) == "no name"
+
+
+def test_an_export_named_twice_is_made_once():
+    assert _exports("glb, png,glb,,png") == ["glb", "png"]

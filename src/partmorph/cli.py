@@ -50,7 +50,14 @@ from .query import (
     unused_settings,
 )
 from .segmentation import MAX_PARTS
-from .synthetic import KINDS, MAX_SHAPES, articulated_family, truth_labels
+from .synthetic import (
+    KINDS,
+    MAX_RESOLUTION,
+    MAX_SHAPES,
+    MIN_RESOLUTION,
+    articulated_family,
+    truth_labels,
+)
 from .workflow.pipeline import DEFAULT_PARTS, Pipeline, build_pipeline
 
 QUERY = Query()
@@ -278,7 +285,8 @@ def _add_generate_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument(
         "--resolution",
         type=int,
-        help="mesh density (default: the kind's own, ~3000 vertices)",
+        help=f"mesh density, {MIN_RESOLUTION}..{MAX_RESOLUTION} (default: the "
+        "kind's own, ~3000 vertices)",
     )
     g.add_argument(
         "--out",
@@ -380,7 +388,8 @@ EXPORTS = ("glb", "png", "gif", "viewer")
 
 
 def _exports(text: str) -> list[str]:
-    kinds = [k.strip() for k in text.split(",") if k.strip()]
+    # A kind named twice is made once.
+    kinds = list(dict.fromkeys(k.strip() for k in text.split(",") if k.strip()))
     unknown = [k for k in kinds if k not in EXPORTS]
     if unknown:
         raise PartmorphError(

@@ -59,8 +59,10 @@ MAX_SHAPES = 100_000
 """Most shapes of a generated family (`partmorph generate --shapes`,
 `database.generate.shapes`)."""
 
-_MIN_RESOLUTION = 24
-_MAX_RESOLUTION = 400
+MIN_RESOLUTION = 24
+"""Coarsest mesh density of a generated family (`--resolution`)."""
+MAX_RESOLUTION = 400
+"""Finest mesh density of a generated family."""
 
 Vec3 = tuple[float, float, float]
 
@@ -747,7 +749,7 @@ def articulated_family(
     seed = _check_int("seed", seed, 0)
     if resolution is None:
         resolution = DEFAULT_RESOLUTIONS[kind]
-    resolution = _check_int("resolution", resolution, _MIN_RESOLUTION, _MAX_RESOLUTION)
+    resolution = _check_int("resolution", resolution, MIN_RESOLUTION, MAX_RESOLUTION)
 
     rest = _rest_model(kind, resolution, cache)
     rng = np.random.default_rng(seed)
