@@ -9,6 +9,7 @@ import pytest
 from partmorph.errors import PartmorphError
 from partmorph.io.artifacts import (
     Terminated,
+    _signals_held,
     atomic_directory,
     atomic_path,
     ensure_folder,
@@ -153,11 +154,20 @@ def test_sigterm_while_writing_leaves_nothing(tmp_path, sigterm_placeholder):
     assert signal.getsignal(signal.SIGTERM) is sigterm_placeholder  # put back
 
 
+@pytest.fixture
+def sigint_raises():
+    """Python's own Ctrl-C handler for the test: a run in the background
+    (CI's) starts with SIGINT ignored, which `sigterm_raises` respects."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.mark.parametrize(
     "signum, raised", [(signal.SIGINT, KeyboardInterrupt), (signal.SIGTERM, Terminated)]
 )
 def test_a_signal_a_library_swallowed_stops_the_commit(
-    tmp_path, sigterm_placeholder, signum, raised
+    tmp_path, sigterm_placeholder, sigint_raises, signum, raised
 ):
     # trimesh imports scipy under `except BaseException`: a Ctrl-C there was
     # lost, and the run went on to write its whole output and exit 0.
@@ -172,6 +182,31 @@ def test_a_signal_a_library_swallowed_stops_the_commit(
     # The block's end forgets it; outside, SIGINT is Python's own again.
     with atomic_directory(tmp_path / "later"):
         pass
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_an_inner_block_keeps_what_the_outer_one_received(
+    tmp_path, sigterm_placeholder, sigint_raises
+):
+    with pytest.raises(KeyboardInterrupt), sigterm_raises():
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt:
+            pass  # swallowed
+        with sigterm_raises():
+            pass
+        with atomic_path(tmp_path / "y.txt") as tmp:
+            tmp.write_text("after the Ctrl-C")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_signal_during_a_commit_waits_for_its_end(sigint_raises):
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with _signals_held():
+            signal.raise_signal(signal.SIGINT)  # from whichever thread
+            done.append("committed")
+    assert done == ["committed"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 

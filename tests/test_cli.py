@@ -497,8 +497,7 @@ def test_a_full_disk_names_the_output_file(hand_dir, tmp_path, monkeypatch, caps
     assert cli.main([*argv, "--frames", "3", "--out", str(out)]) == 1
     error = capsys.readouterr().err
     assert error == (
-        f"partmorph: error: [Errno 28] No space left on device: "
-        f"'{out / 'frame_000.ply'}'\n"
+        f"partmorph: error: {out / 'frame_000.ply'}: No space left on device\n"
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["db"]
 

@@ -38,9 +38,10 @@ class Terminated(BaseException):
 
 
 _RECEIVED: list[int] = []
-"""The signals `sigterm_raises` has raised since its block began: one that
-a library swallowed (trimesh imports scipy under ``except BaseException``)
-is raised again before any output is committed (`_signals_held`)."""
+"""The signals `sigterm_raises` has raised in its block: one that a library
+swallowed (trimesh imports scipy under ``except BaseException``) is raised
+again before any output is committed (`_signals_held`)."""
+_SIGNALS = (signal.SIGTERM, signal.SIGINT)
 
 
 def _raise_signal(signum, frame):
@@ -56,6 +57,13 @@ def raise_received() -> None:
         raise Terminated if _RECEIVED[0] == signal.SIGTERM else KeyboardInterrupt
 
 
+def _set_handlers(handlers: Mapping[int, Any]) -> None:
+    """Install signal number -> handler; None (a handler installed outside
+    Python, which cannot be put back) becomes the default."""
+    for signum, handler in handlers.items():
+        signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+
+
 @contextlib.contextmanager
 def sigterm_raises() -> Iterator[None]:
     """Within the block, SIGTERM raises `Terminated` and Ctrl-C (SIGINT)
@@ -64,45 +72,58 @@ def sigterm_raises() -> Iterator[None]:
 
     Only in the main thread (where signal handlers live) and for each signal
     unless it is ignored on purpose (or SIGINT has a handler of its own); the
-    previous handlers are put back afterwards. A signal that arrives during
-    a long native computation is handled when it returns.
+    previous handlers are put back afterwards, and a block within another
+    keeps what the outer one received. A signal that arrives during a long
+    native computation is handled when it returns.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {
-        signum: signal.getsignal(signum) for signum in (signal.SIGTERM, signal.SIGINT)
+    previous = {signum: signal.getsignal(signum) for signum in _SIGNALS}
+    ours = {
+        signum: handler
+        for signum, handler in previous.items()
+        if handler is not signal.SIG_IGN
+        and (signum == signal.SIGTERM or handler is signal.default_int_handler)
     }
-    ours = [signal.SIGTERM] if previous[signal.SIGTERM] is not signal.SIG_IGN else []
-    if previous[signal.SIGINT] is signal.default_int_handler:
-        ours.append(signal.SIGINT)
-    del _RECEIVED[:]
-    for signum in ours:
-        signal.signal(signum, _raise_signal)
+    outer = list(_RECEIVED)
+    _set_handlers(dict.fromkeys(ours, _raise_signal))
     try:
         yield
     finally:
-        for signum in ours:
-            # None: a handler installed outside Python, which cannot be restored.
-            before = previous[signum]
-            signal.signal(signum, signal.SIG_DFL if before is None else before)
-        del _RECEIVED[:]
+        try:
+            _set_handlers(ours)
+        finally:
+            _RECEIVED[:] = outer
 
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """SIGTERM and SIGINT wait until the block is done (the commit of a write);
-    one received before it that was swallowed is raised instead."""
-    held = {signal.SIGTERM, signal.SIGINT}
+    """SIGTERM and SIGINT wait until the block is done (the commit of a
+    write), then take their course; one that `sigterm_raises` raised before
+    and a library swallowed is raised instead of the block.
+
+    The handlers only note a signal meanwhile: blocking it in this thread
+    would not do, as the kernel may hand it to another (a BLAS thread) and
+    Python runs the handler here all the same.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    raise_received()
+    noted: list[int] = []
+    previous = {
+        signum: handler
+        for signum, handler in ((s, signal.getsignal(s)) for s in _SIGNALS)
+        if handler is not signal.SIG_IGN
+    }
+    _set_handlers(dict.fromkeys(previous, lambda signum, frame: noted.append(signum)))
     try:
-        raise_received()
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        _set_handlers(previous)
+        if noted:
+            signal.raise_signal(noted[0])
 
 
 def absolute_path(path: str | os.PathLike) -> Path:
