@@ -32,7 +32,7 @@ from partmorph.io.meshes import mesh_counts
 from partmorph.present.axes import axis_vector, view_direction
 from partmorph.present.viewer import bundle_path
 from partmorph.query import METHODS, PATH_METHODS, Query, config_query, unused_settings
-from partmorph.workflow.resume import settle_finished
+from partmorph.workflow.resume import settle_interrupted, snakemake_runs_here
 from partmorph.workflow.provenance import (
     AUGMENTED_MESHES,
     files_digest,
@@ -576,7 +576,7 @@ USED_CONFIG = {
     "database": {
         key: value
         for key, value in config["database"].items()
-        if key not in ("path", "generate") or (key == "generate") == bool(GENERATE)
+        if key not in ("path", "generate") or (key == "generate") == (GENERATE is not None)
     },
 }
 V_PROVENANCE = _version("provenance", USED_CONFIG, [V_INGEST])
@@ -700,7 +700,9 @@ if workflow.is_main_process:
             "Restore the file, or remove its version folder: it is made again when a "
             "job needs it, or when named as a target (what was made from it is kept)."
         )
-    # Jobs an interrupt cut off after their manifest, their last write, are
-    # done: Snakemake's stale marks would cost the next run every job
-    # downstream of them (`workflow.resume`).
-    settle_finished(".snakemake", _version_directories())
+    # An interrupt's incomplete marks would cost the next run every job
+    # downstream of the marked ones (`workflow.resume`): a job that wrote its
+    # manifest finished, one that did not runs again from nothing. Not while
+    # another Snakemake runs here: its running jobs' outputs are marked.
+    if not snakemake_runs_here(".snakemake"):
+        settle_interrupted(".snakemake", _version_directories())

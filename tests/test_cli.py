@@ -632,12 +632,15 @@ def test_a_negative_axis_is_the_value_of_up_and_view():
     # A missing value stays missing, for argparse to name.
     assert _joined_axes(["--up", "--quiet"]) == ["--up", "--quiet"]
     assert _joined_axes(["--view"]) == ["--view"]
+    assert _joined_axes(["--", "--up", "-z"]) == ["--", "--up", "-z"]
 
 
 def test_an_os_error_names_the_file_and_the_reason():
     error = FileNotFoundError(2, "No such file or directory", "/proc/x")
     assert _said(error) == "/proc/x: No such file or directory"
     assert _said(OSError("no name")) == "no name"
+    moved = OSError(18, "Invalid cross-device link", "a", None, "b")
+    assert _said(moved) == "a -> b: Invalid cross-device link"
 
 
 def test_an_export_named_twice_is_made_once():

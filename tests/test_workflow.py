@@ -531,21 +531,25 @@ def test_after_a_hard_kill_unlock_and_resume(default_run, tmp_path):
     assert data_artifacts(workdir) == data_artifacts(default_run)
 
 
-def test_a_run_interrupted_after_a_jobs_last_write_resumes_whole(default_run, tmp_path):
-    """An interrupt between a job's last write and Snakemake's record of its
-    end leaves its finished outputs marked incomplete (Snakemake's own marks,
-    made here by its `FilePersistence`). One more run must finish the whole
-    workflow: Snakemake 9.27 alone reruns the marked job and skips the jobs
-    downstream of it, and what they lead to (`workflow.resume`)."""
+@pytest.mark.parametrize("cut_off", [False, True])
+def test_a_run_interrupted_within_a_job_resumes_whole(default_run, tmp_path, cut_off):
+    """An interrupt between a job's first write and Snakemake's record of its
+    end leaves the outputs it wrote marked incomplete (Snakemake's own marks,
+    made here by its `FilePersistence`): after its last write (its manifest),
+    or, `cut_off`, before it. One more run must finish the whole workflow:
+    Snakemake 9.27 alone reruns the marked job and skips the jobs downstream
+    of it, and what they lead to (`workflow.resume`)."""
     workdir = tmp_path / "w"
     subprocess.run(["cp", "-a", str(default_run), str(workdir)], check=True)
     evaluate = workdir / "results/humanoid/evaluate/latest"
     pairs = sorted(p.parent for p in evaluate.resolve().glob("*/*/scores.json"))
     assert len(pairs) >= 2
-    # Cut off: the tables and one pair's scores never ran; another pair's
-    # scores were written, their end not recorded.
+    # The tables and one pair's scores never ran; another pair's job wrote
+    # its scores and, unless cut off, its manifest.
     shutil.rmtree((workdir / "results/humanoid/tables/latest").resolve())
     shutil.rmtree(pairs[0])
+    if cut_off:
+        (pairs[1] / "manifest.json").unlink()
     marks = FilePersistence(path=workdir / ".snakemake", nolock=True)
     for name in ("scores.json", "manifest.json"):
         marks._mark_incomplete(str((pairs[1] / name).relative_to(workdir)), None)
@@ -553,7 +557,8 @@ def test_a_run_interrupted_after_a_jobs_last_write_resumes_whole(default_run, tm
     snakemake(workdir)
     assert snakemake(workdir, "-n").stdout.count("Nothing to be done") == 1
     assert data_artifacts(workdir) == data_artifacts(default_run)
-    assert (pairs[1] / "scores.json").stat().st_mtime_ns == before  # not redone
+    redone = (pairs[1] / "scores.json").stat().st_mtime_ns != before
+    assert redone == cut_off
 
 
 def _descends_from(pid: int, ancestor: int) -> bool:

@@ -609,6 +609,9 @@ def _joined_axes(argv: list[str]) -> list[str]:
     as an option, and would say `--up` expected one argument."""
     joined, rest = [], iter(argv)
     for word in rest:
+        if word == "--":  # what follows is no option
+            joined += [word, *rest]
+            break
         if word in AXIS_OPTIONS:
             value = next(rest, None)
             if value is not None and value.startswith("-") and value[1:2] != "-":
@@ -621,9 +624,11 @@ def _joined_axes(argv: list[str]) -> list[str]:
 
 
 def _said(error: PartmorphError | OSError) -> str:
-    """An error as a user reads it: an `OSError` as "<file>: <reason>"."""
+    """An error as a user reads it: an `OSError` as "<file>: <reason>" (a
+    rename's "<file> -> <other file>: <reason>")."""
     if isinstance(error, OSError) and error.filename is not None and error.strerror:
-        return f"{error.filename}: {error.strerror}"
+        names = (str(n) for n in (error.filename, error.filename2) if n is not None)
+        return f"{' -> '.join(names)}: {error.strerror}"
     return str(error)
 
 

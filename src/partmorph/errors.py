@@ -47,6 +47,11 @@ def check_vertices(V: np.ndarray, name: str = "the mesh") -> np.ndarray:
     """V as (n, 3) float64, refused unless it is a non-empty (n, 3) array of
     finite real coordinates.
 
+    Parameters
+    ----------
+    V : (n, 3) vertex positions (any real dtype, or a nested list).
+    name : what V is, for the message ("source", "frame 3").
+
     Raises
     ------
     PartmorphError : naming `name` and what is wrong (the shape or type, or
@@ -71,6 +76,11 @@ def check_vertices(V: np.ndarray, name: str = "the mesh") -> np.ndarray:
 def check_faces(F: np.ndarray, n: int, name: str = "the mesh") -> np.ndarray:
     """F as (f, 3) int64, refused unless it is a non-empty (f, 3) array of
     integer indices of n vertices.
+
+    Parameters
+    ----------
+    F : (f, 3) triangles. n : the vertex count they index.
+    name : what they are the faces of, for the message.
 
     Raises
     ------

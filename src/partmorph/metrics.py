@@ -382,12 +382,12 @@ def _check_meshes(
 ) -> None:
     """Refuse what `score_sequence` cannot score: meshes that are not (n, 3)
     finite vertices of the source's n, or faces outside them."""
-    n = len(source)
-    meshes = [("source", source), ("target", target)]
+    n = len(check_vertices(source, "source"))
+    meshes = [("target", target)]
     meshes += [(f"frame {i}", V) for i, V in enumerate(frames, start=1)]
     meshes += [] if unit_mesh is None else [("unit mesh", unit_mesh)]
     for name, V in meshes:
-        if np.shape(V) != (n, 3) and name != "source":
+        if np.shape(V) != (n, 3):
             raise PartmorphError(
                 f"{name}: vertices of shape {np.shape(V)}, not the source's ({n}, 3)"
             )

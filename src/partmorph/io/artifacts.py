@@ -141,6 +141,15 @@ def ensure_folder(path: str | os.PathLike) -> None:
 
     Checked before any work, like `ensure_writable_location`; a folder that
     exists is taken as it is (a finished run writes nothing in it).
+
+    Parameters
+    ----------
+    path : the folder (a results or cache folder), existing or to be made.
+
+    Raises
+    ------
+    PartmorphError : "<path or a parent> is a file, not a folder", or
+        "cannot create <path>: <parent> is not writable".
     """
     path = absolute_path(path)
     existing = next(p for p in (path, *path.parents) if os.path.lexists(p))

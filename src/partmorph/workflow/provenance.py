@@ -16,7 +16,7 @@ import json
 import os
 import platform
 import subprocess
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
@@ -252,6 +252,42 @@ def write_manifest(
     )
 
 
+def manifests(
+    directories: Iterable[str | os.PathLike],
+) -> Iterator[tuple[Path, dict[str, str] | None]]:
+    """Every `manifest.json` under `directories` (version folders; missing
+    ones are skipped), with the outputs it lists.
+
+    Yields
+    ------
+    manifest : its path.
+    outputs : output path -> recorded sha256, the paths as the manifest
+        names them from its folder (older manifests: from the working
+        directory); None for a manifest that cannot be read.
+    """
+    for directory in map(Path, directories):
+        if not directory.is_dir():
+            continue
+        for manifest in sorted(directory.rglob("manifest.json")):
+            try:
+                data = json.loads(manifest.read_text())
+                outputs = data["outputs"]
+                if not isinstance(outputs, dict):
+                    raise TypeError("outputs")
+            except (OSError, ValueError, KeyError, TypeError):
+                yield manifest, None
+                continue
+            # Older manifests name their files from the working directory.
+            base = manifest.parent if data.get("relative_to") == "manifest" else None
+            yield (
+                manifest,
+                {
+                    named if base is None else os.path.normpath(base / named): recorded
+                    for named, recorded in outputs.items()
+                },
+            )
+
+
 def verify_outputs(
     directories: Iterable[str | os.PathLike], cache: str | os.PathLike | None = None
 ) -> list[str]:
@@ -277,25 +313,11 @@ def verify_outputs(
             known = json.loads(Path(cache).read_text())
     checked: dict[str, list] = {}
     problems = []
-    manifests = (
-        m
-        for d in directories
-        if Path(d).is_dir()
-        for m in sorted(Path(d).rglob("manifest.json"))
-    )
-    for manifest in manifests:
-        try:
-            data = json.loads(manifest.read_text())
-            outputs = data["outputs"]
-            if not isinstance(outputs, dict):
-                raise TypeError("outputs")
-            # Older manifests name their files from the working directory.
-            base = manifest.parent if data.get("relative_to") == "manifest" else None
-        except (OSError, ValueError, KeyError, TypeError):
+    for manifest, outputs in manifests(directories):
+        if outputs is None:
             problems.append(f"{manifest}: not a readable manifest")
             continue
-        for named, recorded in outputs.items():
-            name = named if base is None else os.path.normpath(base / named)
+        for name, recorded in outputs.items():
             try:
                 info = os.stat(name)
             except OSError:
