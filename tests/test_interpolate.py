@@ -8,7 +8,7 @@ from partmorph.errors import PartmorphError
 from partmorph.gradient import database_stretch
 from partmorph.graphs import edge_weights, part_graphs, shortest_part_paths
 from partmorph.interpolate import Interpolator
-from partmorph.query import METHODS, Query
+from partmorph.query import METHODS, PART_METHODS, Query
 from partmorph.segmentation import segmentation_from_labels
 
 
@@ -343,6 +343,20 @@ def test_the_progress_reaches_the_frames_and_the_summary(interpolator):
     assert not np.allclose(index.frames[1:-1], length.frames[1:-1])
     paper = interpolator.interpolate(2, 9, alphas, Query("paper", progress="length"))
     assert paper.progress is None and "progress" not in paper.summary(names, parts)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_the_summary_names_each_path_by_its_part(method):
+    # A one-part segmentation's path was named "whole", its part "all".
+    X, F, labels = bent_tubes(m=6, seed=1)
+    names = tuple(f"s{i}" for i in range(len(X)))
+    for K in (1, 3):
+        parts = ("all",) if K == 1 else ("a", "b", "c")
+        seg = segmentation_from_labels(labels if K == 3 else 0 * labels, X[0], F, parts)
+        interpolator = Interpolator.prepare(X, F, seg, edge_weights(X, seg.labels))
+        sequence = interpolator.interpolate(0, 5, [0.0, 0.5, 1.0], Query(method))
+        named = [p["part"] for p in sequence.summary(names, parts)["paths"]]
+        assert named == (list(parts) if method in PART_METHODS else ["whole"])
 
 
 def _right_faces(V, F) -> np.ndarray:

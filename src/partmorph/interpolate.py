@@ -93,9 +93,10 @@ class InterpolatedSequence:
         ----------
         names : the database's shape names.
         part_names : the segmentation's part names (ignored for the
-            single-part methods, whose one part is called "whole").
+            methods that treat the shape as one, whose one part is called
+            "whole"; a segmentation of one part keeps its name).
         """
-        parts = part_names if len(self.paths) > 1 else ("whole",)
+        parts = part_names if self.method in PART_METHODS else ("whole",)
         return {
             "method": self.method,
             "source": names[self.paths[0].shapes[0]],
