@@ -571,13 +571,10 @@ def expand_sequences():
 # The run's provenance, versioned by the whole config it used and the
 # database read: another config or other meshes, another file. Of the
 # database's path and generate (the default config's), the one it read.
+_UNUSED_SOURCE = "path" if GENERATE is not None else "generate"
 USED_CONFIG = {
     **config,
-    "database": {
-        key: value
-        for key, value in config["database"].items()
-        if key not in ("path", "generate") or (key == "generate") == (GENERATE is not None)
-    },
+    "database": {k: v for k, v in config["database"].items() if k != _UNUSED_SOURCE},
 }
 V_PROVENANCE = _version("provenance", USED_CONFIG, [V_INGEST])
 

@@ -43,6 +43,12 @@ def check_index(what: str, index: int, count: int) -> None:
         raise PartmorphError(f"{what} index {index} outside 0..{count - 1}")
 
 
+def real_dtype(dtype: np.dtype) -> bool:
+    """Whether an array of `dtype` holds real numbers (floats or integers;
+    not bools, complex numbers or text)."""
+    return np.issubdtype(dtype, np.floating) or np.issubdtype(dtype, np.integer)
+
+
 def check_vertices(V: np.ndarray, name: str = "the mesh") -> np.ndarray:
     """V as (n, 3) float64, refused unless it is a non-empty (n, 3) array of
     finite real coordinates.
@@ -58,8 +64,7 @@ def check_vertices(V: np.ndarray, name: str = "the mesh") -> np.ndarray:
         the first vertex that is NaN or infinite).
     """
     V = np.asarray(V)
-    real = np.issubdtype(V.dtype, np.floating) or np.issubdtype(V.dtype, np.integer)
-    if V.ndim != 2 or V.shape[1] != 3 or len(V) == 0 or not real:
+    if V.ndim != 2 or V.shape[1] != 3 or len(V) == 0 or not real_dtype(V.dtype):
         raise PartmorphError(
             f"{name}: vertices must be a non-empty (n, 3) array of real "
             f"coordinates, got {V.dtype} of shape {V.shape}"

@@ -10,7 +10,7 @@ import numpy as np
 
 from .arap import ArapMorph
 from .bezier import bezier_frames
-from .errors import PartmorphError, check_index
+from .errors import PartmorphError, check_index, real_dtype
 from .geometry import self_intersecting_faces
 from .gradient import GradientParts, Pair, database_stretch, synthesized_mask
 from .graphs import (
@@ -526,20 +526,17 @@ class Interpolator:
         """
         query = Query() if query is None else query
         given = np.asarray(alphas)
-        numbers = np.issubdtype(given.dtype, np.floating) or np.issubdtype(
-            given.dtype, np.integer
-        )
-        alphas = given.astype(np.float64) if numbers else given
         if (
             given.ndim != 1
-            or not numbers
-            or alphas.size == 0
-            or not np.all((alphas >= 0) & (alphas <= 1))
+            or given.size == 0
+            or not real_dtype(given.dtype)
+            or not np.all((given >= 0) & (given <= 1))
         ):
             raise PartmorphError(
                 "times alpha must be a non-empty (T,) list of numbers within "
                 f"[0, 1], got {given.dtype} of shape {given.shape}"
             )
+        alphas = given.astype(np.float64)
         check_index("source", source, len(self.X))
         check_index("target", target, len(self.X))
         if avoid is not None:  # checked for every method, used by the path ones

@@ -80,8 +80,7 @@ def _tetrahedra(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     import pytetwild  # imports pyvista and VTK: only when needed
 
-    if not np.isfinite(V).all():
-        raise PartmorphError("the mesh has non-finite coordinates (NaN or inf)")
+    V = check_vertices(V)
     low, high = V.min(axis=0), V.max(axis=0)
     centre, diagonal = 0.5 * (low + high), float(np.linalg.norm(high - low))
     if not diagonal > 0:
